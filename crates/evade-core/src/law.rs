@@ -1,0 +1,408 @@
+//! The avoidance law, SPEC §6 [30]–[35]: gating, command u = k_CA·ξ [32],
+//! angular rate ω = u·n [31] and the acceleration that realises it [30][34][35].
+
+use crate::kinematics::Body;
+use crate::math::{norm, DVec3, Real, DEGENERATE_PLANE_EPSILON};
+use crate::plane::{evasion_plane_with, DegenerateTurn, EvasionPlane, PlaneKind};
+use crate::threat::{assess, Assessment, InvalidInput, ThreatStatus};
+
+/// How a vehicle realises its share of the commanded relative turn (SPEC §6
+/// "Actuation").
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Actuation {
+    /// dv_A/dt = ω_A × v_AB [30]: the vehicle applies its share of the rotation
+    /// of the relative velocity. |v_AB| is kept; the vehicle's own speed may
+    /// change. SPEC default; how the paper's simulations behave.
+    #[default]
+    Relative,
+    /// dv_A/dt = ω_A × v_A [34][35]: the vehicle only rotates its own velocity
+    /// (speed-preserving). The relative velocity then turns at a rate that
+    /// depends on geometry (half the command for A alone against an equal-speed
+    /// head-on intruder); [`Command::delivered_rate`] says how much.
+    Gyroscopic,
+    /// Speed-preserving, yet delivering the commanded turn of the relative
+    /// velocity where geometry allows: the acceleration is perpendicular to the
+    /// vehicle's own velocity and its component along the desired turn
+    /// direction t̂ = n × v̂ equals u·|v|. Needs a turn rate of the own velocity
+    /// inversely proportional to the efficiency e = 1 − (t̂·v̂_A)² ∈ [0, 1];
+    /// below `min_efficiency` the vehicle cannot (t̂ almost along its own
+    /// velocity: only a speed change would help) and the command is reduced to
+    /// what `min_efficiency` allows, reported as [`CommandStatus::GeometryLimited`].
+    SpeedPreserving {
+        /// Smallest efficiency e accepted (0 < e ≤ 1); typical 0.1.
+        min_efficiency: Real,
+    },
+}
+
+/// Radius of the evasion zone D_zone inside which the law acts (SPEC §6
+/// "Convention (when it acts)").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum EvasionZone {
+    /// D_zone = factor·R. SPEC default: 2 (the spheres of radius R around both
+    /// vehicles touch).
+    ProtectedMultiple(Real),
+    /// D_zone fixed, units.
+    Radius(Real),
+}
+
+impl Default for EvasionZone {
+    fn default() -> Self {
+        Self::ProtectedMultiple(2.0)
+    }
+}
+
+impl EvasionZone {
+    /// D_zone for protected radius `protected_radius`, units.
+    pub fn radius(&self, protected_radius: Real) -> Real {
+        match *self {
+            Self::ProtectedMultiple(k) => k * protected_radius,
+            Self::Radius(r) => r,
+        }
+    }
+}
+
+/// Options of the avoidance law for one vehicle. Defaults are the SPEC's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LawOptions {
+    /// Controller gain k_CA ≥ 0 of this vehicle [32]; 0 means it does not evade
+    /// (non-cooperative intruder). Paper: 1, 10, 50. [28] asks the pair's total
+    /// gain to exceed 1.
+    pub gain: Real,
+    /// Clearance r_clear ≥ 0 added to the two radii, units [13]. Paper: 5.
+    pub clearance: Real,
+    /// Evasion-zone radius; default 2R.
+    pub zone: EvasionZone,
+    /// How the command is turned into an acceleration; default relative.
+    pub actuation: Actuation,
+    /// Convention for the degenerate (exact head-on) plane; default right turn.
+    pub degenerate_turn: DegenerateTurn,
+    /// Sine of the encounter angle below which the plane is degenerate;
+    /// default [`DEGENERATE_PLANE_EPSILON`].
+    pub plane_epsilon: Real,
+    /// Largest commanded rate u, rad/s (> 0, finite). A numerical guard for the
+    /// pole of ξ at d = R [29], and the rate used when already inside R and
+    /// closing. Default 100 rad/s, far above what the paper's cases ask.
+    pub max_turn_rate: Real,
+}
+
+impl Default for LawOptions {
+    fn default() -> Self {
+        Self {
+            gain: 1.0,
+            clearance: 0.0,
+            zone: EvasionZone::default(),
+            actuation: Actuation::default(),
+            degenerate_turn: DegenerateTurn::default(),
+            plane_epsilon: DEGENERATE_PLANE_EPSILON,
+            max_turn_rate: 100.0,
+        }
+    }
+}
+
+impl LawOptions {
+    /// Default options with gain `gain` and clearance `clearance`.
+    pub fn with_gain(gain: Real, clearance: Real) -> Self {
+        Self {
+            gain,
+            clearance,
+            ..Self::default()
+        }
+    }
+
+    /// Checks every option's domain.
+    pub fn validate(&self) -> Result<(), InvalidInput> {
+        let zone_ok = match self.zone {
+            EvasionZone::ProtectedMultiple(k) => k.is_finite() && k >= 0.0,
+            EvasionZone::Radius(r) => r.is_finite() && r >= 0.0,
+        };
+        let act_ok = match self.actuation {
+            Actuation::SpeedPreserving { min_efficiency } => {
+                min_efficiency.is_finite() && min_efficiency > 0.0 && min_efficiency <= 1.0
+            }
+            _ => true,
+        };
+        if !(self.clearance.is_finite() && self.clearance >= 0.0) {
+            return Err(InvalidInput::BadClearance);
+        }
+        if self.gain.is_finite()
+            && self.gain >= 0.0
+            && zone_ok
+            && act_ok
+            && self.plane_epsilon.is_finite()
+            && self.plane_epsilon >= 0.0
+            && self.max_turn_rate.is_finite()
+            && self.max_turn_rate > 0.0
+        {
+            Ok(())
+        } else {
+            Err(InvalidInput::BadOption)
+        }
+    }
+}
+
+/// Why the law gives no command.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum IdleReason {
+    /// The intruder is outside the evasion zone, d ≥ D_zone.
+    OutsideZone,
+    /// No collision threat: the pair is diverging, clear, or has no relative
+    /// motion (see the assessment's status).
+    NoThreat,
+    /// This vehicle's gain is zero: it does not evade.
+    ZeroGain,
+}
+
+/// What the command is, and which of its fields can be trusted (all are finite
+/// in every case).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum CommandStatus {
+    /// The input was refused; the command is zero.
+    InvalidInput(InvalidInput),
+    /// No action: u = 0, zero angular rate and acceleration.
+    Idle(IdleReason),
+    /// Evading in the plane spanned by r and v.
+    Evading,
+    /// Evading in the plane of the degenerate-plane convention (r ∥ v).
+    EvadingDegeneratePlane,
+    /// Already inside the protected sphere and closing: u = `max_turn_rate`.
+    InsideProtectedSphere,
+    /// Speed-preserving actuation could not deliver the commanded relative
+    /// turn (efficiency below its minimum); the command was reduced.
+    GeometryLimited,
+}
+
+/// The avoidance command of one vehicle against one intruder.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Command {
+    /// What the command is.
+    pub status: CommandStatus,
+    /// Commanded rate of ψ, u = k_CA·ξ [32], rad/s; never negative, capped at
+    /// `max_turn_rate`.
+    pub rate: Real,
+    /// True when k_CA·ξ exceeded `max_turn_rate` and was capped.
+    pub saturated: bool,
+    /// Unit axis n of the evasion plane; zero when no plane was needed.
+    pub axis: DVec3,
+    /// Angular rate ω = u·n [31], rad/s.
+    pub angular_rate: DVec3,
+    /// Acceleration to add to this vehicle's velocity, units/s² (world frame).
+    pub acceleration: DVec3,
+    /// Rate at which this acceleration turns the relative velocity toward
+    /// larger ψ, rad/s: the component of the acceleration along n × v̂ over
+    /// |v|. Equals `rate` in relative actuation.
+    pub delivered_rate: Real,
+    /// The threat assessment the command was computed from.
+    pub assessment: Assessment,
+}
+
+impl Command {
+    fn idle(status: CommandStatus, assessment: Assessment) -> Self {
+        Self {
+            status,
+            rate: 0.0,
+            saturated: false,
+            axis: DVec3::ZERO,
+            angular_rate: DVec3::ZERO,
+            acceleration: DVec3::ZERO,
+            delivered_rate: 0.0,
+            assessment,
+        }
+    }
+
+    /// True when the command asks for a manoeuvre (u > 0).
+    pub fn is_active(&self) -> bool {
+        self.rate > 0.0
+    }
+}
+
+/// The command of `own` (A) against `intruder` (B) under `options`.
+/// Never panics and never returns a non-finite number.
+pub fn command(own: &Body, intruder: &Body, options: &LawOptions) -> Command {
+    let assessment = assess(own, intruder, options.clearance);
+    command_from(own, &assessment, options)
+}
+
+/// The command of `own` from an assessment already made against the intruder
+/// (for callers that assess once and command several times).
+pub fn command_from(own: &Body, assessment: &Assessment, options: &LawOptions) -> Command {
+    if let ThreatStatus::InvalidInput(e) = assessment.status {
+        return Command::idle(CommandStatus::InvalidInput(e), *assessment);
+    }
+    if let Err(e) = options.validate() {
+        return Command::idle(CommandStatus::InvalidInput(e), *assessment);
+    }
+    let rel = &assessment.relative;
+    let zone = options.zone.radius(assessment.protected_radius);
+    if !(rel.distance < zone) {
+        return Command::idle(CommandStatus::Idle(IdleReason::OutsideZone), *assessment);
+    }
+    if !assessment.needs_action() {
+        return Command::idle(CommandStatus::Idle(IdleReason::NoThreat), *assessment);
+    }
+    if options.gain == 0.0 {
+        return Command::idle(CommandStatus::Idle(IdleReason::ZeroGain), *assessment);
+    }
+    let Some(plane) = evasion_plane_with(
+        rel.position,
+        rel.velocity,
+        options.degenerate_turn,
+        options.plane_epsilon,
+    ) else {
+        return Command::idle(CommandStatus::Idle(IdleReason::NoThreat), *assessment);
+    };
+    let inside = assessment.status == ThreatStatus::InsideProtectedSphere;
+    let wanted = if inside {
+        Real::INFINITY
+    } else {
+        options.gain * assessment.threat_state
+    };
+    let saturated = !(wanted <= options.max_turn_rate);
+    let rate = if saturated {
+        options.max_turn_rate
+    } else {
+        wanted
+    };
+    let mut status = if inside {
+        CommandStatus::InsideProtectedSphere
+    } else if plane.kind == PlaneKind::Degenerate {
+        CommandStatus::EvadingDegeneratePlane
+    } else {
+        CommandStatus::Evading
+    };
+    let (acceleration, limited) =
+        actuate(own.velocity, rel.velocity, &plane, rate, options.actuation);
+    if limited && !inside {
+        status = CommandStatus::GeometryLimited;
+    }
+    let turn_dir = plane.axis.cross(rel.velocity);
+    let delivered_rate = if rel.speed > 0.0 {
+        acceleration.dot(turn_dir) / (rel.speed * rel.speed)
+    } else {
+        0.0
+    };
+    Command {
+        status,
+        rate,
+        saturated,
+        axis: plane.axis,
+        angular_rate: plane.axis * rate,
+        acceleration,
+        delivered_rate,
+        assessment: *assessment,
+    }
+}
+
+/// The acceleration realising rate `rate` about `plane.axis` with `mode`
+/// [30][34][35]; the flag says whether speed-preserving actuation was limited.
+fn actuate(
+    own_velocity: DVec3,
+    relative_velocity: DVec3,
+    plane: &EvasionPlane,
+    rate: Real,
+    mode: Actuation,
+) -> (DVec3, bool) {
+    let omega = plane.axis * rate;
+    match mode {
+        Actuation::Relative => (omega.cross(relative_velocity), false),
+        Actuation::Gyroscopic => (omega.cross(own_velocity), false),
+        Actuation::SpeedPreserving { min_efficiency } => {
+            let own_speed = norm(own_velocity);
+            let rel_speed = norm(relative_velocity);
+            if !(own_speed > 0.0) || !(rel_speed > 0.0) {
+                // A vehicle at rest cannot turn its velocity.
+                return (DVec3::ZERO, true);
+            }
+            let own_unit = own_velocity / own_speed;
+            // Desired turn direction of v: t̂ = n × v̂.
+            let t = plane.axis.cross(relative_velocity) / rel_speed;
+            let along = t.dot(own_unit);
+            let t_perp = t - own_unit * along;
+            let efficiency = t_perp.length_squared();
+            let limited = efficiency < min_efficiency;
+            let e = if limited { min_efficiency } else { efficiency };
+            // a·t̂ = λ·e must equal u·|v| (when not limited).
+            let lambda = rate * rel_speed / e;
+            let scale = if limited {
+                // Keep the direction, deliver only what the minimum efficiency allows.
+                efficiency / min_efficiency
+            } else {
+                1.0
+            };
+            (t_perp * (lambda * scale), limited)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn case1() -> (Body, Body) {
+        (
+            Body::new(DVec3::new(0.0, -46.0, 0.0), DVec3::new(0.0, 6.0, 0.0), 10.0),
+            Body::new(DVec3::new(-46.0, 0.0, 0.0), DVec3::new(6.0, 0.0, 0.0), 10.0),
+        )
+    }
+
+    #[test]
+    fn outside_zone_is_idle() {
+        let (a, b) = case1();
+        let c = command(&a, &b, &LawOptions::with_gain(1.0, 5.0));
+        // d = 46√2 = 65.05 > 2R = 50.
+        assert_eq!(c.status, CommandStatus::Idle(IdleReason::OutsideZone));
+        assert_eq!(c.rate, 0.0);
+    }
+
+    #[test]
+    fn head_on_inside_zone_turns_right() {
+        let (mut a, mut b) = case1();
+        // 1.8 s later both have moved 10.8 units: d = 35.2·√2 = 49.78 < 50.
+        a.position.y += 10.8;
+        b.position.x += 10.8;
+        let c = command(&a, &b, &LawOptions::with_gain(1.0, 5.0));
+        assert_eq!(c.status, CommandStatus::EvadingDegeneratePlane);
+        // ξ = |v|·R/(d·(d − R)) with y = 0.
+        let d = 35.2 * core::f64::consts::SQRT_2;
+        let speed = 6.0 * core::f64::consts::SQRT_2;
+        let xi = speed * 25.0 / (d * (d - 25.0));
+        assert!((c.rate - xi).abs() < 1e-12);
+        // v = (−6, 6, 0) is horizontal, so n = −z; the turn is to the right of v.
+        assert_eq!(c.axis, DVec3::new(0.0, 0.0, -1.0));
+        assert!((c.acceleration - DVec3::new(6.0 * xi, 6.0 * xi, 0.0)).length() < 1e-12);
+        assert!((c.delivered_rate - c.rate).abs() < 1e-12);
+    }
+
+    #[test]
+    fn gyroscopic_halves_head_on_of_equal_speed() {
+        let a = Body::new(DVec3::new(0.0, -40.0, 0.0), DVec3::new(0.0, 6.0, 0.0), 10.0);
+        let b = Body::new(DVec3::new(0.0, 0.0, 0.0), DVec3::new(0.0, -6.0, 0.0), 10.0);
+        let mut o = LawOptions::with_gain(1.0, 5.0);
+        o.actuation = Actuation::Gyroscopic;
+        let c = command(&a, &b, &o);
+        assert!((c.delivered_rate - 0.5 * c.rate).abs() < 1e-12);
+        assert!(c.acceleration.dot(a.velocity).abs() < 1e-12);
+        o.actuation = Actuation::SpeedPreserving {
+            min_efficiency: 0.1,
+        };
+        let c = command(&a, &b, &o);
+        assert_eq!(c.status, CommandStatus::EvadingDegeneratePlane);
+        assert!((c.delivered_rate - c.rate).abs() < 1e-12);
+        assert!(c.acceleration.dot(a.velocity).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_options_are_refused() {
+        let (a, b) = case1();
+        let mut o = LawOptions::with_gain(Real::NAN, 5.0);
+        assert_eq!(
+            command(&a, &b, &o).status,
+            CommandStatus::InvalidInput(InvalidInput::BadOption)
+        );
+        o.gain = 1.0;
+        o.max_turn_rate = Real::INFINITY;
+        assert_eq!(
+            command(&a, &b, &o).status,
+            CommandStatus::InvalidInput(InvalidInput::BadOption)
+        );
+    }
+}

@@ -1,0 +1,26 @@
+#![doc = include_str!("../README.md")]
+#![no_std]
+#![warn(missing_docs)]
+#![forbid(unsafe_code)]
+
+#[cfg(feature = "std")]
+extern crate std;
+
+pub mod cpa;
+pub mod energy;
+pub mod kinematics;
+pub mod law;
+pub mod math;
+pub mod plane;
+pub mod priority;
+pub mod threat;
+
+pub use cpa::{closest_approach, horizontal_closest_approach, ClosestApproach};
+pub use kinematics::{Body, Relative};
+pub use law::{
+    command, command_from, Actuation, Command, CommandStatus, EvasionZone, IdleReason, LawOptions,
+};
+pub use math::DVec3;
+pub use plane::{evasion_plane, DegenerateTurn, EvasionPlane, PlaneKind};
+pub use priority::{select_priority, Priority};
+pub use threat::{assess, Assessment, InvalidInput, ThreatStatus};
