@@ -1,0 +1,197 @@
+//! Invariants of the model over random inputs (SPEC §3–6).
+
+use evade_core::math::{angle_between, rotate_about};
+use evade_core::threat::{threat_state_eq29, ThreatStatus};
+use evade_core::{assess, command, Actuation, Body, CommandStatus, DVec3, LawOptions};
+use proptest::prelude::*;
+
+fn vec3(range: f64) -> impl Strategy<Value = DVec3> {
+    (-range..range, -range..range, -range..range).prop_map(|(x, y, z)| DVec3::new(x, y, z))
+}
+
+/// Any f64, non-finite ones included.
+fn any_f64() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => -1e3..1e3f64,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+        1 => Just(0.0),
+        1 => any::<f64>(),
+    ]
+}
+
+fn any_vec3() -> impl Strategy<Value = DVec3> {
+    (any_f64(), any_f64(), any_f64()).prop_map(|(x, y, z)| DVec3::new(x, y, z))
+}
+
+fn body(range: f64, speed: f64) -> impl Strategy<Value = Body> {
+    (vec3(range), vec3(speed), 0.5..15.0f64).prop_map(|(p, v, r)| Body::new(p, v, r))
+}
+
+/// A pair on a collision course inside the evasion zone, by construction: B
+/// anywhere, A at a distance in (R, 2R), the relative velocity inside the miss
+/// cone (ψ < ψ_miss), in a random plane. Clearance 5.
+fn threat_pair() -> impl Strategy<Value = (Body, Body)> {
+    (
+        body(100.0, 20.0),
+        vec3(1.0),
+        vec3(1.0),
+        0.5..15.0f64,
+        1.02..1.98f64,
+        0.0..0.98f64,
+        0.5..30.0f64,
+    )
+        .prop_filter_map(
+            "degenerate direction",
+            |(b, dir, side, ra, zone, frac, speed)| {
+                let r_hat = dir.try_normalize()?;
+                let protected = ra + b.radius + 5.0;
+                let d = zone * protected;
+                let miss = libm::asin(protected / d);
+                let psi = frac * miss;
+                let axis = r_hat.cross(side).try_normalize()?;
+                // v at angle ψ from the line of sight −r̂.
+                let v = rotate_about(-r_hat, axis, psi) * speed;
+                let a = Body::new(b.position + r_hat * d, b.velocity + v, ra);
+                Some((a, b))
+            },
+        )
+}
+
+fn actuation() -> impl Strategy<Value = Actuation> {
+    prop_oneof![
+        Just(Actuation::Relative),
+        Just(Actuation::Gyroscopic),
+        Just(Actuation::SpeedPreserving {
+            min_efficiency: 0.1
+        }),
+    ]
+}
+
+fn finite3(v: DVec3) -> bool {
+    v.x.is_finite() && v.y.is_finite() && v.z.is_finite()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    /// The singularity-free ξ of SPEC §5 equals [29] wherever |cos ψ| is not small.
+    #[test]
+    fn simplified_threat_state_equals_eq29((a, b) in threat_pair()) {
+        let s = assess(&a, &b, 5.0);
+        prop_assume!(s.status == ThreatStatus::Threat);
+        prop_assume!(libm::cos(s.encounter_angle).abs() > 0.05);
+        let original = threat_state_eq29(s.relative.radial_speed, s.relative.distance,
+            s.protected_radius, s.encounter_angle, s.miss_angle);
+        let tol = 1e-9 * (1.0 + original.abs());
+        prop_assert!((s.threat_state - original).abs() <= tol, "{} vs {}", s.threat_state, original);
+    }
+
+    /// A and B compute the same evasion axis.
+    #[test]
+    fn both_vehicles_agree_on_the_axis((a, b) in threat_pair()) {
+        let o = LawOptions { gain: 1.0, clearance: 5.0, ..LawOptions::default() };
+        let ca = command(&a, &b, &o);
+        let cb = command(&b, &a, &o);
+        prop_assert_eq!(ca.status, cb.status);
+        if ca.is_active() {
+            prop_assert!((ca.axis - cb.axis).length() < 1e-12);
+            prop_assert!((ca.rate - cb.rate).abs() <= 1e-12 * (1.0 + ca.rate));
+        }
+    }
+
+    /// Rotating v about +n increases ψ.
+    #[test]
+    fn rotation_about_axis_increases_encounter_angle((a, b) in threat_pair(), angle in 1e-4..0.05f64) {
+        let o = LawOptions { gain: 1.0, clearance: 5.0, ..LawOptions::default() };
+        let c = command(&a, &b, &o);
+        prop_assume!(c.status == CommandStatus::Evading || c.status == CommandStatus::EvadingDegeneratePlane);
+        let r = c.assessment.relative.position;
+        let v = c.assessment.relative.velocity;
+        let before = angle_between(-r, v);
+        let after = angle_between(-r, rotate_about(v, c.axis, angle));
+        prop_assert!(after > before, "{} -> {}", before, after);
+    }
+
+    /// Relative actuation is perpendicular to the relative velocity; gyroscopic
+    /// and speed-preserving to the vehicle's own velocity.
+    #[test]
+    fn accelerations_are_perpendicular((a, b) in threat_pair(), act in actuation()) {
+        let o = LawOptions { gain: 3.0, clearance: 5.0, actuation: act, ..LawOptions::default() };
+        let c = command(&a, &b, &o);
+        prop_assume!(c.is_active());
+        let reference = match act {
+            Actuation::Relative => a.velocity - b.velocity,
+            _ => a.velocity,
+        };
+        let scale = c.acceleration.length() * reference.length();
+        prop_assert!(c.acceleration.dot(reference).abs() <= 1e-9 * (1.0 + scale));
+    }
+
+    /// The cooperative shares add up to the full relative turn rate (k_A + k_B)·ξ.
+    #[test]
+    fn cooperative_shares_add_up((a, b) in threat_pair(), ka in 0.0..5.0f64, kb in 0.0..5.0f64) {
+        let oa = LawOptions { gain: ka, clearance: 5.0, ..LawOptions::default() };
+        let ob = LawOptions { gain: kb, clearance: 5.0, ..LawOptions::default() };
+        let ca = command(&a, &b, &oa);
+        let cb = command(&b, &a, &ob);
+        let s = assess(&a, &b, 5.0);
+        prop_assume!(s.status == ThreatStatus::Threat && ca.rate + cb.rate > 0.0);
+        prop_assume!(!ca.saturated && !cb.saturated);
+        let v = a.velocity - b.velocity;
+        // d(v_A − v_B)/dt = (ω_A + ω_B) × v
+        let relative_accel = ca.acceleration - cb.acceleration;
+        let n = if ca.is_active() { ca.axis } else { cb.axis };
+        let expected = n.cross(v) * ((ka + kb) * s.threat_state);
+        prop_assert!((relative_accel - expected).length() <= 1e-9 * (1.0 + expected.length()));
+    }
+
+    /// u ≥ 0 always, and every output is finite for finite inputs.
+    #[test]
+    fn command_is_nonnegative_and_finite(a in body(100.0, 30.0), b in body(100.0, 30.0), k in 0.0..60.0f64, act in actuation()) {
+        let o = LawOptions { gain: k, clearance: 5.0, actuation: act, ..LawOptions::default() };
+        let c = command(&a, &b, &o);
+        prop_assert!(c.rate >= 0.0 && c.rate.is_finite());
+        prop_assert!(finite3(c.acceleration) && finite3(c.angular_rate) && finite3(c.axis));
+        prop_assert!(c.delivered_rate.is_finite());
+        let s = c.assessment;
+        prop_assert!(s.relative.distance.is_finite() && s.encounter_angle.is_finite());
+        prop_assert!(s.miss_angle.is_finite() && s.miss_distance.is_finite());
+        prop_assert!(s.threat_state >= 0.0);
+        prop_assert!(s.time_to_collide_s >= 0.0);
+    }
+
+    /// Bad input never panics and never gives a non-finite command.
+    #[test]
+    fn bad_input_gives_a_status(pa in any_vec3(), va in any_vec3(), pb in any_vec3(), vb in any_vec3(),
+                                ra in any_f64(), rb in any_f64(), clear in any_f64(), k in any_f64()) {
+        let a = Body::new(pa, va, ra);
+        let b = Body::new(pb, vb, rb);
+        let o = LawOptions { gain: k, clearance: clear, ..LawOptions::default() };
+        let c = command(&a, &b, &o);
+        prop_assert!(c.rate.is_finite() && c.rate >= 0.0);
+        prop_assert!(finite3(c.acceleration) && finite3(c.angular_rate));
+        let finite_input = finite3(pa) && finite3(va) && finite3(pb) && finite3(vb)
+            && ra.is_finite() && rb.is_finite() && ra > 0.0 && rb > 0.0 && clear.is_finite() && clear >= 0.0;
+        if !finite_input {
+            prop_assert!(matches!(c.status, CommandStatus::InvalidInput(_)), "{:?}", c.status);
+        }
+    }
+}
+
+/// Coincident positions and zero relative velocity are statuses, not NaNs.
+#[test]
+fn coincident_and_motionless_pairs() {
+    let o = LawOptions::with_gain(1.0, 5.0);
+    let a = Body::new(DVec3::ZERO, DVec3::X, 10.0);
+    let b = Body::new(DVec3::ZERO, -DVec3::X, 10.0);
+    let c = command(&a, &b, &o);
+    assert_eq!(c.assessment.status, ThreatStatus::InsideProtectedSphere);
+    assert!(c.rate.is_finite() && finite3(c.acceleration));
+    let a = Body::new(DVec3::new(30.0, 0.0, 0.0), DVec3::X, 10.0);
+    let b = Body::new(DVec3::ZERO, DVec3::X, 10.0);
+    let c = command(&a, &b, &o);
+    assert_eq!(c.assessment.status, ThreatStatus::NoRelativeMotion);
+    assert_eq!(c.rate, 0.0);
+}
