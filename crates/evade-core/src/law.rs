@@ -79,10 +79,16 @@ pub struct LawOptions {
     /// Sine of the encounter angle below which the plane is degenerate;
     /// default [`DEGENERATE_PLANE_EPSILON`].
     pub plane_epsilon: Real,
-    /// Largest commanded rate u, rad/s (> 0, finite). A numerical guard for the
-    /// pole of ξ at d = R [29], and the rate used when already inside R and
-    /// closing. Default 100 rad/s, far above what the paper's cases ask.
+    /// Largest commanded rate u, rad/s (> 0, finite). Default 100 rad/s, far
+    /// above what the paper's cases ask; set it to the vehicle's limit.
     pub max_turn_rate: Real,
+    /// Regularisation of the pole of ξ at d = R [29], units (> 0): the
+    /// command uses ξ = |v|·(R − y)/(d·max(d − R, δ)), identical to [29]
+    /// wherever d − R ≥ δ, continuous across d = R, and still turning away
+    /// (R − y > 0) when integration error or sensing puts the vehicle inside
+    /// R while closing. At a controlled graze R − y → 0 with d − R, so the
+    /// regularised command stays small there. Default 1e-6.
+    pub pole_margin: Real,
 }
 
 impl Default for LawOptions {
@@ -95,6 +101,7 @@ impl Default for LawOptions {
             degenerate_turn: DegenerateTurn::default(),
             plane_epsilon: DEGENERATE_PLANE_EPSILON,
             max_turn_rate: 100.0,
+            pole_margin: 1e-6,
         }
     }
 }
@@ -132,6 +139,8 @@ impl LawOptions {
             && self.plane_epsilon >= 0.0
             && self.max_turn_rate.is_finite()
             && self.max_turn_rate > 0.0
+            && self.pole_margin.is_finite()
+            && self.pole_margin > 0.0
         {
             Ok(())
         } else {
@@ -164,7 +173,8 @@ pub enum CommandStatus {
     Evading,
     /// Evading in the plane of the degenerate-plane convention (r ∥ v).
     EvadingDegeneratePlane,
-    /// Already inside the protected sphere and closing: u = `max_turn_rate`.
+    /// Already inside the protected sphere and closing: evading with the
+    /// regularised threat state (see [`LawOptions::pole_margin`]).
     InsideProtectedSphere,
     /// Speed-preserving actuation could not deliver the commanded relative
     /// turn (efficiency below its minimum); the command was reduced.
@@ -251,11 +261,7 @@ pub fn command_from(own: &Body, assessment: &Assessment, options: &LawOptions) -
         return Command::idle(CommandStatus::Idle(IdleReason::NoThreat), *assessment);
     };
     let inside = assessment.status == ThreatStatus::InsideProtectedSphere;
-    let wanted = if inside {
-        Real::INFINITY
-    } else {
-        options.gain * assessment.threat_state
-    };
+    let wanted = options.gain * regularised_threat_state(assessment, options.pole_margin);
     let saturated = !(wanted <= options.max_turn_rate);
     let rate = if saturated {
         options.max_turn_rate
@@ -290,6 +296,25 @@ pub fn command_from(own: &Body, assessment: &Assessment, options: &LawOptions) -
         delivered_rate,
         assessment: *assessment,
     }
+}
+
+/// ξ = |v|·(R − y)/(d·max(d − R, δ)): [29] with its pole regularised
+/// (see [`LawOptions::pole_margin`]); equal to the assessment's ξ wherever
+/// d − R ≥ δ. Never negative.
+pub fn regularised_threat_state(assessment: &Assessment, pole_margin: Real) -> Real {
+    let rel = &assessment.relative;
+    let r_p = assessment.protected_radius;
+    let d = rel.distance;
+    if !(d > 0.0) {
+        // Coincident: no geometry to scale by; the largest rate applies.
+        return Real::INFINITY;
+    }
+    let gap = d - r_p;
+    if gap >= pole_margin && assessment.status == ThreatStatus::Threat {
+        return assessment.threat_state;
+    }
+    let xi = rel.speed * (r_p - assessment.miss_distance) / (d * gap.max(pole_margin));
+    xi.max(0.0)
 }
 
 /// The acceleration realising rate `rate` about `plane.axis` with `mode`

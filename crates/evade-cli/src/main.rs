@@ -1,0 +1,49 @@
+//! `evade`: reproduce the paper's cases, run scenario files, write metrics and
+//! time series (and figures, with the plotting crate).
+
+mod output;
+mod run;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Three-dimensional collision avoidance for UAVs with the kinematic
+/// collision-threat model.
+#[derive(Parser)]
+#[command(name = "evade", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List the paper's built-in cases (or print one as a scenario file).
+    Cases {
+        /// Print case N as TOML, to start a scenario of your own from it.
+        #[arg(long, value_name = "N")]
+        toml: Option<usize>,
+    },
+    /// Run one scenario: a built-in case or a TOML file.
+    Run(run::RunArgs),
+    /// Run all eight paper cases, print the summary table and write every
+    /// case's outputs (the main job).
+    Paper(run::PaperArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result: Result<()> = match cli.command {
+        Command::Cases { toml } => run::cases(toml),
+        Command::Run(args) => run::run(args),
+        Command::Paper(args) => run::paper(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

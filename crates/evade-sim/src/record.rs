@@ -1,0 +1,385 @@
+//! What a run records: the time series of the paper's 13-panel figure per
+//! vehicle and per ordered pair (SPEC §8), and the metrics.
+
+use crate::scenario::Scenario;
+use evade_core::{DVec3, ThreatStatus};
+use serde::Serialize;
+use std::io::{self, BufRead, Write};
+
+/// One vehicle at one sample time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VehicleSample {
+    /// Time, s.
+    pub t: f64,
+    /// Position, world frame, units.
+    pub position: DVec3,
+    /// Velocity, units/s.
+    pub velocity: DVec3,
+    /// Commanded acceleration, units/s².
+    pub acceleration: DVec3,
+    /// Commanded rate u, rad/s.
+    pub rate: f64,
+    /// Index of the intruder responded to.
+    pub target: Option<usize>,
+    /// ∫u² dt so far, rad²/s.
+    pub control_cost: f64,
+    /// ∫|dv/dt|² dt so far, units²/s³.
+    pub accel_cost: f64,
+}
+
+/// One ordered pair (A, B), seen from A, at one sample time: panels 2–13 of
+/// the paper's figure.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PairSample {
+    /// Time, s.
+    pub t: f64,
+    /// r = p_A − p_B: A's position in B's frame, units.
+    pub relative_position: DVec3,
+    /// v = v_A − v_B: relative velocity in B's frame, units/s.
+    pub relative_velocity: DVec3,
+    /// dv/dt = a_A − a_B, units/s².
+    pub relative_acceleration: DVec3,
+    /// d, units.
+    pub distance: f64,
+    /// |v|, units/s.
+    pub speed: f64,
+    /// v_r, units/s.
+    pub radial_speed: f64,
+    /// v_t, units/s.
+    pub tangential_speed: f64,
+    /// ETC, s (+∞ when not closing).
+    pub time_to_collide_s: f64,
+    /// ψ, rad.
+    pub encounter_angle: f64,
+    /// dψ/dt, rad/s (`None` at ψ = 0).
+    pub encounter_angle_rate: Option<f64>,
+    /// ψ_miss, rad.
+    pub miss_angle: f64,
+    /// y, units.
+    pub miss_distance: f64,
+    /// ξ, rad/s.
+    pub threat_state: f64,
+    /// u of A against B, rad/s (0 when A responds to another intruder or not at all).
+    pub rate: f64,
+    /// A collision threat (or inside R and closing).
+    pub threat: bool,
+    /// The assessment's status.
+    pub status: ThreatStatus,
+}
+
+/// Metrics of one vehicle over the run (names as SPEC §8 gives them).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct VehicleMetrics {
+    /// Vehicle name.
+    pub name: String,
+    /// Angle between final and initial velocity, degrees.
+    pub deflection_deg: f64,
+    /// ½(|v_end|² − |v_start|²), units²/s².
+    pub ke_change: f64,
+    /// ∫u² dt, rad²/s.
+    pub control_cost: f64,
+    /// ∫|dv/dt|² dt, units²/s³.
+    pub accel_cost: f64,
+    /// |v_end|, units/s.
+    pub final_speed: f64,
+}
+
+/// Metrics of one unordered pair over the run, from the separation at every
+/// integration step.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PairMetrics {
+    /// First vehicle's name.
+    pub a: String,
+    /// Second vehicle's name.
+    pub b: String,
+    /// Smallest distance over every step, units.
+    pub min_separation: f64,
+    /// Time of the smallest distance, s.
+    pub t_min_separation: f64,
+    /// First time either vehicle's command against the other was non-zero, s.
+    pub activation_time: Option<f64>,
+    /// The distance went below r_a + r_b at some step.
+    pub hit: bool,
+    /// The distance went below R (less the scenario's `violation_tolerance`)
+    /// at some step.
+    pub clearance_violation: bool,
+    /// r_a + r_b, units.
+    #[serde(skip)]
+    pub hit_radius: f64,
+    /// R = r_a + r_b + r_clear, units.
+    #[serde(skip)]
+    pub protected_radius: f64,
+}
+
+/// A finished run.
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// The scenario that was run.
+    pub scenario: Scenario,
+    /// Integration steps taken.
+    pub steps: u64,
+    /// Time series per vehicle, in scenario order.
+    pub vehicle_series: Vec<Vec<VehicleSample>>,
+    /// Time series per ordered pair (i, j), i ≠ j.
+    pub pair_series: Vec<(usize, usize, Vec<PairSample>)>,
+    /// Metrics per vehicle.
+    pub vehicles: Vec<VehicleMetrics>,
+    /// Metrics per unordered pair (i < j).
+    pub pairs: Vec<PairMetrics>,
+}
+
+impl Run {
+    /// Time series of the ordered pair (`from`, `to`) by vehicle index.
+    pub fn pair(&self, from: usize, to: usize) -> Option<&[PairSample]> {
+        self.pair_series
+            .iter()
+            .find(|(i, j, _)| *i == from && *j == to)
+            .map(|(_, _, s)| s.as_slice())
+    }
+}
+
+/// Name of a threat status in outputs.
+pub fn status_name(s: ThreatStatus) -> &'static str {
+    match s {
+        ThreatStatus::InvalidInput(_) => "invalid-input",
+        ThreatStatus::InsideProtectedSphere => "inside-protected-sphere",
+        ThreatStatus::NoRelativeMotion => "no-relative-motion",
+        ThreatStatus::Diverging => "diverging",
+        ThreatStatus::Clear => "clear",
+        ThreatStatus::Threat => "threat",
+    }
+}
+
+fn status_from_name(s: &str) -> Option<ThreatStatus> {
+    Some(match s {
+        "invalid-input" => ThreatStatus::InvalidInput(evade_core::InvalidInput::NonFiniteState),
+        "inside-protected-sphere" => ThreatStatus::InsideProtectedSphere,
+        "no-relative-motion" => ThreatStatus::NoRelativeMotion,
+        "diverging" => ThreatStatus::Diverging,
+        "clear" => ThreatStatus::Clear,
+        "threat" => ThreatStatus::Threat,
+        _ => return None,
+    })
+}
+
+/// Columns of a vehicle time-series CSV.
+pub const VEHICLE_COLUMNS: &str =
+    "t_s,x,y,z,vx,vy,vz,speed,ax,ay,az,accel,u_rad_s,target,control_cost,accel_cost";
+
+/// Columns of a pair time-series CSV.
+pub const PAIR_COLUMNS: &str = "t_s,rx,ry,rz,vx,vy,vz,ax,ay,az,distance,speed,radial_speed,tangential_speed,accel,etc_s,encounter_angle_rad,encounter_angle_rate_rad_s,miss_angle_rad,to_evade_angle_rad,miss_distance,threat_state,u_rad_s,threat,status";
+
+fn num(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x}")
+    } else if x.is_nan() {
+        String::new()
+    } else if x > 0.0 {
+        "inf".into()
+    } else {
+        "-inf".into()
+    }
+}
+
+/// Writes a vehicle's time series as CSV (header [`VEHICLE_COLUMNS`]);
+/// `names` gives the target's name.
+pub fn write_vehicle_csv<W: Write>(
+    mut w: W,
+    series: &[VehicleSample],
+    names: &[String],
+) -> io::Result<()> {
+    writeln!(w, "{VEHICLE_COLUMNS}")?;
+    for s in series {
+        let p = s.position;
+        let v = s.velocity;
+        let a = s.acceleration;
+        let target = s
+            .target
+            .and_then(|i| names.get(i))
+            .map(String::as_str)
+            .unwrap_or("");
+        writeln!(
+            w,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            num(s.t),
+            num(p.x),
+            num(p.y),
+            num(p.z),
+            num(v.x),
+            num(v.y),
+            num(v.z),
+            num(v.length()),
+            num(a.x),
+            num(a.y),
+            num(a.z),
+            num(a.length()),
+            num(s.rate),
+            target,
+            num(s.control_cost),
+            num(s.accel_cost)
+        )?;
+    }
+    Ok(())
+}
+
+/// Writes a pair's time series as CSV (header [`PAIR_COLUMNS`]).
+pub fn write_pair_csv<W: Write>(mut w: W, series: &[PairSample]) -> io::Result<()> {
+    writeln!(w, "{PAIR_COLUMNS}")?;
+    for s in series {
+        let r = s.relative_position;
+        let v = s.relative_velocity;
+        let a = s.relative_acceleration;
+        writeln!(
+            w,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            num(s.t),
+            num(r.x),
+            num(r.y),
+            num(r.z),
+            num(v.x),
+            num(v.y),
+            num(v.z),
+            num(a.x),
+            num(a.y),
+            num(a.z),
+            num(s.distance),
+            num(s.speed),
+            num(s.radial_speed),
+            num(s.tangential_speed),
+            num(a.length()),
+            num(s.time_to_collide_s),
+            num(s.encounter_angle),
+            s.encounter_angle_rate.map(num).unwrap_or_default(),
+            num(s.miss_angle),
+            num(s.miss_angle - s.encounter_angle),
+            num(s.miss_distance),
+            num(s.threat_state),
+            num(s.rate),
+            s.threat as u8,
+            status_name(s.status)
+        )?;
+    }
+    Ok(())
+}
+
+/// An error reading a saved time series back. Occurs when a CSV file is not
+/// one this module wrote (wrong header, bad number, short row).
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    /// Reading failed.
+    #[error("{0}")]
+    Io(#[from] io::Error),
+    /// The content is not what was expected.
+    #[error("line {line}: {message}")]
+    Format {
+        /// 1-based line.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+fn fields(line: &str, n: usize, at: usize) -> Result<Vec<&str>, ReadError> {
+    let f: Vec<&str> = line.split(',').collect();
+    if f.len() != n {
+        return Err(ReadError::Format {
+            line: at,
+            message: format!("expected {n} fields, found {}", f.len()),
+        });
+    }
+    Ok(f)
+}
+
+fn parse_num(s: &str, at: usize, column: &str) -> Result<f64, ReadError> {
+    match s {
+        "" => Ok(f64::NAN),
+        "inf" => Ok(f64::INFINITY),
+        "-inf" => Ok(f64::NEG_INFINITY),
+        _ => s.parse().map_err(|_| ReadError::Format {
+            line: at,
+            message: format!("column {column}: not a number: {s:?}"),
+        }),
+    }
+}
+
+fn check_header(first: Option<io::Result<String>>, expected: &str) -> Result<(), ReadError> {
+    match first {
+        Some(Ok(h)) if h.trim_end() == expected => Ok(()),
+        Some(Ok(h)) => Err(ReadError::Format {
+            line: 1,
+            message: format!("unexpected header {h:?}"),
+        }),
+        Some(Err(e)) => Err(e.into()),
+        None => Err(ReadError::Format {
+            line: 1,
+            message: "empty file".into(),
+        }),
+    }
+}
+
+/// Reads a vehicle time series written by [`write_vehicle_csv`]; the target is
+/// looked up in `names`.
+pub fn read_vehicle_csv<R: BufRead>(
+    r: R,
+    names: &[String],
+) -> Result<Vec<VehicleSample>, ReadError> {
+    let cols: Vec<&str> = VEHICLE_COLUMNS.split(',').collect();
+    let mut lines = r.lines();
+    check_header(lines.next(), VEHICLE_COLUMNS)?;
+    let mut out = Vec::new();
+    for (k, line) in lines.enumerate() {
+        let at = k + 2;
+        let line = line?;
+        let f = fields(&line, cols.len(), at)?;
+        let g = |i: usize| parse_num(f[i], at, cols[i]);
+        out.push(VehicleSample {
+            t: g(0)?,
+            position: DVec3::new(g(1)?, g(2)?, g(3)?),
+            velocity: DVec3::new(g(4)?, g(5)?, g(6)?),
+            acceleration: DVec3::new(g(8)?, g(9)?, g(10)?),
+            rate: g(12)?,
+            target: names.iter().position(|n| n == f[13]),
+            control_cost: g(14)?,
+            accel_cost: g(15)?,
+        });
+    }
+    Ok(out)
+}
+
+/// Reads a pair time series written by [`write_pair_csv`].
+pub fn read_pair_csv<R: BufRead>(r: R) -> Result<Vec<PairSample>, ReadError> {
+    let cols: Vec<&str> = PAIR_COLUMNS.split(',').collect();
+    let mut lines = r.lines();
+    check_header(lines.next(), PAIR_COLUMNS)?;
+    let mut out = Vec::new();
+    for (k, line) in lines.enumerate() {
+        let at = k + 2;
+        let line = line?;
+        let f = fields(&line, cols.len(), at)?;
+        let g = |i: usize| parse_num(f[i], at, cols[i]);
+        let rate_of_psi = g(17)?;
+        out.push(PairSample {
+            t: g(0)?,
+            relative_position: DVec3::new(g(1)?, g(2)?, g(3)?),
+            relative_velocity: DVec3::new(g(4)?, g(5)?, g(6)?),
+            relative_acceleration: DVec3::new(g(7)?, g(8)?, g(9)?),
+            distance: g(10)?,
+            speed: g(11)?,
+            radial_speed: g(12)?,
+            tangential_speed: g(13)?,
+            time_to_collide_s: g(15)?,
+            encounter_angle: g(16)?,
+            encounter_angle_rate: (!rate_of_psi.is_nan()).then_some(rate_of_psi),
+            miss_angle: g(18)?,
+            miss_distance: g(20)?,
+            threat_state: g(21)?,
+            rate: g(22)?,
+            threat: f[23] == "1",
+            status: status_from_name(f[24]).ok_or_else(|| ReadError::Format {
+                line: at,
+                message: format!("unknown status {:?}", f[24]),
+            })?,
+        });
+    }
+    Ok(out)
+}
