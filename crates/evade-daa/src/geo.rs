@@ -177,6 +177,47 @@ mod tests {
         assert!(prj.project(o).length() < 1e-6);
     }
 
+    /// DAIDALUS states its projection differently: a sphere point
+    /// (θ = π/2 − lat, φ = π − lon) is rotated so the reference lands on
+    /// (R, 0, 0) with the rows ref/|ref|, ŷ = unit(ref.y, −ref.x, 0),
+    /// ẑ = unit(ref × (ref.y, −ref.x, 0)), and the plane point is
+    /// (ŷ·p, −ẑ·p). That is the same east/north tangent-plane projection.
+    #[test]
+    fn same_as_the_rotated_sphere_statement() {
+        let sphere = |p: LatLonAlt| {
+            let (theta, phi) = (
+                core::f64::consts::FRAC_PI_2 - p.lat_rad,
+                core::f64::consts::PI - p.lon_rad,
+            );
+            DVec3::new(
+                theta.sin() * phi.cos(),
+                theta.sin() * phi.sin(),
+                theta.cos(),
+            ) * SPHERICAL_EARTH_RADIUS_M
+        };
+        let rotated = |r: LatLonAlt, p: LatLonAlt| {
+            let (r, p) = (sphere(r), sphere(p));
+            let t = DVec3::new(r.y, -r.x, 0.0);
+            let (y, z) = (t.normalize(), r.cross(t).normalize());
+            (y.dot(p), -z.dot(p))
+        };
+        for (r, p) in [
+            ((33.8149396, -117.0), (34.55753661, -117.00284125)),
+            ((40.698821, -74.007436), (40.762658, -73.897413)),
+            ((-45.0, 170.0), (-44.5, -179.5)),
+            ((0.0, 0.0), (0.3, -0.2)),
+        ] {
+            let r = LatLonAlt::from_degrees(r.0, r.1, 0.0);
+            let p = LatLonAlt::from_degrees(p.0, p.1, 0.0);
+            let ours = EnuProjection::new(r).project(p);
+            let (x, y) = rotated(r, p);
+            assert!(
+                (ours.x - x).abs() < 1e-6 && (ours.y - y).abs() < 1e-6,
+                "{ours:?} vs {x} {y}"
+            );
+        }
+    }
+
     #[test]
     fn velocity_at_origin_is_kept() {
         let o = LatLonAlt::from_degrees(40.7, -74.0, 3000.0);

@@ -29,10 +29,11 @@ fn name_is_writable(name: &str) -> bool {
 /// that reads back to the same `f64`.
 ///
 /// Rows are interleaved by time (ascending; within one time, in track order)
-/// so DAIDALUS can read the file, unless the first track (the ownship) has no
-/// state at the earliest time, in which case rows are grouped by track so the
-/// ownship is still named first. Tracks without states are not written;
-/// extra columns are not written.
+/// so DAIDALUS can read the file, unless that would name the tracks in a
+/// different order (say the ownship has no state at the earliest time), in
+/// which case rows are grouped by track: reading the file back always gives
+/// the tracks in the same order, the first being the ownship. Tracks without
+/// states are not written; extra columns are not written.
 ///
 /// Fails with [`io::ErrorKind::InvalidInput`] (before writing anything) when
 /// a name would not read back as one field (empty, `"`, starting with `#` or
@@ -64,8 +65,17 @@ pub fn write_daa<W: Write>(tracks: &[Track], mut out: W) -> io::Result<()> {
     let time = |&(k, j): &(usize, usize)| tracks[k].states[j].time_s;
     let mut interleaved = rows.clone();
     interleaved.sort_by(|a, b| time(a).total_cmp(&time(b)).then(a.0.cmp(&b.0)));
-    let first_track = rows.first().map(|r| r.0);
-    if interleaved.first().map(|r| r.0) == first_track {
+    // Interleaving must not change the order in which the tracks are first
+    // named (the reader numbers aircraft, and picks the ownship, by it).
+    let mut named: Vec<usize> = Vec::new();
+    for &(k, _) in &interleaved {
+        if named.last() != Some(&k) && !named.contains(&k) {
+            named.push(k);
+        }
+    }
+    let mut in_order: Vec<usize> = rows.iter().map(|r| r.0).collect();
+    in_order.dedup();
+    if named == in_order {
         rows = interleaved;
     }
 
