@@ -1,6 +1,8 @@
 //! The encounter model a `.daa` file is read into, the ownship-centred local
 //! frame of each time step, and the per-pair metrics DAIDALUS reports.
 
+use std::collections::HashMap;
+
 use evade_core::{horizontal_closest_approach, Body, DVec3};
 
 use crate::geo::{EnuProjection, LatLonAlt};
@@ -264,16 +266,23 @@ impl Encounter {
         };
         let mut own_states: Vec<&State> = own_track.states.iter().collect();
         own_states.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+        // Each intruder's states by time (the last one wins should a track
+        // built in code repeat a time).
+        let by_time: Vec<HashMap<u64, &State>> = self
+            .aircraft
+            .iter()
+            .map(|t| t.states.iter().map(|s| (time_key(s.time_s), s)).collect())
+            .collect();
         own_states
             .into_iter()
             .map(|own| {
                 let local = Localizer::new(own);
-                let intruders = self
-                    .aircraft
+                let key = time_key(own.time_s);
+                let intruders = by_time
                     .iter()
                     .enumerate()
                     .skip(1)
-                    .filter_map(|(k, t)| t.state_at(own.time_s).map(|s| local.apply(k, s)))
+                    .filter_map(|(k, m)| m.get(&key).map(|s| local.apply(k, s)))
                     .collect();
                 Step {
                     time_s: own.time_s,
@@ -302,6 +311,15 @@ impl Encounter {
                 })
             })
             .collect()
+    }
+}
+
+/// A hashable key equal for equal times (0.0 and −0.0 alike).
+pub(crate) fn time_key(t: f64) -> u64 {
+    if t == 0.0 {
+        0
+    } else {
+        t.to_bits()
     }
 }
 

@@ -9,7 +9,8 @@ use evade_core::DVec3;
 use crate::error::{DaaError, ReadError};
 use crate::geo::{EnuProjection, LatLonAlt};
 use crate::model::{
-    Encounter, ExtraColumn, ExtraValue, Geodetic, PositionForm, State, Track, VelocityForm,
+    time_key, Encounter, ExtraColumn, ExtraValue, Geodetic, PositionForm, State, Track,
+    VelocityForm,
 };
 use crate::units::{self, parse_unit, Unit};
 
@@ -506,8 +507,7 @@ pub fn parse_daa(text: &str) -> Result<Encounter, DaaError> {
             None => counts[aircraft] as f64,
         };
         counts[aircraft] += 1;
-        let key = if time_s == 0.0 { 0.0f64 } else { time_s }.to_bits();
-        if !seen_times[aircraft].insert(key) {
+        if !seen_times[aircraft].insert(time_key(time_s)) {
             return Err(DaaError::DuplicateTime {
                 line,
                 aircraft: name.to_string(),
