@@ -2,6 +2,7 @@
 //! time series (and figures, with the plotting crate).
 
 mod output;
+mod replay;
 mod run;
 
 use anyhow::Result;
@@ -30,6 +31,9 @@ enum Command {
     /// Run all eight paper cases, print the summary table and write every
     /// case's outputs (the main job).
     Paper(run::PaperArgs),
+    /// Replay a recorded encounter (.daa): DAIDALUS-comparable quantities
+    /// beside our threat assessment and command, per step and intruder.
+    Replay(replay::ReplayArgs),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +42,7 @@ fn main() -> ExitCode {
         Command::Cases { toml } => run::cases(toml),
         Command::Run(args) => run::run(args),
         Command::Paper(args) => run::paper(args),
+        Command::Replay(args) => replay::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -6,6 +6,7 @@ pub mod error;
 pub mod geo;
 pub mod model;
 mod reader;
+pub mod replay;
 pub mod units;
 mod writer;
 
@@ -16,4 +17,5 @@ pub use model::{
     PositionForm, State, Step, Track, VelocityForm,
 };
 pub use reader::{parse_daa, read_daa_file, split_fields};
+pub use replay::{closed_loop, replay, ClosedLoop, ReplayOptions, ReplayRow};
 pub use writer::{to_daa_string, write_daa};

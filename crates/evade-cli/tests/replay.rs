@@ -1,0 +1,109 @@
+//! `evade replay` on DAIDALUS's own encounter files (read from the shared
+//! data folder beside the repository).
+
+use std::process::Command;
+
+fn data(path: &str) -> String {
+    let p = format!("{}/../../../shared/data/{path}", env!("CARGO_MANIFEST_DIR"));
+    assert!(
+        std::path::Path::new(&p).exists(),
+        "missing shared data file {p}"
+    );
+    p
+}
+
+#[test]
+fn replay_csv_has_the_columns_and_one_row_per_step_and_intruder() {
+    let out = Command::new(env!("CARGO_BIN_EXE_evade"))
+        .args(["replay", &data("daidalus/H1.daa"), "--csv"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for c in [
+        "time_s",
+        "ownship",
+        "intruder",
+        "horizontal_separation_m",
+        "vertical_separation_m",
+        "horizontal_closure_rate_mps",
+        "tcpa_s",
+        "dcpa_m",
+        "etc_s",
+        "encounter_angle_deg",
+        "miss_angle_deg",
+        "threat_state",
+        "threat",
+    ] {
+        assert!(header.contains(&c), "missing column {c}");
+    }
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 230);
+    // t = 0: DAIDALUS's TCPA 200.507739 s, DCPA 0.141336 nmi.
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let tcpa: f64 = rows[0][col("tcpa_s")].parse().unwrap();
+    let dcpa: f64 = rows[0][col("dcpa_m")].parse().unwrap();
+    assert!((tcpa - 200.507739).abs() < 1e-3);
+    assert!((dcpa / 1852.0 - 0.141336).abs() < 1e-5);
+    // A 0.14 nmi miss is a threat for the default R = 4,000 ft.
+    assert_eq!(rows[0][col("threat")], "1");
+}
+
+#[test]
+fn closed_loop_keeps_the_ownship_clear_of_the_recorded_intruder() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_evade"))
+        .args([
+            "replay",
+            &data("daidalus/H1.daa"),
+            "--closed-loop",
+            "--out",
+            dir.path().to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(dir.path().join("closed_loop.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let flown = header.iter().position(|h| *h == "min_distance_m").unwrap();
+    let recorded = header
+        .iter()
+        .position(|h| *h == "recorded_min_distance_m")
+        .unwrap();
+    let mut min_flown = f64::INFINITY;
+    let mut min_recorded = f64::INFINITY;
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        min_flown = min_flown.min(f[flown].parse().unwrap());
+        min_recorded = min_recorded.min(f[recorded].parse().unwrap());
+    }
+    // Recorded: 0.14 nmi (262 m); flown under the law: at least R = 1,219.2 m
+    // (less the RK4 error at dt = 0.05 s).
+    assert!(min_recorded < 300.0, "{min_recorded}");
+    assert!(min_flown > 1219.2 - 1.0, "{min_flown}");
+}
+
+#[test]
+fn malformed_files_fail_with_a_line_number() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("bad.daa");
+    std::fs::write(&f, "NAME sx sy sz vx vy vz time\nA 0 0 0 1 1 0 0\nB 1 2\n").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_evade"))
+        .args(["replay", f.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("line 3"), "{err}");
+}
