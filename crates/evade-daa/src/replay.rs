@@ -90,7 +90,7 @@ pub fn track_state(track: &Track, t: f64) -> Option<(DVec3, DVec3)> {
         return Some((a.position_m, a.velocity_mps));
     };
     let h = b.time_s - a.time_s;
-    if !(h > 0.0) {
+    if h.is_nan() || h <= 0.0 {
         return Some((a.position_m, a.velocity_mps));
     }
     let u = (t - a.time_s) / h;
