@@ -36,7 +36,19 @@ enum Command {
     Replay(replay::ReplayArgs),
 }
 
+/// Restores the default action of SIGPIPE, so `evade … | head` ends quietly
+/// like any other Unix tool instead of failing on a closed pipe.
+fn quiet_broken_pipe() {
+    #[cfg(unix)]
+    // SAFETY: setting a signal's disposition to its default at start-up, before
+    // any thread exists, has no memory-safety preconditions.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    quiet_broken_pipe();
     let cli = Cli::parse();
     let result: Result<()> = match cli.command {
         Command::Cases { toml } => run::cases(toml),
