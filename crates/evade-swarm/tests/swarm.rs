@@ -1,0 +1,145 @@
+//! Crowd tests: no overlap in small crowds, thread-count independence,
+//! recovery to every goal.
+
+use evade_swarm::{
+    random, run, sphere_n, Composition, CtsParams, Method, OrcaParams, RunOptions, SwarmResult,
+};
+
+fn cts() -> Method {
+    Method::Cts(CtsParams::default())
+}
+
+fn opts(max_steps: u64) -> RunOptions {
+    RunOptions {
+        max_steps,
+        record_every: 0,
+    }
+}
+
+fn no_overlap_on_sphere(n: usize, radius: f64, method: Method) -> SwarmResult {
+    let scene = sphere_n(n, radius);
+    let r = run(&scene, method, &opts(4000));
+    assert_eq!(r.initial_overlaps, 0);
+    assert_eq!(r.overlap_pair_steps, 0, "{n} agents: {r:?}");
+    assert!(
+        r.min_separation >= 3.0,
+        "min separation {}",
+        r.min_separation
+    );
+    assert!(r.completion_time.is_some(), "{n} agents did not all arrive");
+    r
+}
+
+#[test]
+fn no_overlap_8_on_a_sphere() {
+    no_overlap_on_sphere(8, 20.0, cts());
+    no_overlap_on_sphere(
+        8,
+        20.0,
+        Method::Cts(CtsParams::new(Composition::GreatestThreat)),
+    );
+}
+
+#[test]
+fn no_overlap_50_on_a_sphere() {
+    no_overlap_on_sphere(50, 30.0, cts());
+    no_overlap_on_sphere(
+        50,
+        30.0,
+        Method::Cts(CtsParams::new(Composition::GreatestThreat)),
+    );
+}
+
+#[test]
+fn recovery_reaches_every_goal() {
+    for scene in [random(200, 11), sphere_n(100, 40.0)] {
+        let r = run(&scene, cts(), &opts(4000));
+        let t = r.completion_time.expect("every agent reaches its goal");
+        // Straight-line time of the farthest agent at preferred speed 1,
+        // less the arrival distance of two radii.
+        let far = scene
+            .agents
+            .iter()
+            .map(|a| (a.start - a.goal).length() - 3.0)
+            .fold(0.0, f64::max);
+        assert!(t >= far, "faster than the preferred speed allows");
+        assert!(t < 2.0 * far + 20.0, "took {t} s for {far} units");
+        assert_eq!(r.overlap_pair_steps, 0);
+        assert!(r.mean_path_ratio >= 1.0);
+        if scene.name == "sphere" {
+            // All meet in the middle: avoidance was needed and was left again.
+            assert!(r.avoiding_series.iter().any(|&a| a > 0));
+        }
+    }
+}
+
+#[test]
+fn modes_switch_with_hysteresis() {
+    // Two agents head-on: tracking → avoiding → tracking, and once back to
+    // tracking an agent stays there (no chatter).
+    use evade_core::DVec3;
+    use evade_swarm::{AgentSpec, Scene, Swarm};
+    let agent = |x: f64| AgentSpec {
+        start: DVec3::new(x, 0.0, 0.0),
+        goal: DVec3::new(-x, 0.0, 0.0),
+        radius: 1.5,
+        preferred_speed: 1.0,
+        max_speed: 2.0,
+    };
+    let scene = Scene {
+        name: "pair".into(),
+        agents: vec![agent(-20.0), agent(20.0)],
+        dt: 0.125,
+        arrival_radii: 2.0,
+    };
+    let mut s = Swarm::new(&scene, cts());
+    let mut modes = Vec::new();
+    while !s.is_done() && s.steps() < 2000 {
+        s.advance();
+        modes.push(s.modes()[0].is_avoiding());
+    }
+    assert!(s.is_done());
+    let switches = modes.windows(2).filter(|w| w[0] != w[1]).count();
+    assert!(modes.iter().any(|&m| m), "never avoided");
+    assert!(!modes.last().unwrap(), "ended avoiding");
+    assert!(switches <= 4, "mode chatters: {switches} switches");
+}
+
+fn threads<T: Send>(k: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(k)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
+#[test]
+fn identical_with_one_and_two_threads() {
+    let scene = random(300, 5);
+    for method in [
+        cts(),
+        Method::Cts(CtsParams::new(Composition::GreatestThreat)),
+        Method::Orca(OrcaParams::default()),
+    ] {
+        let o = RunOptions {
+            max_steps: 300,
+            record_every: 10,
+        };
+        let mut a = threads(1, || run(&scene, method, &o));
+        let mut b = threads(2, || run(&scene, method, &o));
+        a.step_time_us = 0.0;
+        b.step_time_us = 0.0;
+        // Bit-identical: compare the raw bits of every recorded position.
+        let bits = |r: &SwarmResult| -> Vec<u64> {
+            r.trajectories
+                .frames
+                .iter()
+                .flatten()
+                .flatten()
+                .map(|x| x.to_bits())
+                .collect()
+        };
+        assert_eq!(bits(&a), bits(&b), "{method:?}");
+        assert_eq!(a, b);
+    }
+}
