@@ -2,13 +2,21 @@
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod envelope;
 pub mod paper;
 pub mod record;
+pub mod rng;
 pub mod scenario;
+pub mod sensor;
+pub mod tracker;
+pub mod vehicle;
 pub mod world;
 
 pub use record::{PairMetrics, PairSample, Run, VehicleMetrics, VehicleSample};
 pub use scenario::{
     ControllerTiming, LawConfig, MultiIntruderRule, Scenario, ScenarioError, SimConfig, VehicleSpec,
 };
-pub use world::{simulate, Simulator};
+pub use sensor::{SensorSpec, TrackSnapshot};
+pub use tracker::{TrackStatus, Tracker};
+pub use vehicle::{saturate, ControlLoop, LimitFlags, Preset, Saturated, VehicleLimits};
+pub use world::{simulate, Applied, Simulator};

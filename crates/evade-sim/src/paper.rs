@@ -51,6 +51,9 @@ pub fn case(n: usize) -> Option<Scenario> {
         velocity: DVec3::from_array(v),
         gain: k,
         actuation: Actuation::Relative,
+        limits: None,
+        control: None,
+        sensor: None,
     };
     Some(Scenario {
         name: format!("case {n}: {}", row.name),

@@ -2,6 +2,9 @@
 //! vehicle and per ordered pair (SPEC §8), and the metrics.
 
 use crate::scenario::Scenario;
+use crate::sensor::TrackSnapshot;
+use crate::tracker::TrackStatus;
+use crate::vehicle::LimitFlags;
 use evade_core::{DVec3, ThreatStatus};
 use serde::Serialize;
 use std::io::{self, BufRead, Write};
@@ -25,6 +28,17 @@ pub struct VehicleSample {
     pub control_cost: f64,
     /// ∫|dv/dt|² dt so far, units²/s³.
     pub accel_cost: f64,
+    /// The law's acceleration before the vehicle's limits, units/s²; equal
+    /// to `acceleration` for a vehicle without limits.
+    pub commanded_acceleration: DVec3,
+    /// |acceleration| / |commanded_acceleration| in [0, 1]; 1 when no limit
+    /// acted.
+    pub saturation: f64,
+    /// Which limits acted on the command.
+    pub limits: LimitFlags,
+    /// Speed-preserving actuation could not deliver the commanded relative
+    /// turn ([`evade_core::CommandStatus::GeometryLimited`]).
+    pub geometry_limited: bool,
 }
 
 /// One ordered pair (A, B), seen from A, at one sample time: panels 2–13 of
@@ -65,6 +79,8 @@ pub struct PairSample {
     pub threat: bool,
     /// The assessment's status.
     pub status: ThreatStatus,
+    /// What A's sensor and tracker know of B (`None` when A has no sensor).
+    pub track: Option<TrackSnapshot>,
 }
 
 /// Metrics of one vehicle over the run (names as SPEC §8 gives them).
@@ -82,6 +98,14 @@ pub struct VehicleMetrics {
     pub accel_cost: f64,
     /// |v_end|, units/s.
     pub final_speed: f64,
+    /// Time during which a vehicle limit reduced or reshaped the command, s.
+    pub saturated_time_s: f64,
+    /// Time during which speed-preserving actuation was limited by geometry, s.
+    pub geometry_limited_time_s: f64,
+    /// Largest correction of the velocity made after a step to keep it in
+    /// the speed and vertical-rate envelope (an O(dt²) integration effect),
+    /// units/s.
+    pub max_envelope_correction: f64,
 }
 
 /// Metrics of one unordered pair over the run, from the separation at every
@@ -164,10 +188,10 @@ fn status_from_name(s: &str) -> Option<ThreatStatus> {
 
 /// Columns of a vehicle time-series CSV.
 pub const VEHICLE_COLUMNS: &str =
-    "t_s,x,y,z,vx,vy,vz,speed,ax,ay,az,accel,u_rad_s,target,control_cost,accel_cost";
+    "t_s,x,y,z,vx,vy,vz,speed,ax,ay,az,accel,u_rad_s,target,control_cost,accel_cost,cmd_ax,cmd_ay,cmd_az,saturation,limit_flags,geometry_limited";
 
 /// Columns of a pair time-series CSV.
-pub const PAIR_COLUMNS: &str = "t_s,rx,ry,rz,vx,vy,vz,ax,ay,az,distance,speed,radial_speed,tangential_speed,accel,etc_s,encounter_angle_rad,encounter_angle_rate_rad_s,miss_angle_rad,to_evade_angle_rad,miss_distance,threat_state,u_rad_s,threat,status";
+pub const PAIR_COLUMNS: &str = "t_s,rx,ry,rz,vx,vy,vz,ax,ay,az,distance,speed,radial_speed,tangential_speed,accel,etc_s,encounter_angle_rad,encounter_angle_rate_rad_s,miss_angle_rad,to_evade_angle_rad,miss_distance,threat_state,u_rad_s,threat,status,est_rx,est_ry,est_rz,est_vx,est_vy,est_vz,est_position_std,track_status";
 
 fn num(x: f64) -> String {
     if x.is_finite() {
@@ -200,7 +224,7 @@ pub fn write_vehicle_csv<W: Write>(
             .unwrap_or("");
         writeln!(
             w,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             num(s.t),
             num(p.x),
             num(p.y),
@@ -216,7 +240,13 @@ pub fn write_vehicle_csv<W: Write>(
             num(s.rate),
             target,
             num(s.control_cost),
-            num(s.accel_cost)
+            num(s.accel_cost),
+            num(s.commanded_acceleration.x),
+            num(s.commanded_acceleration.y),
+            num(s.commanded_acceleration.z),
+            num(s.saturation),
+            s.limits.0,
+            s.geometry_limited as u8
         )?;
     }
     Ok(())
@@ -231,7 +261,7 @@ pub fn write_pair_csv<W: Write>(mut w: W, series: &[PairSample]) -> io::Result<(
         let a = s.relative_acceleration;
         writeln!(
             w,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             num(s.t),
             num(r.x),
             num(r.y),
@@ -256,10 +286,52 @@ pub fn write_pair_csv<W: Write>(mut w: W, series: &[PairSample]) -> io::Result<(
             num(s.threat_state),
             num(s.rate),
             s.threat as u8,
-            status_name(s.status)
+            status_name(s.status),
+            track_fields(s.track.as_ref())
         )?;
     }
     Ok(())
+}
+
+/// Name of a track status in outputs.
+pub fn track_status_name(s: TrackStatus) -> &'static str {
+    match s {
+        TrackStatus::Empty => "empty",
+        TrackStatus::Initialised => "initialised",
+        TrackStatus::Updated => "updated",
+        TrackStatus::RejectedNonFinite => "rejected-non-finite",
+        TrackStatus::RejectedSingular => "rejected-singular",
+    }
+}
+
+fn track_status_from_name(s: &str) -> Option<TrackStatus> {
+    [
+        TrackStatus::Empty,
+        TrackStatus::Initialised,
+        TrackStatus::Updated,
+        TrackStatus::RejectedNonFinite,
+        TrackStatus::RejectedSingular,
+    ]
+    .into_iter()
+    .find(|t| track_status_name(*t) == s)
+}
+
+/// The eight track columns of a pair row (empty without a sensor).
+fn track_fields(t: Option<&TrackSnapshot>) -> String {
+    let Some(t) = t else {
+        return ",,,,,,,".into();
+    };
+    let v = |x: Option<DVec3>| match x {
+        Some(v) => format!("{},{},{}", num(v.x), num(v.y), num(v.z)),
+        None => ",,".into(),
+    };
+    format!(
+        "{},{},{},{}",
+        v(t.relative_position),
+        v(t.relative_velocity),
+        num(t.position_std),
+        track_status_name(t.status)
+    )
 }
 
 /// An error reading a saved time series back. Occurs when a CSV file is not
@@ -341,6 +413,13 @@ pub fn read_vehicle_csv<R: BufRead>(
             target: names.iter().position(|n| n == f[13]),
             control_cost: g(14)?,
             accel_cost: g(15)?,
+            commanded_acceleration: DVec3::new(g(16)?, g(17)?, g(18)?),
+            saturation: g(19)?,
+            limits: LimitFlags(f[20].parse().map_err(|_| ReadError::Format {
+                line: at,
+                message: format!("column limit_flags: not a flag set: {:?}", f[20]),
+            })?),
+            geometry_limited: f[21] == "1",
         });
     }
     Ok(out)
@@ -379,6 +458,26 @@ pub fn read_pair_csv<R: BufRead>(r: R) -> Result<Vec<PairSample>, ReadError> {
                 line: at,
                 message: format!("unknown status {:?}", f[24]),
             })?,
+            track: if f[32].is_empty() {
+                None
+            } else {
+                let v = |i: usize| -> Result<Option<DVec3>, ReadError> {
+                    Ok(if f[i].is_empty() {
+                        None
+                    } else {
+                        Some(DVec3::new(g(i)?, g(i + 1)?, g(i + 2)?))
+                    })
+                };
+                Some(TrackSnapshot {
+                    status: track_status_from_name(f[32]).ok_or_else(|| ReadError::Format {
+                        line: at,
+                        message: format!("unknown track status {:?}", f[32]),
+                    })?,
+                    relative_position: v(25)?,
+                    relative_velocity: v(28)?,
+                    position_std: g(31)?,
+                })
+            },
         });
     }
     Ok(out)

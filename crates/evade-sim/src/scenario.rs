@@ -4,6 +4,8 @@
 //! Every convention of the model is a named option here with the SPEC's
 //! default, so a scenario file that leaves them out reproduces the paper.
 
+use crate::sensor::SensorSpec;
+use crate::vehicle::{ControlLoop, Preset, VehicleLimits};
 use evade_core::{Actuation, DVec3, DegenerateTurn, EvasionZone, LawOptions};
 use serde::{Deserialize, Deserializer};
 use thiserror::Error;
@@ -79,6 +81,33 @@ pub struct VehicleSpec {
     pub gain: f64,
     /// Actuation mode of this vehicle; default relative.
     pub actuation: Actuation,
+    /// Physical limits ([`crate::vehicle`]); `None` (default): unlimited, as
+    /// in the paper.
+    pub limits: Option<VehicleLimits>,
+    /// This vehicle's own sampled controller with latency; `None` (default):
+    /// the scenario's [`SimConfig::controller`].
+    pub control: Option<ControlLoop>,
+    /// Onboard sensor and trackers ([`crate::sensor`]); `None` (default): the
+    /// law sees the true state of every other vehicle.
+    pub sensor: Option<SensorSpec>,
+}
+
+impl VehicleSpec {
+    /// A vehicle with the given state and gain, relative actuation, no
+    /// limits, no own controller, no sensor.
+    pub fn new(name: &str, radius: f64, position: DVec3, velocity: DVec3, gain: f64) -> Self {
+        Self {
+            name: name.to_string(),
+            radius,
+            position,
+            velocity,
+            gain,
+            actuation: Actuation::Relative,
+            limits: None,
+            control: None,
+            sensor: None,
+        }
+    }
 }
 
 /// Options of the law shared by every vehicle of a scenario (SPEC §6).
@@ -148,6 +177,9 @@ pub struct SimConfig {
     /// on either side; default 1e-6. Hits (d < r_a + r_b) use no allowance.
     /// The raw `min_separation` is always reported.
     pub violation_tolerance: f64,
+    /// Seed of the sensor noise; vehicle i draws from stream i of it
+    /// ([`crate::rng::Rng::stream`]). Default 0.
+    pub seed: u64,
 }
 
 impl Default for SimConfig {
@@ -158,6 +190,7 @@ impl Default for SimConfig {
             sample_period: 0.01,
             controller: ControllerTiming::EveryStage,
             violation_tolerance: 1e-6,
+            seed: 0,
         }
     }
 }
@@ -237,6 +270,37 @@ impl Scenario {
                     ));
                 }
             }
+            if let Some(l) = &v.limits {
+                l.validate()
+                    .map_err(|(k, m)| ScenarioError::invalid(f(&format!("limits.{k}")), m))?;
+                if let Some(why) = l.envelope_violation(v.velocity) {
+                    return Err(ScenarioError::invalid(
+                        f("velocity"),
+                        format!("outside the vehicle's limits: {why}"),
+                    ));
+                }
+            }
+            if let Some(c) = &v.control {
+                positive(&f("control_period"), c.period_s)?;
+                if c.period_s < s.dt {
+                    return Err(ScenarioError::invalid(
+                        f("control_period"),
+                        format!("must be at least dt = {}", s.dt),
+                    ));
+                }
+                non_negative(&f("latency"), c.latency_s)?;
+            }
+            if let Some(sensor) = &v.sensor {
+                sensor
+                    .validate()
+                    .map_err(|(k, m)| ScenarioError::invalid(f(&format!("sensor.{k}")), m))?;
+                if sensor.period_s < s.dt {
+                    return Err(ScenarioError::invalid(
+                        f("sensor.period"),
+                        format!("must be at least dt = {}", s.dt),
+                    ));
+                }
+            }
             if let Some(j) = self.vehicles[..i].iter().position(|o| o.name == v.name) {
                 return Err(ScenarioError::invalid(
                     f("name"),
@@ -255,8 +319,8 @@ impl Scenario {
         let line_of =
             |offset: usize| Some(text[..offset.min(text.len())].matches('\n').count() + 1);
         let scenario = file.into_scenario();
-        match scenario.validate() {
-            Ok(()) => Ok(scenario),
+        match scenario.and_then(|s| s.validate().map(|()| s)) {
+            Ok(scenario) => Ok(scenario),
             Err(ScenarioError::Invalid {
                 field,
                 message,
@@ -292,6 +356,9 @@ impl Scenario {
             "violation_tolerance = {:?}",
             self.sim.violation_tolerance
         );
+        if self.sim.seed != 0 {
+            let _ = writeln!(s, "seed = {}", self.sim.seed);
+        }
         let _ = writeln!(s, "\n[law]");
         let _ = writeln!(s, "clearance = {:?}", self.law.clearance);
         match self.law.zone {
@@ -323,6 +390,38 @@ impl Scenario {
             let _ = writeln!(s, "actuation = \"{name}\"");
             if let Some(e) = eff {
                 let _ = writeln!(s, "min_efficiency = {e:?}");
+            }
+            if let Some(c) = &v.control {
+                let _ = writeln!(s, "control_period = {:?}", c.period_s);
+                let _ = writeln!(s, "latency = {:?}", c.latency_s);
+            }
+            let field = |s: &mut String, k: &str, x: f64| {
+                if x.is_finite() {
+                    let _ = writeln!(s, "{k} = {x:?}");
+                }
+            };
+            if let Some(l) = &v.limits {
+                let _ = writeln!(s, "\n[vehicle.limits]");
+                field(&mut s, "max_acceleration", l.max_acceleration);
+                field(&mut s, "max_turn_rate", l.max_turn_rate);
+                field(&mut s, "min_speed", l.min_speed);
+                field(&mut s, "max_speed", l.max_speed);
+                field(&mut s, "max_climb_rate", l.max_climb_rate);
+                field(&mut s, "max_descent_rate", l.max_descent_rate);
+            }
+            if let Some(z) = &v.sensor {
+                let _ = writeln!(s, "\n[vehicle.sensor]");
+                field(&mut s, "range", z.range_m);
+                field(&mut s, "fov_half_angle_deg", z.fov_half_angle_deg);
+                field(&mut s, "range_std", z.range_std);
+                field(&mut s, "bearing_std_deg", z.bearing_std_deg);
+                field(&mut s, "elevation_std_deg", z.elevation_std_deg);
+                field(&mut s, "dropout", z.dropout);
+                field(&mut s, "latency", z.latency_s);
+                field(&mut s, "period", z.period_s);
+                field(&mut s, "process_noise", z.process_noise);
+                field(&mut s, "initial_velocity_std", z.initial_velocity_std);
+                field(&mut s, "track_timeout", z.track_timeout_s);
             }
         }
         s
@@ -386,6 +485,32 @@ fn finite3(field: &str, v: DVec3) -> Result<(), ScenarioError> {
 /// table header); `section.key` → that key in `[section]`.
 fn locate(text: &str, field: &str) -> Option<usize> {
     let (head, key) = field.split_once('.').unwrap_or((field, ""));
+    if let (Some((table, _)), Some((sub, subkey))) = (head.split_once('['), key.split_once('.')) {
+        // `vehicle[i].limits.key`: the `[vehicle.limits]` table of the i-th vehicle.
+        let start = locate(text, head)?;
+        let header = format!("[{table}.{sub}]");
+        let array = format!("[[{table}]]");
+        let mut o = start;
+        let mut found = None;
+        for (k, line) in text[start..].split_inclusive('\n').enumerate() {
+            let t = line.trim();
+            if k > 0 && t.starts_with(&array) {
+                break;
+            }
+            if t.starts_with(&header) {
+                found = Some(o);
+            } else if found.is_some() && t.starts_with('[') {
+                break;
+            } else if found.is_some()
+                && t.starts_with(subkey)
+                && t[subkey.len()..].trim_start().starts_with('=')
+            {
+                return Some(o);
+            }
+            o += line.len();
+        }
+        return found.or(Some(start));
+    }
     let mut offset = 0;
     let mut start: Option<usize> = None;
     let mut end = text.len();
@@ -478,6 +603,8 @@ struct SimulationFile {
     control_period: Option<f64>,
     #[serde(default, deserialize_with = "finite_opt")]
     violation_tolerance: Option<f64>,
+    #[serde(default)]
+    seed: Option<u64>,
 }
 
 #[derive(Deserialize, Default)]
@@ -539,10 +666,108 @@ struct VehicleFile {
     actuation: ActuationFile,
     #[serde(default, deserialize_with = "finite_opt")]
     min_efficiency: Option<f64>,
+    #[serde(default, deserialize_with = "finite_opt")]
+    control_period: Option<f64>,
+    #[serde(default, deserialize_with = "finite_opt")]
+    latency: Option<f64>,
+    #[serde(default)]
+    limits: Option<LimitsFile>,
+    #[serde(default)]
+    sensor: Option<SensorFile>,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "kebab-case")]
+enum PresetFile {
+    Multirotor,
+    FixedWing,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LimitsFile {
+    #[serde(default)]
+    preset: Option<PresetFile>,
+    #[serde(default, deserialize_with = "finite_opt")]
+    max_acceleration: Option<f64>,
+    #[serde(default, deserialize_with = "finite_opt")]
+    max_turn_rate: Option<f64>,
+    #[serde(default, deserialize_with = "finite_opt")]
+    min_speed: Option<f64>,
+    #[serde(default, deserialize_with = "finite_opt")]
+    max_speed: Option<f64>,
+    #[serde(default, deserialize_with = "finite_opt")]
+    max_climb_rate: Option<f64>,
+    #[serde(default, deserialize_with = "finite_opt")]
+    max_descent_rate: Option<f64>,
+}
+
+impl LimitsFile {
+    fn into_limits(self) -> VehicleLimits {
+        let base = match self.preset {
+            None => VehicleLimits::UNLIMITED,
+            Some(PresetFile::Multirotor) => Preset::Multirotor.limits(),
+            Some(PresetFile::FixedWing) => Preset::FixedWing.limits(),
+        };
+        VehicleLimits {
+            max_acceleration: self.max_acceleration.unwrap_or(base.max_acceleration),
+            max_turn_rate: self.max_turn_rate.unwrap_or(base.max_turn_rate),
+            min_speed: self.min_speed.unwrap_or(base.min_speed),
+            max_speed: self.max_speed.unwrap_or(base.max_speed),
+            max_climb_rate: self.max_climb_rate.unwrap_or(base.max_climb_rate),
+            max_descent_rate: self.max_descent_rate.unwrap_or(base.max_descent_rate),
+        }
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SensorFile {
+    #[serde(default, deserialize_with = "finite_opt")]
+    range: Option<f64>,
+    #[serde(default, deserialize_with = "finite_opt")]
+    fov_half_angle_deg: Option<f64>,
+    #[serde(default, deserialize_with = "finite_opt")]
+    range_std: Option<f64>,
+    #[serde(default, deserialize_with = "finite_opt")]
+    bearing_std_deg: Option<f64>,
+    #[serde(default, deserialize_with = "finite_opt")]
+    elevation_std_deg: Option<f64>,
+    #[serde(default, deserialize_with = "finite_opt")]
+    dropout: Option<f64>,
+    #[serde(default, deserialize_with = "finite_opt")]
+    latency: Option<f64>,
+    #[serde(default, deserialize_with = "finite_opt")]
+    period: Option<f64>,
+    #[serde(default, deserialize_with = "finite_opt")]
+    process_noise: Option<f64>,
+    #[serde(default, deserialize_with = "finite_opt")]
+    initial_velocity_std: Option<f64>,
+    #[serde(default, deserialize_with = "finite_opt")]
+    track_timeout: Option<f64>,
+}
+
+impl SensorFile {
+    fn into_spec(self) -> SensorSpec {
+        let d = SensorSpec::default();
+        SensorSpec {
+            range_m: self.range.unwrap_or(d.range_m),
+            fov_half_angle_deg: self.fov_half_angle_deg.unwrap_or(d.fov_half_angle_deg),
+            range_std: self.range_std.unwrap_or(d.range_std),
+            bearing_std_deg: self.bearing_std_deg.unwrap_or(d.bearing_std_deg),
+            elevation_std_deg: self.elevation_std_deg.unwrap_or(d.elevation_std_deg),
+            dropout: self.dropout.unwrap_or(d.dropout),
+            latency_s: self.latency.unwrap_or(d.latency_s),
+            period_s: self.period.unwrap_or(d.period_s),
+            process_noise: self.process_noise.unwrap_or(d.process_noise),
+            initial_velocity_std: self.initial_velocity_std.unwrap_or(d.initial_velocity_std),
+            track_timeout_s: self.track_timeout.unwrap_or(d.track_timeout_s),
+        }
+    }
 }
 
 impl ScenarioFile {
-    fn into_scenario(self) -> Scenario {
+    fn into_scenario(self) -> Result<Scenario, ScenarioError> {
         let sim_default = SimConfig::default();
         let law_default = LawConfig::default();
         let sim = SimConfig {
@@ -560,6 +785,7 @@ impl ScenarioFile {
                 .simulation
                 .violation_tolerance
                 .unwrap_or(sim_default.violation_tolerance),
+            seed: self.simulation.seed.unwrap_or(sim_default.seed),
         };
         let zone = match (self.law.zone_radius, self.law.zone_factor) {
             (Some(r), _) => EvasionZone::Radius(r),
@@ -582,10 +808,28 @@ impl ScenarioFile {
                 None | Some(MultiFile::GreatestThreat) => MultiIntruderRule::GreatestThreat,
             },
         };
-        let vehicles = self
-            .vehicles
-            .into_iter()
-            .map(|v| VehicleSpec {
+        let mut vehicles = Vec::new();
+        for (i, v) in self.vehicles.into_iter().enumerate() {
+            let control = match (v.control_period, v.latency) {
+                (Some(p), l) => Some(ControlLoop {
+                    period_s: p,
+                    latency_s: l.unwrap_or(0.0),
+                }),
+                (None, None) => None,
+                (None, Some(l)) => match sim.controller {
+                    ControllerTiming::Sampled { period_s } => Some(ControlLoop {
+                        period_s,
+                        latency_s: l,
+                    }),
+                    ControllerTiming::EveryStage => {
+                        return Err(ScenarioError::invalid(
+                            format!("vehicle[{i}].latency"),
+                            "needs a control period (vehicle control_period or simulation.control_period)",
+                        ))
+                    }
+                },
+            };
+            vehicles.push(VehicleSpec {
                 name: v.name,
                 radius: v.radius,
                 position: v.position,
@@ -598,15 +842,18 @@ impl ScenarioFile {
                         min_efficiency: v.min_efficiency.unwrap_or(0.1),
                     },
                 },
-            })
-            .collect();
-        Scenario {
+                limits: v.limits.map(LimitsFile::into_limits),
+                control,
+                sensor: v.sensor.map(SensorFile::into_spec),
+            });
+        }
+        Ok(Scenario {
             name: self.name,
             description: self.description,
             vehicles,
             law,
             sim,
-        }
+        })
     }
 }
 

@@ -2,10 +2,14 @@
 //! fixed-step RK4 (SPEC §8), the law evaluated at every stage or sampled.
 
 use crate::record::{PairMetrics, PairSample, Run, VehicleMetrics, VehicleSample};
+use crate::rng::Rng;
 use crate::scenario::{ControllerTiming, Scenario, ScenarioError};
+use crate::sensor::Onboard;
+use crate::vehicle::{saturate, LimitFlags, Saturated, VehicleLimits};
 use evade_core::energy::encounter_angle_rate;
 use evade_core::math::angle_between;
 use evade_core::{command, select_priority, Body, Command, CommandStatus, DVec3, LawOptions};
+use std::collections::VecDeque;
 
 /// The command a vehicle applies at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -21,7 +25,8 @@ pub struct Applied {
 }
 
 impl Applied {
-    const NONE: Self = Self {
+    /// No command.
+    pub const NONE: Self = Self {
         acceleration: DVec3::ZERO,
         rate: 0.0,
         target: None,
@@ -54,6 +59,64 @@ pub fn evaluate_law(bodies: &[Body], options: &[LawOptions], out: &mut [Applied]
     }
 }
 
+/// The command of vehicle `i` at one instant against the intruders it
+/// perceives: the true `states` of the others without a sensor, else what
+/// its sensor and trackers give at time `t` ([`Onboard::perceive`]).
+fn law_for(
+    i: usize,
+    states: &[Body],
+    options: &LawOptions,
+    onboard: Option<&Onboard>,
+    t: f64,
+    scratch: &mut Vec<(usize, Body)>,
+) -> Applied {
+    if options.gain == 0.0 {
+        return Applied::NONE;
+    }
+    let own = &states[i];
+    let (index, command) = match onboard {
+        None => {
+            let others = states
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j != i)
+                .map(|(_, b)| b);
+            let Some(p) = select_priority(own, others, options) else {
+                return Applied::NONE;
+            };
+            let j = if p.index >= i { p.index + 1 } else { p.index };
+            (j, p.command)
+        }
+        Some(o) => {
+            scratch.clear();
+            for (j, truth) in states.iter().enumerate() {
+                if j != i {
+                    if let Some(b) = o.perceive(j, t, own, truth) {
+                        scratch.push((j, b));
+                    }
+                }
+            }
+            let Some(p) = select_priority(own, scratch.iter().map(|(_, b)| b), options) else {
+                return Applied::NONE;
+            };
+            (scratch[p.index].0, p.command)
+        }
+    };
+    Applied {
+        acceleration: command.acceleration,
+        rate: command.rate,
+        target: Some(index),
+        status: Some(command.status),
+    }
+}
+
+/// When one vehicle's law is evaluated, in steps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Timing {
+    EveryStage,
+    Sampled { every: u64, latency: u64 },
+}
+
 /// Runs a scenario to its end and returns the recorded run.
 pub fn simulate(scenario: &Scenario) -> Result<Run, ScenarioError> {
     scenario.validate()?;
@@ -70,8 +133,19 @@ pub struct Simulator {
     initial_velocity: Vec<DVec3>,
     control_cost: Vec<f64>,
     accel_cost: Vec<f64>,
-    applied: Vec<Applied>,
+    /// The law's output at the current stage.
+    commanded: Vec<Applied>,
+    /// What the vehicles fly at the current stage (after their limits).
+    flown: Vec<Saturated>,
     held: Vec<Applied>,
+    delay: Vec<VecDeque<(u64, Applied)>>,
+    timing: Vec<Timing>,
+    limits: Vec<Option<VehicleLimits>>,
+    onboard: Vec<Option<Onboard>>,
+    scratch: Vec<(usize, Body)>,
+    saturated_steps: Vec<u64>,
+    geometry_steps: Vec<u64>,
+    max_correction: Vec<f64>,
     // RK4 scratch
     stage: Vec<Body>,
     k_pos: [Vec<DVec3>; 4],
@@ -81,7 +155,6 @@ pub struct Simulator {
     step: u64,
     steps_total: u64,
     sample_every: u64,
-    control_every: Option<u64>,
     vehicles: Vec<Vec<VehicleSample>>,
     pairs: Vec<(usize, usize, Vec<PairSample>)>,
     pair_metrics: Vec<PairMetrics>,
@@ -90,6 +163,13 @@ pub struct Simulator {
 fn steps_in(period: f64, dt: f64) -> u64 {
     ((period / dt).round() as u64).max(1)
 }
+
+const UNSATURATED: Saturated = Saturated {
+    acceleration: DVec3::ZERO,
+    scale: 1.0,
+    fraction: 1.0,
+    flags: LimitFlags(0),
+};
 
 impl Simulator {
     /// A simulator at t = 0 (the scenario must be valid).
@@ -129,6 +209,38 @@ impl Simulator {
                 }
             }
         }
+        let timing = scenario
+            .vehicles
+            .iter()
+            .map(|v| match (v.control, scenario.sim.controller) {
+                (Some(c), _) => Timing::Sampled {
+                    every: steps_in(c.period_s, dt),
+                    latency: (c.latency_s / dt).round() as u64,
+                },
+                (None, ControllerTiming::Sampled { period_s }) => Timing::Sampled {
+                    every: steps_in(period_s, dt),
+                    latency: 0,
+                },
+                (None, ControllerTiming::EveryStage) => Timing::EveryStage,
+            })
+            .collect();
+        let onboard = scenario
+            .vehicles
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                v.sensor.map(|spec| {
+                    Onboard::new(
+                        spec,
+                        i,
+                        n,
+                        Rng::stream(scenario.sim.seed, i as u64),
+                        dt,
+                        v.velocity,
+                    )
+                })
+            })
+            .collect();
         let zeros3 = || vec![DVec3::ZERO; n];
         let zeros = || vec![0.0; n];
         Self {
@@ -139,8 +251,17 @@ impl Simulator {
             bodies,
             control_cost: zeros(),
             accel_cost: zeros(),
-            applied: vec![Applied::NONE; n],
+            commanded: vec![Applied::NONE; n],
+            flown: vec![UNSATURATED; n],
             held: vec![Applied::NONE; n],
+            delay: vec![VecDeque::new(); n],
+            timing,
+            limits: scenario.vehicles.iter().map(|v| v.limits).collect(),
+            onboard,
+            scratch: Vec::with_capacity(n),
+            saturated_steps: vec![0; n],
+            geometry_steps: vec![0; n],
+            max_correction: zeros(),
             k_pos: [zeros3(), zeros3(), zeros3(), zeros3()],
             k_vel: [zeros3(), zeros3(), zeros3(), zeros3()],
             k_u2: [zeros(), zeros(), zeros(), zeros()],
@@ -148,10 +269,6 @@ impl Simulator {
             step: 0,
             steps_total: (scenario.sim.t_end / dt).round() as u64,
             sample_every: steps_in(scenario.sim.sample_period, dt),
-            control_every: match scenario.sim.controller {
-                ControllerTiming::EveryStage => None,
-                ControllerTiming::Sampled { period_s } => Some(steps_in(period_s, dt)),
-            },
             vehicles: vec![Vec::new(); n],
             pairs,
             pair_metrics,
@@ -168,6 +285,23 @@ impl Simulator {
         &self.bodies
     }
 
+    /// What each vehicle flew at the first stage of the last step: the
+    /// acceleration after its limits, and which limits acted.
+    pub fn flown(&self) -> &[Saturated] {
+        &self.flown
+    }
+
+    /// The law's command of each vehicle at the first stage of the last step
+    /// (before the vehicle's limits).
+    pub fn commanded(&self) -> &[Applied] {
+        &self.commanded
+    }
+
+    /// Vehicle `i`'s onboard sensing, if it has a sensor.
+    pub fn onboard(&self, i: usize) -> Option<&Onboard> {
+        self.onboard.get(i).and_then(Option::as_ref)
+    }
+
     /// Runs every remaining step.
     pub fn run(&mut self) {
         while self.step < self.steps_total {
@@ -177,26 +311,65 @@ impl Simulator {
         self.observe(true);
     }
 
-    /// The law's output at a stage state: fresh at every stage, or the held one.
+    /// The law's output and what the vehicles fly at a stage state: fresh at
+    /// every stage, or the held one.
     fn law_at(&mut self, stage_index: usize) {
-        match self.control_every {
-            None => {
-                let (bodies, applied) = if stage_index == 0 {
-                    (&self.bodies, &mut self.applied)
-                } else {
-                    (&self.stage, &mut self.applied)
-                };
-                evaluate_law(bodies, &self.options, applied);
-            }
-            Some(_) => self.applied.copy_from_slice(&self.held),
+        const C: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
+        let t = self.time() + C[stage_index] * self.scenario.sim.dt;
+        let states = if stage_index == 0 {
+            &self.bodies
+        } else {
+            &self.stage
+        };
+        for i in 0..states.len() {
+            self.commanded[i] = match self.timing[i] {
+                Timing::EveryStage => law_for(
+                    i,
+                    states,
+                    &self.options[i],
+                    self.onboard[i].as_ref(),
+                    t,
+                    &mut self.scratch,
+                ),
+                Timing::Sampled { .. } => self.held[i],
+            };
+            let a = self.commanded[i].acceleration;
+            self.flown[i] = match &self.limits[i] {
+                None => Saturated {
+                    acceleration: a,
+                    ..UNSATURATED
+                },
+                Some(l) => saturate(l, states[i].velocity, a),
+            };
         }
     }
 
     /// One RK4 step of dt.
     pub fn advance(&mut self) {
-        if let Some(every) = self.control_every {
-            if self.step % every == 0 {
-                evaluate_law(&self.bodies, &self.options, &mut self.held);
+        let t = self.time();
+        for o in self.onboard.iter_mut().flatten() {
+            o.sense(self.step, t, &self.bodies);
+        }
+        for i in 0..self.bodies.len() {
+            if let Timing::Sampled { every, latency } = self.timing[i] {
+                if self.step % every == 0 {
+                    let a = law_for(
+                        i,
+                        &self.bodies,
+                        &self.options[i],
+                        self.onboard[i].as_ref(),
+                        t,
+                        &mut self.scratch,
+                    );
+                    self.delay[i].push_back((self.step + latency, a));
+                }
+                while let Some(&(due, a)) = self.delay[i].front() {
+                    if due > self.step {
+                        break;
+                    }
+                    self.held[i] = a;
+                    self.delay[i].pop_front();
+                }
             }
         }
         let dt = self.scenario.sim.dt;
@@ -217,6 +390,14 @@ impl Simulator {
             self.law_at(s);
             if s == 0 {
                 self.observe(false);
+                for i in 0..n {
+                    if self.flown[i].is_saturated() {
+                        self.saturated_steps[i] += 1;
+                    }
+                    if self.commanded[i].status == Some(CommandStatus::GeometryLimited) {
+                        self.geometry_steps[i] += 1;
+                    }
+                }
             }
             for i in 0..n {
                 let v = if s == 0 {
@@ -224,11 +405,12 @@ impl Simulator {
                 } else {
                     self.stage[i].velocity
                 };
-                let a = self.applied[i];
+                let a = self.flown[i].acceleration;
+                let u = self.commanded[i].rate;
                 self.k_pos[s][i] = v;
-                self.k_vel[s][i] = a.acceleration;
-                self.k_u2[s][i] = a.rate * a.rate;
-                self.k_a2[s][i] = a.acceleration.length_squared();
+                self.k_vel[s][i] = a;
+                self.k_u2[s][i] = u * u;
+                self.k_a2[s][i] = a.length_squared();
             }
         }
         for i in 0..n {
@@ -240,12 +422,21 @@ impl Simulator {
             self.bodies[i].velocity += w(&self.k_vel);
             self.control_cost[i] += ws(&self.k_u2);
             self.accel_cost[i] += ws(&self.k_a2);
+            if let Some(l) = &self.limits[i] {
+                let v = self.bodies[i].velocity;
+                let p = l.project_velocity(v);
+                if p != v {
+                    self.max_correction[i] = self.max_correction[i].max((p - v).length());
+                    self.bodies[i].velocity = p;
+                }
+            }
         }
         self.step += 1;
     }
 
     /// Separation metrics at every step; time series at every sample. Reads
-    /// the command of this instant from `self.applied` (stage 0).
+    /// the command of this instant from `self.commanded` and `self.flown`
+    /// (stage 0).
     fn observe(&mut self, last: bool) {
         let t = self.time();
         let n = self.bodies.len();
@@ -266,7 +457,8 @@ impl Simulator {
         }
         let sample = last || self.step % self.sample_every == 0;
         // The command at this instant (the one applied at the first stage).
-        let now = &self.applied;
+        let now = &self.commanded;
+        let flown = &self.flown;
         let mut k = 0;
         for i in 0..n {
             for j in (i + 1)..n {
@@ -288,18 +480,22 @@ impl Simulator {
                 t,
                 position: b.position,
                 velocity: b.velocity,
-                acceleration: now[i].acceleration,
+                acceleration: flown[i].acceleration,
                 rate: now[i].rate,
                 target: now[i].target,
                 control_cost: self.control_cost[i],
                 accel_cost: self.accel_cost[i],
+                commanded_acceleration: now[i].acceleration,
+                saturation: flown[i].fraction,
+                limits: flown[i].flags,
+                geometry_limited: now[i].status == Some(CommandStatus::GeometryLimited),
             });
         }
         for (i, j, series) in self.pairs.iter_mut() {
             let (i, j) = (*i, *j);
             let c: Command = command(&self.bodies[i], &self.bodies[j], &self.options[i]);
             let s = c.assessment;
-            let rel_accel = now[i].acceleration - now[j].acceleration;
+            let rel_accel = flown[i].acceleration - flown[j].acceleration;
             series.push(PairSample {
                 t,
                 relative_position: s.relative.position,
@@ -326,6 +522,9 @@ impl Simulator {
                 },
                 threat: s.needs_action(),
                 status: s.status,
+                track: self.onboard[i]
+                    .as_ref()
+                    .map(|o| o.snapshot(j, t, &self.bodies[i], &self.bodies[j])),
             });
         }
     }
@@ -352,6 +551,9 @@ impl Simulator {
                     control_cost: self.control_cost[i],
                     accel_cost: self.accel_cost[i],
                     final_speed: v1.length(),
+                    saturated_time_s: self.saturated_steps[i] as f64 * self.scenario.sim.dt,
+                    geometry_limited_time_s: self.geometry_steps[i] as f64 * self.scenario.sim.dt,
+                    max_envelope_correction: self.max_correction[i],
                 }
             })
             .collect();

@@ -1,0 +1,547 @@
+//! Tracking one intruder in the relative frame: a constant-velocity extended
+//! Kalman filter on the spherical measurement (range, bearing, elevation).
+//!
+//! State (6D): the line of sight s = p_B − p_A (the intruder's position
+//! relative to the own vehicle, world-aligned axes, m) and its rate
+//! ṡ = v_B − v_A (m/s). The intruder is modelled as moving at constant
+//! velocity disturbed by white acceleration noise of spectral density q
+//! (m²/s³); the own vehicle's motion is known exactly from its navigation, so
+//! the prediction from t₀ to t₁ takes it into account:
+//!
+//! s(t₁) = s(t₀) + ṡ(t₀)·Δt − (p_A(t₁) − p_A(t₀) − v_A(t₀)·Δt),
+//! ṡ(t₁) = ṡ(t₀) − (v_A(t₁) − v_A(t₀)),
+//!
+//! which is exactly "the intruder keeps its velocity", written in the
+//! relative frame. The covariance is propagated with F = [[I, Δt·I], [0, I]]
+//! and Q = q·[[Δt³/3·I, Δt²/2·I], [Δt²/2·I, Δt·I]].
+//!
+//! The measurement is z = (ρ, β, ε): range |s|, bearing β = atan2(s_x, s_y)
+//! (clockwise from north, x east, y north), elevation ε = atan2(s_z, |s_xy|),
+//! with independent Gaussian noise. The update is the EKF's, in Joseph form,
+//! with the bearing innovation wrapped to (−π, π]. A track starts from its
+//! first measurement converted to Cartesian coordinates, with the linearised
+//! covariance J·R·Jᵀ, and a zero relative velocity of standard deviation
+//! `initial_velocity_std` per axis.
+//!
+//! The 6×6 algebra is a few dozen lines of fixed-size arrays below, rather
+//! than a linear-algebra crate: the filter needs products, a transpose and one
+//! 3×3 inverse, and fixed arrays keep the code allocation-free and its results
+//! bit-reproducible.
+
+use evade_core::DVec3;
+
+/// A fixed-size matrix, row-major.
+pub type Mat<const R: usize, const C: usize> = [[f64; C]; R];
+
+fn mul<const A: usize, const B: usize, const C: usize>(x: &Mat<A, B>, y: &Mat<B, C>) -> Mat<A, C> {
+    let mut out = [[0.0; C]; A];
+    for i in 0..A {
+        for j in 0..C {
+            let mut acc = 0.0;
+            for k in 0..B {
+                acc += x[i][k] * y[k][j];
+            }
+            out[i][j] = acc;
+        }
+    }
+    out
+}
+
+fn transpose<const A: usize, const B: usize>(x: &Mat<A, B>) -> Mat<B, A> {
+    let mut out = [[0.0; A]; B];
+    for i in 0..A {
+        for j in 0..B {
+            out[j][i] = x[i][j];
+        }
+    }
+    out
+}
+
+fn add<const A: usize, const B: usize>(x: &Mat<A, B>, y: &Mat<A, B>) -> Mat<A, B> {
+    let mut out = *x;
+    for i in 0..A {
+        for j in 0..B {
+            out[i][j] += y[i][j];
+        }
+    }
+    out
+}
+
+fn symmetrise(p: &mut Mat<6, 6>) {
+    for i in 0..6 {
+        for j in (i + 1)..6 {
+            let m = 0.5 * (p[i][j] + p[j][i]);
+            p[i][j] = m;
+            p[j][i] = m;
+        }
+    }
+}
+
+/// Inverse of a 3×3 matrix by cofactors; `None` when singular or not finite.
+pub fn inverse3(m: &Mat<3, 3>) -> Option<Mat<3, 3>> {
+    let c =
+        |r0: usize, r1: usize, c0: usize, c1: usize| m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0];
+    let cof = [
+        [c(1, 2, 1, 2), -c(1, 2, 0, 2), c(1, 2, 0, 1)],
+        [-c(0, 2, 1, 2), c(0, 2, 0, 2), -c(0, 2, 0, 1)],
+        [c(0, 1, 1, 2), -c(0, 1, 0, 2), c(0, 1, 0, 1)],
+    ];
+    let det = m[0][0] * cof[0][0] + m[0][1] * cof[0][1] + m[0][2] * cof[0][2];
+    let scale = m.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
+    if !(det.is_finite() && det.abs() > 1e-300 && det.abs() > 1e-15 * scale * scale * scale) {
+        return None;
+    }
+    let mut inv = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            inv[i][j] = cof[j][i] / det;
+        }
+    }
+    Some(inv)
+}
+
+/// Inverse of a symmetric positive-definite 6×6 matrix (Gauss–Jordan with
+/// partial pivoting), for the NEES; `None` when singular.
+pub fn inverse6(m: &Mat<6, 6>) -> Option<Mat<6, 6>> {
+    let mut a = *m;
+    let mut inv = [[0.0; 6]; 6];
+    for (i, row) in inv.iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    for col in 0..6 {
+        let pivot = (col..6).max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))?;
+        if !(a[pivot][col].abs() > 1e-300) {
+            return None;
+        }
+        a.swap(col, pivot);
+        inv.swap(col, pivot);
+        let p = a[col][col];
+        for j in 0..6 {
+            a[col][j] /= p;
+            inv[col][j] /= p;
+        }
+        for r in 0..6 {
+            if r != col {
+                let f = a[r][col];
+                if f != 0.0 {
+                    for j in 0..6 {
+                        a[r][j] -= f * a[col][j];
+                        inv[r][j] -= f * inv[col][j];
+                    }
+                }
+            }
+        }
+    }
+    Some(inv)
+}
+
+/// One measurement of an intruder: range, bearing and elevation from the own
+/// vehicle, in world-aligned axes (the own attitude is known).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measurement {
+    /// Time the measurement was taken, s.
+    pub t: f64,
+    /// Range ρ = |s|, m.
+    pub range: f64,
+    /// Bearing β = atan2(s_x, s_y), rad (clockwise from north).
+    pub bearing: f64,
+    /// Elevation ε = atan2(s_z, |s_xy|), rad.
+    pub elevation: f64,
+    /// Own position at `t`, m (navigation, known).
+    pub own_position: DVec3,
+    /// Own velocity at `t`, m/s.
+    pub own_velocity: DVec3,
+}
+
+/// Standard deviations of the measurement noise and the filter's tuning.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackerConfig {
+    /// Range noise σ_ρ, m (> 0).
+    pub range_std: f64,
+    /// Bearing noise σ_β, rad (> 0).
+    pub bearing_std: f64,
+    /// Elevation noise σ_ε, rad (> 0).
+    pub elevation_std: f64,
+    /// Spectral density q of the intruder's white acceleration noise, m²/s³
+    /// (≥ 0).
+    pub process_noise: f64,
+    /// Standard deviation of the initial relative velocity per axis, m/s
+    /// (> 0).
+    pub initial_velocity_std: f64,
+}
+
+/// What the last call to the tracker did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum TrackStatus {
+    /// No measurement yet.
+    Empty,
+    /// Started from its first measurement.
+    Initialised,
+    /// Updated with a measurement.
+    Updated,
+    /// The measurement had a non-finite value (or gave a non-finite state)
+    /// and was rejected; the estimate is unchanged.
+    RejectedNonFinite,
+    /// The measurement was older than the track, or the geometry made the
+    /// update singular (the intruder straight above or below, or on top of the
+    /// own vehicle); the estimate is unchanged.
+    RejectedSingular,
+}
+
+/// The bearing and elevation of a line of sight, and its range.
+pub fn spherical(s: DVec3) -> (f64, f64, f64) {
+    let h = libm::sqrt(s.x * s.x + s.y * s.y);
+    (s.length(), libm::atan2(s.x, s.y), libm::atan2(s.z, h))
+}
+
+/// The line of sight of a spherical measurement.
+pub fn cartesian(range: f64, bearing: f64, elevation: f64) -> DVec3 {
+    let (sb, cb) = (libm::sin(bearing), libm::cos(bearing));
+    let (se, ce) = (libm::sin(elevation), libm::cos(elevation));
+    DVec3::new(range * ce * sb, range * ce * cb, range * se)
+}
+
+fn wrap_pi(x: f64) -> f64 {
+    let tau = core::f64::consts::TAU;
+    let mut y = x % tau;
+    if y > core::f64::consts::PI {
+        y -= tau;
+    } else if y <= -core::f64::consts::PI {
+        y += tau;
+    }
+    y
+}
+
+/// The tracker of one intruder.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tracker {
+    config: TrackerConfig,
+    state: Option<TrackState>,
+    /// Status of the last call.
+    pub status: TrackStatus,
+    /// Measurements accepted so far.
+    pub updates: u64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct TrackState {
+    t: f64,
+    x: [f64; 6],
+    p: Mat<6, 6>,
+    own_position: DVec3,
+    own_velocity: DVec3,
+    last_update: f64,
+}
+
+/// A track's estimate extrapolated to some time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimate {
+    /// Line of sight s = p_B − p_A, m.
+    pub line_of_sight: DVec3,
+    /// Its rate ṡ = v_B − v_A, m/s.
+    pub line_of_sight_rate: DVec3,
+    /// Covariance of (s, ṡ).
+    pub covariance: Mat<6, 6>,
+    /// Time since the last accepted measurement, s.
+    pub age: f64,
+}
+
+impl Estimate {
+    /// The normalised estimation error squared of this estimate against the
+    /// true (s, ṡ): eᵀ·P⁻¹·e, χ² with 6 degrees of freedom for a consistent
+    /// filter. `None` when P is singular.
+    pub fn nees(&self, true_los: DVec3, true_rate: DVec3) -> Option<f64> {
+        let e = [
+            true_los.x - self.line_of_sight.x,
+            true_los.y - self.line_of_sight.y,
+            true_los.z - self.line_of_sight.z,
+            true_rate.x - self.line_of_sight_rate.x,
+            true_rate.y - self.line_of_sight_rate.y,
+            true_rate.z - self.line_of_sight_rate.z,
+        ];
+        let inv = inverse6(&self.covariance)?;
+        let mut acc = 0.0;
+        for i in 0..6 {
+            for j in 0..6 {
+                acc += e[i] * inv[i][j] * e[j];
+            }
+        }
+        Some(acc)
+    }
+
+    /// Standard deviation of the position error (square root of the trace of
+    /// the position block), m.
+    pub fn position_std(&self) -> f64 {
+        libm::sqrt(self.covariance[0][0] + self.covariance[1][1] + self.covariance[2][2])
+    }
+}
+
+fn prediction(x: &[f64; 6], p: &Mat<6, 6>, dt: f64, q: f64) -> ([f64; 6], Mat<6, 6>) {
+    let mut f = [[0.0; 6]; 6];
+    for i in 0..6 {
+        f[i][i] = 1.0;
+    }
+    for i in 0..3 {
+        f[i][i + 3] = dt;
+    }
+    let mut xn = *x;
+    for i in 0..3 {
+        xn[i] += dt * x[i + 3];
+    }
+    let mut pn = mul(&mul(&f, p), &transpose(&f));
+    let (q11, q12, q22) = (q * dt * dt * dt / 3.0, q * dt * dt / 2.0, q * dt);
+    for i in 0..3 {
+        pn[i][i] += q11;
+        pn[i][i + 3] += q12;
+        pn[i + 3][i] += q12;
+        pn[i + 3][i + 3] += q22;
+    }
+    symmetrise(&mut pn);
+    (xn, pn)
+}
+
+impl Tracker {
+    /// An empty track.
+    pub fn new(config: TrackerConfig) -> Self {
+        Self {
+            config,
+            state: None,
+            status: TrackStatus::Empty,
+            updates: 0,
+        }
+    }
+
+    /// True once the track has a state.
+    pub fn is_initialised(&self) -> bool {
+        self.state.is_some()
+    }
+
+    /// Time of the last accepted measurement, s.
+    pub fn last_update(&self) -> Option<f64> {
+        self.state.map(|s| s.last_update)
+    }
+
+    /// Drops the track (it starts again from the next measurement).
+    pub fn reset(&mut self) {
+        self.state = None;
+        self.status = TrackStatus::Empty;
+    }
+
+    /// The state predicted from the track's time to `t` with the own
+    /// vehicle at (`own_position`, `own_velocity`) then (see the module
+    /// documentation).
+    fn predicted(
+        &self,
+        t: f64,
+        own_position: DVec3,
+        own_velocity: DVec3,
+    ) -> Option<([f64; 6], Mat<6, 6>)> {
+        let st = self.state?;
+        let dt = t - st.t;
+        let (mut x, p) = prediction(&st.x, &st.p, dt.max(0.0), self.config.process_noise);
+        let dp = own_position - st.own_position - st.own_velocity * dt;
+        let dv = own_velocity - st.own_velocity;
+        x[0] -= dp.x;
+        x[1] -= dp.y;
+        x[2] -= dp.z;
+        x[3] -= dv.x;
+        x[4] -= dv.y;
+        x[5] -= dv.z;
+        Some((x, p))
+    }
+
+    /// The estimate at time `t` (≥ the last measurement's), the own vehicle
+    /// being at `own_position` with `own_velocity`; `None` without a track.
+    /// Never changes the track.
+    pub fn estimate(&self, t: f64, own_position: DVec3, own_velocity: DVec3) -> Option<Estimate> {
+        let st = self.state?;
+        let (x, p) = self.predicted(t, own_position, own_velocity)?;
+        Some(Estimate {
+            line_of_sight: DVec3::new(x[0], x[1], x[2]),
+            line_of_sight_rate: DVec3::new(x[3], x[4], x[5]),
+            covariance: p,
+            age: t - st.last_update,
+        })
+    }
+
+    /// Processes one measurement (in time order) and returns what it did.
+    /// A non-finite measurement is rejected with
+    /// [`TrackStatus::RejectedNonFinite`]; the estimate then stays finite.
+    pub fn update(&mut self, z: &Measurement) -> TrackStatus {
+        self.status = self.update_inner(z);
+        if matches!(self.status, TrackStatus::Initialised | TrackStatus::Updated) {
+            self.updates += 1;
+        }
+        self.status
+    }
+
+    fn update_inner(&mut self, z: &Measurement) -> TrackStatus {
+        let finite = [z.t, z.range, z.bearing, z.elevation]
+            .iter()
+            .all(|x| x.is_finite())
+            && z.own_position.is_finite()
+            && z.own_velocity.is_finite();
+        if !finite {
+            return TrackStatus::RejectedNonFinite;
+        }
+        let c = &self.config;
+        let r_diag = [
+            c.range_std * c.range_std,
+            c.bearing_std * c.bearing_std,
+            c.elevation_std * c.elevation_std,
+        ];
+        let Some(st) = self.state else {
+            // Initialise from the converted measurement.
+            if !(z.range > 0.0) {
+                return TrackStatus::RejectedSingular;
+            }
+            let s = cartesian(z.range, z.bearing, z.elevation);
+            let (sb, cb) = (libm::sin(z.bearing), libm::cos(z.bearing));
+            let (se, ce) = (libm::sin(z.elevation), libm::cos(z.elevation));
+            let rho = z.range;
+            // Columns: ∂s/∂ρ, ∂s/∂β, ∂s/∂ε.
+            let j: Mat<3, 3> = [
+                [ce * sb, rho * ce * cb, -rho * se * sb],
+                [ce * cb, -rho * ce * sb, -rho * se * cb],
+                [se, 0.0, rho * ce],
+            ];
+            let mut rm = [[0.0; 3]; 3];
+            for i in 0..3 {
+                rm[i][i] = r_diag[i];
+            }
+            let pp = mul(&mul(&j, &rm), &transpose(&j));
+            let mut p = [[0.0; 6]; 6];
+            for i in 0..3 {
+                for k in 0..3 {
+                    p[i][k] = pp[i][k];
+                }
+                p[i + 3][i + 3] = c.initial_velocity_std * c.initial_velocity_std;
+            }
+            self.state = Some(TrackState {
+                t: z.t,
+                x: [s.x, s.y, s.z, 0.0, 0.0, 0.0],
+                p,
+                own_position: z.own_position,
+                own_velocity: z.own_velocity,
+                last_update: z.t,
+            });
+            return TrackStatus::Initialised;
+        };
+        if z.t < st.t {
+            return TrackStatus::RejectedSingular;
+        }
+        let Some((x, p)) = self.predicted(z.t, z.own_position, z.own_velocity) else {
+            return TrackStatus::RejectedSingular;
+        };
+        let s = DVec3::new(x[0], x[1], x[2]);
+        let (rho, beta, eps) = spherical(s);
+        let h2 = s.x * s.x + s.y * s.y;
+        let h = libm::sqrt(h2);
+        if !(h > 1e-9 && rho > 1e-9) {
+            return TrackStatus::RejectedSingular;
+        }
+        let r2 = rho * rho;
+        let hp: Mat<3, 3> = [
+            [s.x / rho, s.y / rho, s.z / rho],
+            [s.y / h2, -s.x / h2, 0.0],
+            [-s.x * s.z / (r2 * h), -s.y * s.z / (r2 * h), h / r2],
+        ];
+        let mut hm: Mat<3, 6> = [[0.0; 6]; 3];
+        for i in 0..3 {
+            for k in 0..3 {
+                hm[i][k] = hp[i][k];
+            }
+        }
+        let pht = mul(&p, &transpose(&hm)); // 6×3
+        let mut sm = mul(&hm, &pht);
+        for i in 0..3 {
+            sm[i][i] += r_diag[i];
+        }
+        let Some(si) = inverse3(&sm) else {
+            return TrackStatus::RejectedSingular;
+        };
+        let k = mul(&pht, &si); // 6×3
+        let nu = [
+            z.range - rho,
+            wrap_pi(z.bearing - beta),
+            wrap_pi(z.elevation - eps),
+        ];
+        let mut xn = x;
+        for i in 0..6 {
+            for j in 0..3 {
+                xn[i] += k[i][j] * nu[j];
+            }
+        }
+        // Joseph form: (I − KH) P (I − KH)ᵀ + K R Kᵀ.
+        let mut ikh = [[0.0; 6]; 6];
+        let kh = mul(&k, &hm);
+        for i in 0..6 {
+            for j in 0..6 {
+                ikh[i][j] = if i == j { 1.0 } else { 0.0 } - kh[i][j];
+            }
+        }
+        let mut rm = [[0.0; 3]; 3];
+        for i in 0..3 {
+            rm[i][i] = r_diag[i];
+        }
+        let mut pn = add(
+            &mul(&mul(&ikh, &p), &transpose(&ikh)),
+            &mul(&mul(&k, &rm), &transpose(&k)),
+        );
+        symmetrise(&mut pn);
+        if !(xn.iter().all(|v| v.is_finite()) && pn.iter().flatten().all(|v| v.is_finite())) {
+            return TrackStatus::RejectedNonFinite;
+        }
+        self.state = Some(TrackState {
+            t: z.t,
+            x: xn,
+            p: pn,
+            own_position: z.own_position,
+            own_velocity: z.own_velocity,
+            last_update: z.t,
+        });
+        TrackStatus::Updated
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spherical_round_trip() {
+        let s = DVec3::new(30.0, -40.0, 12.0);
+        let (r, b, e) = spherical(s);
+        assert!((cartesian(r, b, e) - s).length() < 1e-12);
+    }
+
+    #[test]
+    fn inverses() {
+        let m = [[4.0, 1.0, 0.5], [1.0, 3.0, 0.2], [0.5, 0.2, 2.0]];
+        let i = inverse3(&m).unwrap();
+        let p = mul(&m, &i);
+        for (a, row) in p.iter().enumerate() {
+            for (b, x) in row.iter().enumerate() {
+                assert!((x - if a == b { 1.0 } else { 0.0 }).abs() < 1e-12);
+            }
+        }
+        let mut m6 = [[0.0; 6]; 6];
+        for i in 0..6 {
+            for j in 0..6 {
+                m6[i][j] = if i == j {
+                    5.0
+                } else {
+                    1.0 / (1.0 + (i + j) as f64)
+                };
+            }
+        }
+        let i6 = inverse6(&m6).unwrap();
+        let p = mul(&m6, &i6);
+        for (a, row) in p.iter().enumerate() {
+            for (b, x) in row.iter().enumerate() {
+                assert!((x - if a == b { 1.0 } else { 0.0 }).abs() < 1e-12);
+            }
+        }
+        assert!(inverse3(&[[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 0.0, 1.0]]).is_none());
+    }
+}
