@@ -1,0 +1,840 @@
+//! The data model of a panel: what to draw, independent of how.
+
+use crate::style::{Dash, MarkerShape, Rgb, Style};
+
+/// A labelled 2D line series.
+///
+/// Non-finite points (NaN, ±inf) are skipped and break the line, so a value
+/// that is "+inf while not closing" leaves a gap rather than a spike.
+/// An empty `label` keeps the series out of the legend.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Series {
+    /// Legend text; empty for none.
+    pub label: String,
+    /// The points, in order.
+    pub points: Vec<(f64, f64)>,
+    /// How the series is stroked.
+    pub style: Style,
+}
+
+impl Series {
+    /// A solid series with the palette colour of its index in the panel.
+    pub fn new(label: impl Into<String>, points: impl IntoIterator<Item = (f64, f64)>) -> Series {
+        Series {
+            label: label.into(),
+            points: points.into_iter().collect(),
+            style: Style::default(),
+        }
+    }
+
+    /// A series from parallel slices (extra elements of the longer one are ignored).
+    pub fn from_xy(label: impl Into<String>, xs: &[f64], ys: &[f64]) -> Series {
+        Series::new(label, xs.iter().copied().zip(ys.iter().copied()))
+    }
+
+    /// Replaces the whole style.
+    pub fn style(mut self, style: Style) -> Series {
+        self.style = style;
+        self
+    }
+
+    /// Sets the colour.
+    pub fn color(mut self, color: Rgb) -> Series {
+        self.style.color = Some(color);
+        self
+    }
+
+    /// Draws the line dashed.
+    pub fn dashed(mut self) -> Series {
+        self.style.dash = Dash::Dashed;
+        self
+    }
+
+    /// Draws the line dotted.
+    pub fn dotted(mut self) -> Series {
+        self.style.dash = Dash::Dotted;
+        self
+    }
+
+    /// Sets the line width in output pixels.
+    pub fn width(mut self, width: f64) -> Series {
+        self.style.width = width;
+        self
+    }
+
+    /// Draws a marker at every point.
+    pub fn markers(mut self, shape: MarkerShape) -> Series {
+        self.style.marker = Some(shape);
+        self
+    }
+}
+
+/// Which axis a [`RefLine`] is a constant of.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Axis {
+    /// A vertical line `x = value`.
+    X,
+    /// A horizontal line `y = value`.
+    Y,
+}
+
+/// A reference line across the whole plot: a threshold (`y = value`) or an
+/// event time (`x = value`). It is included in the automatic axis range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RefLine {
+    /// `Axis::Y` for a horizontal line, `Axis::X` for a vertical one.
+    pub axis: Axis,
+    /// The constant coordinate.
+    pub value: f64,
+    /// Text written next to the line (not in the legend); empty for none.
+    pub label: String,
+    /// The stroke; the default is a dashed grey line.
+    pub style: Style,
+}
+
+impl RefLine {
+    /// A horizontal line `y = value`.
+    pub fn horizontal(value: f64, label: impl Into<String>) -> RefLine {
+        RefLine {
+            axis: Axis::Y,
+            value,
+            label: label.into(),
+            style: Style::dashed().color(Rgb::GREY).width(1.5),
+        }
+    }
+
+    /// A vertical line `x = value`.
+    pub fn vertical(value: f64, label: impl Into<String>) -> RefLine {
+        RefLine {
+            axis: Axis::X,
+            ..RefLine::horizontal(value, label)
+        }
+    }
+
+    /// Replaces the style.
+    pub fn style(mut self, style: Style) -> RefLine {
+        self.style = style;
+        self
+    }
+}
+
+/// A circle of a given radius in data units, for equal-axes charts.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Circle {
+    /// Centre in data units.
+    pub center: (f64, f64),
+    /// Radius in data units; non-positive or non-finite radii draw nothing.
+    pub radius: f64,
+    /// Legend text; empty for none.
+    pub label: String,
+    /// The stroke. Without an explicit colour, circle `i` takes palette
+    /// colour `i`, matching series `i` (e.g. a vehicle and its sphere).
+    pub style: Style,
+}
+
+impl Circle {
+    /// A solid, unlabelled circle.
+    pub fn new(center: (f64, f64), radius: f64) -> Circle {
+        Circle {
+            center,
+            radius,
+            label: String::new(),
+            style: Style::solid().width(1.5),
+        }
+    }
+
+    /// Sets the legend text.
+    pub fn label(mut self, label: impl Into<String>) -> Circle {
+        self.label = label.into();
+        self
+    }
+
+    /// Draws the circle dashed.
+    pub fn dashed(mut self) -> Circle {
+        self.style.dash = Dash::Dashed;
+        self
+    }
+
+    /// Sets the colour.
+    pub fn color(mut self, color: Rgb) -> Circle {
+        self.style.color = Some(color);
+        self
+    }
+
+    /// Replaces the style.
+    pub fn style(mut self, style: Style) -> Circle {
+        self.style = style;
+        self
+    }
+}
+
+/// A single marked point with optional text beside it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Marker {
+    /// Position in data units.
+    pub at: (f64, f64),
+    /// Text written beside the marker (not in the legend); empty for none.
+    pub label: String,
+    /// Shape.
+    pub shape: MarkerShape,
+    /// Colour; `None` is black.
+    pub color: Option<Rgb>,
+    /// Size in output pixels (the marker's half-width).
+    pub size: f64,
+}
+
+impl Marker {
+    /// A black disc marker.
+    pub fn new(at: (f64, f64)) -> Marker {
+        Marker {
+            at,
+            label: String::new(),
+            shape: MarkerShape::Circle,
+            color: None,
+            size: 4.0,
+        }
+    }
+
+    /// Sets the text beside the marker.
+    pub fn label(mut self, label: impl Into<String>) -> Marker {
+        self.label = label.into();
+        self
+    }
+
+    /// Sets the shape.
+    pub fn shape(mut self, shape: MarkerShape) -> Marker {
+        self.shape = shape;
+        self
+    }
+
+    /// Sets the colour.
+    pub fn color(mut self, color: Rgb) -> Marker {
+        self.color = Some(color);
+        self
+    }
+
+    /// Sets the half-width in output pixels.
+    pub fn size(mut self, size: f64) -> Marker {
+        self.size = size;
+        self
+    }
+}
+
+/// An arrow from one point to another, in data units.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Arrow {
+    /// Tail.
+    pub from: (f64, f64),
+    /// Head.
+    pub to: (f64, f64),
+    /// Legend text; empty for none.
+    pub label: String,
+    /// Stroke (the head is filled in the same colour).
+    pub style: Style,
+}
+
+impl Arrow {
+    /// A solid arrow in the default palette colour of its index.
+    pub fn new(from: (f64, f64), to: (f64, f64)) -> Arrow {
+        Arrow {
+            from,
+            to,
+            label: String::new(),
+            style: Style::solid(),
+        }
+    }
+
+    /// Sets the legend text.
+    pub fn label(mut self, label: impl Into<String>) -> Arrow {
+        self.label = label.into();
+        self
+    }
+
+    /// Sets the colour.
+    pub fn color(mut self, color: Rgb) -> Arrow {
+        self.style.color = Some(color);
+        self
+    }
+}
+
+/// Where a panel's legend goes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum LegendPos {
+    /// The inside corner that covers the fewest drawn data points
+    /// (ties prefer upper right, upper left, lower right, lower left).
+    #[default]
+    Auto,
+    /// Inside, upper right.
+    UpperRight,
+    /// Inside, upper left.
+    UpperLeft,
+    /// Inside, lower right.
+    LowerRight,
+    /// Inside, lower left.
+    LowerLeft,
+    /// No legend.
+    Hidden,
+}
+
+/// Axis titles and the panel title shared by all chart kinds.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Labels {
+    /// The panel title, drawn above the plot.
+    pub title: String,
+    /// The horizontal axis title, with units, e.g. `"t [s]"`.
+    pub x: String,
+    /// The vertical axis title, with units, e.g. `"d [m]"`.
+    pub y: String,
+}
+
+impl Labels {
+    fn new(title: impl Into<String>, x: impl Into<String>, y: impl Into<String>) -> Labels {
+        Labels {
+            title: title.into(),
+            x: x.into(),
+            y: y.into(),
+        }
+    }
+}
+
+/// A line chart over time (or any monotone x): several series, reference
+/// lines, automatic ranges padded when flat.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TimeSeriesChart {
+    /// Title and axis titles.
+    pub labels: Labels,
+    /// The series, drawn in order.
+    pub series: Vec<Series>,
+    /// Threshold and event lines.
+    pub ref_lines: Vec<RefLine>,
+    /// Fixed x range; `None` fits the data exactly.
+    pub x_range: Option<(f64, f64)>,
+    /// Fixed y range; `None` fits the data with a 5 % margin. Data outside
+    /// a fixed range is clipped.
+    pub y_range: Option<(f64, f64)>,
+    /// Whether the automatic y range must contain 0.
+    pub include_zero: bool,
+    /// Legend placement.
+    pub legend: LegendPos,
+}
+
+impl TimeSeriesChart {
+    /// An empty chart with the given panel title and axis titles.
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> TimeSeriesChart {
+        TimeSeriesChart {
+            labels: Labels::new(title, x_label, y_label),
+            series: Vec::new(),
+            ref_lines: Vec::new(),
+            x_range: None,
+            y_range: None,
+            include_zero: false,
+            legend: LegendPos::Auto,
+        }
+    }
+
+    /// Adds a series.
+    pub fn series(mut self, series: Series) -> TimeSeriesChart {
+        self.series.push(series);
+        self
+    }
+
+    /// Adds a reference line.
+    pub fn ref_line(mut self, line: RefLine) -> TimeSeriesChart {
+        self.ref_lines.push(line);
+        self
+    }
+
+    /// Fixes the x range.
+    pub fn x_range(mut self, lo: f64, hi: f64) -> TimeSeriesChart {
+        self.x_range = Some((lo, hi));
+        self
+    }
+
+    /// Fixes the y range.
+    pub fn y_range(mut self, lo: f64, hi: f64) -> TimeSeriesChart {
+        self.y_range = Some((lo, hi));
+        self
+    }
+
+    /// Makes the automatic y range contain 0.
+    pub fn include_zero(mut self) -> TimeSeriesChart {
+        self.include_zero = true;
+        self
+    }
+
+    /// Sets the legend placement.
+    pub fn legend(mut self, legend: LegendPos) -> TimeSeriesChart {
+        self.legend = legend;
+        self
+    }
+}
+
+/// An x–y chart with equal axis scales: one data unit is the same number of
+/// pixels horizontally and vertically, so circles are round. The ranges
+/// given (or fitted) are widened along one axis to fill the plot area.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GeometryChart {
+    /// Title and axis titles.
+    pub labels: Labels,
+    /// Trajectories and other polylines.
+    pub series: Vec<Series>,
+    /// Circles in data units.
+    pub circles: Vec<Circle>,
+    /// Arrows (e.g. velocity vectors).
+    pub arrows: Vec<Arrow>,
+    /// Individual marked points.
+    pub markers: Vec<Marker>,
+    /// Minimum x range to show; `None` fits the content.
+    pub x_range: Option<(f64, f64)>,
+    /// Minimum y range to show; `None` fits the content.
+    pub y_range: Option<(f64, f64)>,
+    /// Legend placement.
+    pub legend: LegendPos,
+}
+
+impl GeometryChart {
+    /// An empty chart with the given panel title and axis titles.
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> GeometryChart {
+        GeometryChart {
+            labels: Labels::new(title, x_label, y_label),
+            series: Vec::new(),
+            circles: Vec::new(),
+            arrows: Vec::new(),
+            markers: Vec::new(),
+            x_range: None,
+            y_range: None,
+            legend: LegendPos::Auto,
+        }
+    }
+
+    /// Adds a polyline.
+    pub fn series(mut self, series: Series) -> GeometryChart {
+        self.series.push(series);
+        self
+    }
+
+    /// Adds a circle.
+    pub fn circle(mut self, circle: Circle) -> GeometryChart {
+        self.circles.push(circle);
+        self
+    }
+
+    /// Adds an arrow.
+    pub fn arrow(mut self, arrow: Arrow) -> GeometryChart {
+        self.arrows.push(arrow);
+        self
+    }
+
+    /// Adds a marker.
+    pub fn marker(mut self, marker: Marker) -> GeometryChart {
+        self.markers.push(marker);
+        self
+    }
+
+    /// Requires the view to contain `[lo, hi]` in x.
+    pub fn x_range(mut self, lo: f64, hi: f64) -> GeometryChart {
+        self.x_range = Some((lo, hi));
+        self
+    }
+
+    /// Requires the view to contain `[lo, hi]` in y.
+    pub fn y_range(mut self, lo: f64, hi: f64) -> GeometryChart {
+        self.y_range = Some((lo, hi));
+        self
+    }
+
+    /// Sets the legend placement.
+    pub fn legend(mut self, legend: LegendPos) -> GeometryChart {
+        self.legend = legend;
+        self
+    }
+}
+
+/// One series of a [`BarChart`]: a value per category.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BarGroup {
+    /// Legend text; empty for none.
+    pub label: String,
+    /// One value per category; missing or non-finite values draw no bar.
+    pub values: Vec<f64>,
+    /// Fill colour; `None` takes the palette colour of the group's index.
+    pub color: Option<Rgb>,
+}
+
+impl BarGroup {
+    /// A group with palette colouring.
+    pub fn new(label: impl Into<String>, values: impl IntoIterator<Item = f64>) -> BarGroup {
+        BarGroup {
+            label: label.into(),
+            values: values.into_iter().collect(),
+            color: None,
+        }
+    }
+
+    /// Sets the fill colour.
+    pub fn color(mut self, color: Rgb) -> BarGroup {
+        self.color = Some(color);
+        self
+    }
+}
+
+/// Grouped bars: for each category, one bar per group, each labelled with
+/// its value. Negative values hang below the zero line.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BarChart {
+    /// Title and axis titles (`labels.x` goes under the category names).
+    pub labels: Labels,
+    /// Category names along x.
+    pub categories: Vec<String>,
+    /// The groups (series).
+    pub groups: Vec<BarGroup>,
+    /// Significant digits of the value labels (0 hides them).
+    pub value_digits: usize,
+    /// Legend: a row of colour keys under the title unless `Hidden`
+    /// (the corner positions are not used for bars).
+    pub legend: LegendPos,
+}
+
+impl BarChart {
+    /// An empty chart.
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> BarChart {
+        BarChart {
+            labels: Labels::new(title, x_label, y_label),
+            categories: Vec::new(),
+            groups: Vec::new(),
+            value_digits: 3,
+            legend: LegendPos::Auto,
+        }
+    }
+
+    /// Sets the category names.
+    pub fn categories<S: Into<String>>(mut self, names: impl IntoIterator<Item = S>) -> BarChart {
+        self.categories = names.into_iter().map(Into::into).collect();
+        self
+    }
+
+    /// Adds a group.
+    pub fn group(mut self, group: BarGroup) -> BarChart {
+        self.groups.push(group);
+        self
+    }
+
+    /// Sets the significant digits of value labels (0 hides them).
+    pub fn value_digits(mut self, digits: usize) -> BarChart {
+        self.value_digits = digits;
+        self
+    }
+
+    /// Sets the legend placement.
+    pub fn legend(mut self, legend: LegendPos) -> BarChart {
+        self.legend = legend;
+        self
+    }
+}
+
+/// A labelled 3D polyline.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Series3 {
+    /// Legend text; empty for none.
+    pub label: String,
+    /// The points; non-finite ones are skipped and break the line.
+    pub points: Vec<(f64, f64, f64)>,
+    /// Stroke.
+    pub style: Style,
+}
+
+impl Series3 {
+    /// A solid series with the palette colour of its index.
+    pub fn new(
+        label: impl Into<String>,
+        points: impl IntoIterator<Item = (f64, f64, f64)>,
+    ) -> Series3 {
+        Series3 {
+            label: label.into(),
+            points: points.into_iter().collect(),
+            style: Style::default(),
+        }
+    }
+
+    /// Sets the colour.
+    pub fn color(mut self, color: Rgb) -> Series3 {
+        self.style.color = Some(color);
+        self
+    }
+
+    /// Draws the line dashed.
+    pub fn dashed(mut self) -> Series3 {
+        self.style.dash = Dash::Dashed;
+        self
+    }
+
+    /// Replaces the style.
+    pub fn style(mut self, style: Style) -> Series3 {
+        self.style = style;
+        self
+    }
+}
+
+/// A sphere, drawn as its projected outline plus three thin wireframe rings
+/// (the equator and two meridians).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sphere {
+    /// Centre.
+    pub center: (f64, f64, f64),
+    /// Radius; non-positive or non-finite radii draw nothing.
+    pub radius: f64,
+    /// Legend text; empty for none.
+    pub label: String,
+    /// Stroke of the outline; without a colour, sphere `i` takes palette
+    /// colour `i`, matching path `i`.
+    pub style: Style,
+    /// Whether to draw the wireframe rings.
+    pub rings: bool,
+}
+
+impl Sphere {
+    /// A solid sphere outline with rings.
+    pub fn new(center: (f64, f64, f64), radius: f64) -> Sphere {
+        Sphere {
+            center,
+            radius,
+            label: String::new(),
+            style: Style::solid().width(1.5),
+            rings: true,
+        }
+    }
+
+    /// Sets the legend text.
+    pub fn label(mut self, label: impl Into<String>) -> Sphere {
+        self.label = label.into();
+        self
+    }
+
+    /// Draws the outline dashed.
+    pub fn dashed(mut self) -> Sphere {
+        self.style.dash = Dash::Dashed;
+        self
+    }
+
+    /// Sets the colour.
+    pub fn color(mut self, color: Rgb) -> Sphere {
+        self.style.color = Some(color);
+        self
+    }
+
+    /// Turns the wireframe rings on or off.
+    pub fn rings(mut self, rings: bool) -> Sphere {
+        self.rings = rings;
+        self
+    }
+}
+
+/// A single marked 3D point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Marker3 {
+    /// Position.
+    pub at: (f64, f64, f64),
+    /// Text beside it; empty for none.
+    pub label: String,
+    /// Shape.
+    pub shape: MarkerShape,
+    /// Colour; `None` is black.
+    pub color: Option<Rgb>,
+    /// Half-width in output pixels.
+    pub size: f64,
+}
+
+impl Marker3 {
+    /// A black disc marker.
+    pub fn new(at: (f64, f64, f64)) -> Marker3 {
+        Marker3 {
+            at,
+            label: String::new(),
+            shape: MarkerShape::Circle,
+            color: None,
+            size: 4.0,
+        }
+    }
+
+    /// Sets the text beside it.
+    pub fn label(mut self, label: impl Into<String>) -> Marker3 {
+        self.label = label.into();
+        self
+    }
+
+    /// Sets the shape.
+    pub fn shape(mut self, shape: MarkerShape) -> Marker3 {
+        self.shape = shape;
+        self
+    }
+
+    /// Sets the colour.
+    pub fn color(mut self, color: Rgb) -> Marker3 {
+        self.color = Some(color);
+        self
+    }
+}
+
+/// The fixed camera of a [`View3d`], looking at the centre of the data box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Azimuth in degrees, measured in the x–y plane from +x towards +y,
+    /// of the camera's position around the box.
+    pub azimuth_deg: f64,
+    /// Elevation in degrees above the x–y plane.
+    pub elevation_deg: f64,
+    /// Camera distance in units of the box's half-diagonal; larger is
+    /// flatter (less perspective). Values below 1.5 are raised to 1.5.
+    pub distance: f64,
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Camera {
+            azimuth_deg: -60.0,
+            elevation_deg: 25.0,
+            distance: 6.0,
+        }
+    }
+}
+
+/// A 3D perspective view of a box around the data: back panes with grid
+/// lines, tick labels on three edges, projected paths, spheres and markers.
+/// All three axes share one scale, so spheres stay spherical.
+#[derive(Clone, Debug, PartialEq)]
+pub struct View3d {
+    /// Panel title.
+    pub title: String,
+    /// Axis titles, with units.
+    pub axis_labels: [String; 3],
+    /// Paths.
+    pub paths: Vec<Series3>,
+    /// Spheres.
+    pub spheres: Vec<Sphere>,
+    /// Markers.
+    pub markers: Vec<Marker3>,
+    /// Camera.
+    pub camera: Camera,
+    /// Whether to draw each path's shadow on the floor pane.
+    pub floor_shadows: bool,
+    /// Legend placement.
+    pub legend: LegendPos,
+}
+
+impl View3d {
+    /// An empty view.
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+        z_label: impl Into<String>,
+    ) -> View3d {
+        View3d {
+            title: title.into(),
+            axis_labels: [x_label.into(), y_label.into(), z_label.into()],
+            paths: Vec::new(),
+            spheres: Vec::new(),
+            markers: Vec::new(),
+            camera: Camera::default(),
+            floor_shadows: true,
+            legend: LegendPos::Auto,
+        }
+    }
+
+    /// Adds a path.
+    pub fn path(mut self, path: Series3) -> View3d {
+        self.paths.push(path);
+        self
+    }
+
+    /// Adds a sphere.
+    pub fn sphere(mut self, sphere: Sphere) -> View3d {
+        self.spheres.push(sphere);
+        self
+    }
+
+    /// Adds a marker.
+    pub fn marker(mut self, marker: Marker3) -> View3d {
+        self.markers.push(marker);
+        self
+    }
+
+    /// Sets the camera.
+    pub fn camera(mut self, camera: Camera) -> View3d {
+        self.camera = camera;
+        self
+    }
+
+    /// Turns floor shadows on or off.
+    pub fn floor_shadows(mut self, on: bool) -> View3d {
+        self.floor_shadows = on;
+        self
+    }
+
+    /// Sets the legend placement.
+    pub fn legend(mut self, legend: LegendPos) -> View3d {
+        self.legend = legend;
+        self
+    }
+}
+
+/// One panel of a [`crate::Figure`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum Panel {
+    /// A line chart over time.
+    TimeSeries(TimeSeriesChart),
+    /// An equal-axes x–y chart.
+    Geometry(GeometryChart),
+    /// Grouped bars.
+    Bars(BarChart),
+    /// A 3D view.
+    View3d(View3d),
+}
+
+impl Panel {
+    /// The panel title.
+    pub fn title(&self) -> &str {
+        match self {
+            Panel::TimeSeries(c) => &c.labels.title,
+            Panel::Geometry(c) => &c.labels.title,
+            Panel::Bars(c) => &c.labels.title,
+            Panel::View3d(c) => &c.title,
+        }
+    }
+}
+
+impl From<TimeSeriesChart> for Panel {
+    fn from(c: TimeSeriesChart) -> Panel {
+        Panel::TimeSeries(c)
+    }
+}
+
+impl From<GeometryChart> for Panel {
+    fn from(c: GeometryChart) -> Panel {
+        Panel::Geometry(c)
+    }
+}
+
+impl From<BarChart> for Panel {
+    fn from(c: BarChart) -> Panel {
+        Panel::Bars(c)
+    }
+}
+
+impl From<View3d> for Panel {
+    fn from(c: View3d) -> Panel {
+        Panel::View3d(c)
+    }
+}

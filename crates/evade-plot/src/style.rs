@@ -1,0 +1,176 @@
+//! Colours, line styles and markers.
+
+/// An opaque 8-bit sRGB colour.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Rgb(pub u8, pub u8, pub u8);
+
+impl Rgb {
+    /// Black.
+    pub const BLACK: Rgb = Rgb(0, 0, 0);
+    /// White.
+    pub const WHITE: Rgb = Rgb(255, 255, 255);
+    /// Mid grey, for reference lines.
+    pub const GREY: Rgb = Rgb(110, 110, 110);
+
+    /// Builds a colour from `0xRRGGBB`.
+    pub const fn hex(rgb: u32) -> Rgb {
+        Rgb((rgb >> 16) as u8, (rgb >> 8) as u8, rgb as u8)
+    }
+
+    /// Mixes this colour with white: `amount = 0` keeps it, `1` gives white.
+    pub fn lighten(self, amount: f64) -> Rgb {
+        let a = if amount.is_finite() {
+            amount.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let f = |c: u8| (c as f64 + (255.0 - c as f64) * a).round() as u8;
+        Rgb(f(self.0), f(self.1), f(self.2))
+    }
+
+    pub(crate) fn rgba(self, alpha: f64) -> plotters::style::RGBAColor {
+        plotters::style::RGBAColor(self.0, self.1, self.2, alpha)
+    }
+}
+
+/// The fixed colour cycle: series without an explicit colour take
+/// `PALETTE[i % PALETTE.len()]`, `i` being their index within the panel
+/// (the familiar "tab10" cycle, distinguishable in print and on screen).
+pub const PALETTE: [Rgb; 10] = [
+    Rgb::hex(0x1f77b4), // blue
+    Rgb::hex(0xff7f0e), // orange
+    Rgb::hex(0x2ca02c), // green
+    Rgb::hex(0xd62728), // red
+    Rgb::hex(0x9467bd), // purple
+    Rgb::hex(0x8c564b), // brown
+    Rgb::hex(0xe377c2), // pink
+    Rgb::hex(0x7f7f7f), // grey
+    Rgb::hex(0xbcbd22), // olive
+    Rgb::hex(0x17becf), // cyan
+];
+
+/// The colour of palette slot `i` (wrapping).
+pub fn palette(i: usize) -> Rgb {
+    PALETTE[i % PALETTE.len()]
+}
+
+/// How a line is stroked.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Dash {
+    /// A continuous line.
+    #[default]
+    Solid,
+    /// Long dashes.
+    Dashed,
+    /// Short dots.
+    Dotted,
+}
+
+/// The shape drawn for a marker.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum MarkerShape {
+    /// A filled disc.
+    #[default]
+    Circle,
+    /// A filled square.
+    Square,
+    /// A filled upward triangle.
+    Triangle,
+    /// A filled diamond.
+    Diamond,
+    /// An "x" cross (stroked).
+    Cross,
+}
+
+/// The stroke of a series, circle or sphere.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Style {
+    /// The colour; `None` takes the palette colour of the item's index.
+    pub color: Option<Rgb>,
+    /// Line width in output pixels (at the figure's reference size; see
+    /// [`crate::Figure::font_scale`]). Non-positive widths draw nothing.
+    pub width: f64,
+    /// Solid, dashed or dotted.
+    pub dash: Dash,
+    /// If set, a marker is also drawn at every (finite, visible) point.
+    pub marker: Option<MarkerShape>,
+    /// Opacity in `[0, 1]`.
+    pub alpha: f64,
+}
+
+impl Default for Style {
+    fn default() -> Self {
+        Style {
+            color: None,
+            width: 2.0,
+            dash: Dash::Solid,
+            marker: None,
+            alpha: 1.0,
+        }
+    }
+}
+
+impl Style {
+    /// A solid line of the default width and palette colour.
+    pub fn solid() -> Style {
+        Style::default()
+    }
+
+    /// A dashed line of the default width and palette colour.
+    pub fn dashed() -> Style {
+        Style {
+            dash: Dash::Dashed,
+            ..Style::default()
+        }
+    }
+
+    /// A dotted line of the default width and palette colour.
+    pub fn dotted() -> Style {
+        Style {
+            dash: Dash::Dotted,
+            ..Style::default()
+        }
+    }
+
+    /// Sets the colour.
+    pub fn color(mut self, color: Rgb) -> Style {
+        self.color = Some(color);
+        self
+    }
+
+    /// Sets the line width in output pixels.
+    pub fn width(mut self, width: f64) -> Style {
+        self.width = width;
+        self
+    }
+
+    /// Sets the dash pattern.
+    pub fn dash(mut self, dash: Dash) -> Style {
+        self.dash = dash;
+        self
+    }
+
+    /// Draws a marker at every point.
+    pub fn marker(mut self, shape: MarkerShape) -> Style {
+        self.marker = Some(shape);
+        self
+    }
+
+    /// Sets the opacity (clamped to `[0, 1]`).
+    pub fn alpha(mut self, alpha: f64) -> Style {
+        self.alpha = alpha;
+        self
+    }
+
+    pub(crate) fn resolved_color(&self, index: usize) -> Rgb {
+        self.color.unwrap_or_else(|| palette(index))
+    }
+
+    pub(crate) fn resolved_alpha(&self) -> f64 {
+        if self.alpha.is_finite() {
+            self.alpha.clamp(0.0, 1.0)
+        } else {
+            1.0
+        }
+    }
+}

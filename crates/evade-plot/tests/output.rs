@@ -1,0 +1,187 @@
+//! The writers produce valid files of the requested size, whole.
+
+use evade_plot::{
+    BarChart, BarGroup, Circle, Figure, GeometryChart, Panel, PlotError, Series, Series3, Sphere,
+    TimeSeriesChart, View3d,
+};
+use std::path::{Path, PathBuf};
+
+const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("evade-plot-tests-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Width and height from the IHDR chunk, after checking the signature.
+fn png_size(bytes: &[u8]) -> (u32, u32) {
+    assert!(bytes.len() > 33, "too short for a PNG");
+    assert_eq!(bytes[..8], PNG_SIGNATURE, "PNG signature");
+    assert_eq!(&bytes[12..16], b"IHDR", "first chunk is IHDR");
+    let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+    let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+    (w, h)
+}
+
+fn svg_size(text: &str) -> (u32, u32) {
+    let start = text.trim_start();
+    assert!(
+        start.starts_with("<svg") || start.starts_with("<?xml"),
+        "SVG header: {:?}",
+        &start[..start.len().min(60)]
+    );
+    assert!(text.trim_end().ends_with("</svg>"), "closing tag");
+    let open = &text[text.find("<svg").unwrap()..];
+    let tag = &open[..open.find('>').unwrap()];
+    let attr = |name: &str| -> u32 {
+        let key = format!(" {name}=\"");
+        let i = tag
+            .find(&key)
+            .unwrap_or_else(|| panic!("no {name} in {tag}"))
+            + key.len();
+        tag[i..i + tag[i..].find('"').unwrap()].parse().unwrap()
+    };
+    (attr("width"), attr("height"))
+}
+
+fn sample_figure() -> Figure {
+    let t: Vec<f64> = (0..=200).map(|i| i as f64 * 0.05).collect();
+    let mut fig = Figure::with_grid("Sample", 2, 2);
+    fig.push(
+        TimeSeriesChart::new("sine", "t [s]", "y [m]")
+            .series(Series::new("sin", t.iter().map(|&t| (t, t.sin()))))
+            .series(Series::new("cos", t.iter().map(|&t| (t, t.cos()))).dashed()),
+    )
+    .push(
+        GeometryChart::new("circle", "x [m]", "y [m]")
+            .circle(Circle::new((0.0, 0.0), 1.0).label("r = 1")),
+    )
+    .push(
+        BarChart::new("bars", "", "v [-]")
+            .categories(["a", "b"])
+            .group(BarGroup::new("g", [1.0, -2.0])),
+    )
+    .push(
+        View3d::new("3d", "x", "y", "z")
+            .path(Series3::new("p", t.iter().map(|&t| (t, t.sin(), t.cos()))))
+            .sphere(Sphere::new((0.0, 0.0, 0.0), 1.0)),
+    );
+    fig
+}
+
+#[test]
+fn png_writer_produces_a_valid_png_of_the_requested_size() {
+    let dir = scratch("png");
+    let path = dir.join("fig.png");
+    sample_figure().write_png(&path, 640, 480).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(png_size(&bytes), (640, 480));
+    // The png crate decodes it, and the pixels are not all white.
+    let decoder = png::Decoder::new(std::io::Cursor::new(&bytes));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!((info.width, info.height), (640, 480));
+    assert!(buf[..info.buffer_size()].iter().any(|&b| b < 128));
+    // No temporary file is left behind.
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names.len(), 1, "{names:?}");
+}
+
+#[test]
+fn svg_writer_produces_a_valid_svg_of_the_requested_size() {
+    let dir = scratch("svg");
+    let path = dir.join("fig.svg");
+    sample_figure().write_svg(&path, 800, 600).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(svg_size(&text), (800, 600));
+    assert!(text.contains("<text"), "text is kept as text");
+    assert!(text.contains("DejaVu Sans"));
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names.len(), 1, "{names:?}");
+}
+
+#[test]
+fn odd_sizes_and_supersampling_factors_keep_the_size() {
+    let mut fig = sample_figure();
+    for ss in [1, 2, 3] {
+        fig.supersample(ss);
+        let bytes = fig.render_png(333, 211).unwrap();
+        assert_eq!(png_size(&bytes), (333, 211));
+        assert_eq!(fig.render_rgb(333, 211).unwrap().len(), 333 * 211 * 3);
+    }
+    assert_eq!(svg_size(&fig.render_svg(333, 211).unwrap()), (333, 211));
+}
+
+#[test]
+fn panels_can_be_written_alone() {
+    let dir = scratch("single");
+    let panel: Panel = TimeSeriesChart::new("t", "t [s]", "y")
+        .series(Series::new("y", [(0.0, 1.0), (1.0, 2.0)]))
+        .into();
+    panel.write_png(dir.join("p.png"), 300, 200).unwrap();
+    panel.write_svg(dir.join("p.svg"), 300, 200).unwrap();
+    assert_eq!(
+        png_size(&std::fs::read(dir.join("p.png")).unwrap()),
+        (300, 200)
+    );
+    assert_eq!(
+        svg_size(&std::fs::read_to_string(dir.join("p.svg")).unwrap()),
+        (300, 200)
+    );
+}
+
+#[test]
+fn invalid_sizes_are_errors() {
+    let fig = sample_figure();
+    assert!(matches!(
+        fig.render_png(0, 10),
+        Err(PlotError::InvalidSize { .. })
+    ));
+    assert!(matches!(
+        fig.render_svg(10, 0),
+        Err(PlotError::InvalidSize { .. })
+    ));
+    assert!(matches!(
+        fig.render_rgb(100_000, 10),
+        Err(PlotError::InvalidSize { .. })
+    ));
+}
+
+#[test]
+fn failed_writes_leave_nothing_behind() {
+    let dir = scratch("fail");
+    // The target's directory does not exist: an I/O error, no file.
+    let missing = dir.join("no-such-dir").join("fig.png");
+    assert!(matches!(
+        sample_figure().write_png(&missing, 100, 100),
+        Err(PlotError::Io(_))
+    ));
+    assert!(!missing.exists());
+    // An invalid size fails before anything is written.
+    let path = dir.join("fig.svg");
+    assert!(sample_figure().write_svg(&path, 0, 0).is_err());
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+    // A path without a file name is rejected.
+    assert!(matches!(
+        sample_figure().write_svg(Path::new("/"), 10, 10),
+        Err(PlotError::InvalidPath(_)) | Err(PlotError::Io(_))
+    ));
+}
+
+#[test]
+fn an_existing_file_is_replaced_whole() {
+    let dir = scratch("replace");
+    let path = dir.join("fig.png");
+    std::fs::write(&path, b"old contents").unwrap();
+    sample_figure().write_png(&path, 200, 150).unwrap();
+    assert_eq!(png_size(&std::fs::read(&path).unwrap()), (200, 150));
+}
