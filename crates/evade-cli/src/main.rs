@@ -2,6 +2,7 @@
 //! time series (and figures, with the plotting crate).
 
 mod output;
+mod plot;
 mod replay;
 mod run;
 
@@ -34,6 +35,9 @@ enum Command {
     /// Replay a recorded encounter (.daa): DAIDALUS-comparable quantities
     /// beside our threat assessment and command, per step and intruder.
     Replay(replay::ReplayArgs),
+    /// Redraw the figures and report of a saved run (or `paper` directory)
+    /// from its CSV files, without simulating again.
+    Plot(plot::PlotArgs),
 }
 
 /// Restores the default action of SIGPIPE, so `evade … | head` ends quietly
@@ -55,6 +59,7 @@ fn main() -> ExitCode {
         Command::Run(args) => run::run(args),
         Command::Paper(args) => run::paper(args),
         Command::Replay(args) => replay::run(args),
+        Command::Plot(args) => plot::plot(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

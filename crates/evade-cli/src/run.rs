@@ -30,6 +30,9 @@ pub struct RunArgs {
     /// Print exactly one JSON object with the metrics to stdout.
     #[arg(long)]
     pub json: bool,
+    /// With --out: write the data only, no figures or report.
+    #[arg(long)]
+    pub no_figures: bool,
 }
 
 /// Options of `evade paper`.
@@ -47,6 +50,9 @@ pub struct PaperArgs {
     /// Print the summary of all cases as one JSON array instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Write the data only, no figures or report.
+    #[arg(long)]
+    pub no_figures: bool,
 }
 
 pub fn cases(toml: Option<usize>) -> Result<()> {
@@ -165,6 +171,12 @@ pub fn run(args: RunArgs) -> Result<()> {
     let run = simulate(&scenario)?;
     if let Some(dir) = &args.out {
         write_run(dir, case, &run)?;
+        if !args.no_figures {
+            let label = case
+                .map(|n| format!("case {n}"))
+                .unwrap_or_else(|| run.scenario.name.clone());
+            crate::plot::draw_run(dir, &label, &run)?;
+        }
     }
     if args.json {
         println!("{}", serde_json::to_string(&summary(case, &run))?);
@@ -230,15 +242,23 @@ pub fn print_table(runs: &[(Option<usize>, &Run)]) {
 }
 
 pub fn paper(args: PaperArgs) -> Result<()> {
+    let bar = crate::plot::progress(paper::CASE_COUNT as u64 * 2 + 1, "simulating");
     let mut runs = Vec::new();
     for (n, mut s) in paper::cases() {
         apply_overrides(&mut s, args.dt, args.t_end);
         s.validate().context("invalid options")?;
         runs.push((n, simulate(&s)?));
+        bar.inc(1);
     }
+    bar.set_message("writing");
     for (n, run) in &runs {
         write_run(&args.out.join(format!("case{n}")), Some(*n), run)?;
+        bar.inc(1);
     }
+    if !args.no_figures {
+        crate::plot::draw_paper(&args.out, &runs, &bar)?;
+    }
+    bar.finish_and_clear();
     let all: Vec<Value> = runs.iter().map(|(n, r)| summary(Some(*n), r)).collect();
     write_text(
         &args.out.join("summary.json"),
@@ -249,7 +269,11 @@ pub fn paper(args: PaperArgs) -> Result<()> {
     } else {
         let rows: Vec<(Option<usize>, &Run)> = runs.iter().map(|(n, r)| (Some(*n), r)).collect();
         print_table(&rows);
-        eprintln!("wrote {}", args.out.display());
+        if args.no_figures {
+            eprintln!("wrote {}", args.out.display());
+        } else {
+            eprintln!("wrote {}", args.out.join("report.html").display());
+        }
     }
     Ok(())
 }

@@ -1,0 +1,33 @@
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
+#![forbid(unsafe_code)]
+
+pub mod figures;
+pub mod html;
+
+pub use figures::{draw_group, draw_paper, draw_run, FigureFile, Group};
+pub use html::write_report;
+
+/// An error drawing or writing. Occurs when a figure cannot be rendered or a
+/// file cannot be written.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// Rendering or writing a figure failed.
+    #[error("figure {name}: {source}")]
+    Plot {
+        /// File name of the figure.
+        name: String,
+        /// What went wrong.
+        #[source]
+        source: evade_plot::PlotError,
+    },
+    /// Writing a file failed.
+    #[error("writing {path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        #[source]
+        source: std::io::Error,
+    },
+}
