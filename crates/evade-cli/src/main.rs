@@ -5,6 +5,7 @@ mod output;
 mod plot;
 mod replay;
 mod run;
+mod swarm;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -38,6 +39,9 @@ enum Command {
     /// Redraw the figures and report of a saved run (or `paper` directory)
     /// from its CSV files, without simulating again.
     Plot(plot::PlotArgs),
+    /// Many vehicles: the Sphere scene of RVO2-3D or a random dense
+    /// airspace, with our law or ORCA.
+    Swarm(swarm::SwarmArgs),
 }
 
 /// Restores the default action of SIGPIPE, so `evade … | head` ends quietly
@@ -60,6 +64,7 @@ fn main() -> ExitCode {
         Command::Paper(args) => run::paper(args),
         Command::Replay(args) => replay::run(args),
         Command::Plot(args) => plot::plot(args),
+        Command::Swarm(args) => swarm::swarm(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
