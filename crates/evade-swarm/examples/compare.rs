@@ -50,6 +50,14 @@ fn main() {
         if env("DEBUG", 0.0) > 0.0 {
             debug(&r);
         }
+        let later = r
+            .min_separation_series
+            .iter()
+            .skip(r.inherited_overlap_pair_steps as usize + 1)
+            .fold(f64::INFINITY, |a, &b| a.min(b));
+        println!(
+            "  min separation once the initially overlapping pairs have separated: {later:.3}"
+        );
         let worst = r.overlap_series.iter().max().copied().unwrap_or(0);
         println!(
             "{} steps={} done={:?} overlaps={} inherited={} (worst {worst}) min_sep={:.3} path={:.3} step_us={:.1}",

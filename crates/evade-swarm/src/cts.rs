@@ -49,15 +49,15 @@ impl Mode {
 pub struct CtsParams {
     /// How the commands against several intruders combine.
     pub composition: Composition,
-    /// Controller gain k_CA of every agent [32] (all cooperate, all equal).
+    /// Controller gain k_CA of every agent \[32\] (all cooperate, all equal).
     pub gain: f64,
-    /// Clearance r_clear added to the two radii [13], units.
+    /// Clearance r_clear added to the two radii \[13\], units.
     pub clearance: f64,
     /// Evasion-zone radius D_zone, units: the law acts on intruders closer
     /// than this. Must not exceed `sensing_range`.
     pub zone: f64,
     /// Urgency gate, s: the law acts on a threat only when its estimated
-    /// time to collide ETC = (d − R)/(−v_r) [13] is below this (+∞: the
+    /// time to collide ETC = (d − R)/(−v_r) \[13\] is below this (+∞: the
     /// SPEC's zone gate alone). In a converging crowd every pair is on a
     /// collision course at once; the gate leaves the distant, slowly closing
     /// ones to later steps, as ORCA's time horizon does.
@@ -71,7 +71,7 @@ pub struct CtsParams {
     /// radial speed v_r < 0 at gap d − R, the agent adds its share
     /// g·½·v_r²/(d − R) of the deceleration that would bring the closing to
     /// rest at d = R, along î_r (away from the intruder). It keeps
-    /// d̈ ≥ 0 > −(2/d)·ḋ² while it acts, so the radial condition [65] holds.
+    /// d̈ ≥ 0 > −(2/d)·ḋ² while it acts, so the radial condition \[65\] holds.
     pub radial_gain: f64,
     /// Gain of the separation term, 1/s² (0 = off): inside the protected
     /// sphere (d < R) the law of [`evade_core`] acts only while closing; a

@@ -160,6 +160,29 @@ struct Observed {
     arrived: bool,
 }
 
+impl Observed {
+    fn new(p: DVec3, a: &crate::scene::AgentSpec, arrival_radii: f64) -> Self {
+        Self {
+            overlaps: 0,
+            nearest: f64::INFINITY,
+            arrived: (p - a.goal).length() <= arrival_radii * a.radius,
+        }
+    }
+
+    /// Agent j at distance `d` from agent i; `hit` the sum of radii; pairs
+    /// beyond `range` are not counted (so the result does not depend on
+    /// which cells the grid happened to visit).
+    #[inline]
+    fn see(&mut self, i: usize, j: usize, d: f64, hit: f64, range: f64) {
+        if d < range {
+            self.nearest = self.nearest.min(d);
+            if j > i && d < hit {
+                self.overlaps += 1;
+            }
+        }
+    }
+}
+
 /// A running swarm.
 pub struct Swarm {
     scene: Scene,
@@ -250,26 +273,15 @@ impl Swarm {
     fn observe_one(&self, i: usize) -> Observed {
         let p = self.positions[i];
         let a = &self.scene.agents[i];
-        let mut overlaps = 0;
-        let mut nearest = f64::INFINITY;
+        let mut obs = Observed::new(p, a, self.scene.arrival_radii);
         let range = self.grid.cell_size();
         self.grid.for_each_near(p, |j| {
-            if j == i {
-                return;
-            }
-            let d = (self.positions[j] - p).length();
-            if d < range {
-                nearest = nearest.min(d);
-                if j > i && d < a.radius + self.scene.agents[j].radius {
-                    overlaps += 1;
-                }
+            if j != i {
+                let d = (self.positions[j] - p).length();
+                obs.see(i, j, d, a.radius + self.scene.agents[j].radius, range);
             }
         });
-        Observed {
-            overlaps,
-            nearest,
-            arrived: (p - a.goal).length() <= self.scene.arrival_radii * a.radius,
-        }
+        obs
     }
 
     /// Records the metrics of the current state (grid already built over it).
@@ -315,6 +327,7 @@ impl Swarm {
         let n = self.positions.len();
         let dt = self.scene.dt;
         let range = self.method.range();
+        let cell = self.grid.cell_size();
         let this = &*self;
         let out: Vec<(DVec3, Mode, Observed)> = match self.method {
             Method::Cts(params) => (0..n)
@@ -322,14 +335,18 @@ impl Swarm {
                 .map_init(Vec::new, |near: &mut Vec<Body>, i| {
                     let p = this.positions[i];
                     let a = &this.scene.agents[i];
+                    let mut obs = Observed::new(p, a, this.scene.arrival_radii);
                     near.clear();
                     this.grid.for_each_near(p, |j| {
-                        if j != i && (this.positions[j] - p).length() < range {
-                            near.push(Body::new(
-                                this.positions[j],
-                                this.velocities[j],
-                                this.scene.agents[j].radius,
-                            ));
+                        if j == i {
+                            return;
+                        }
+                        let q = this.positions[j];
+                        let d = (q - p).length();
+                        let rj = this.scene.agents[j].radius;
+                        obs.see(i, j, d, a.radius + rj, cell);
+                        if d < range {
+                            near.push(Body::new(q, this.velocities[j], rj));
                         }
                     });
                     let own = Body::new(p, this.velocities[i], a.radius);
@@ -343,7 +360,7 @@ impl Swarm {
                         &params,
                         dt,
                     );
-                    (v, m, this.observe_one(i))
+                    (v, m, obs)
                 })
                 .collect(),
             Method::Orca(params) => {
@@ -363,10 +380,16 @@ impl Swarm {
                     .map_init(Vec::new, |near: &mut Vec<(f64, usize)>, i| {
                         let p = this.positions[i];
                         let a = &this.scene.agents[i];
+                        let mut obs = Observed::new(p, a, this.scene.arrival_radii);
                         near.clear();
                         this.grid.for_each_near(p, |j| {
+                            if j == i {
+                                return;
+                            }
                             let d2 = (this.positions[j] - p).length_squared();
-                            if j != i && d2 < range * range {
+                            let rj = this.scene.agents[j].radius;
+                            obs.see(i, j, d2.sqrt(), a.radius + rj, cell);
+                            if d2 < range * range {
                                 near.push((d2, j));
                             }
                         });
@@ -379,7 +402,7 @@ impl Swarm {
                         let pref = preferred_velocity(p, a.goal, a.preferred_speed);
                         let v =
                             orca_velocity(&agents[i], &neighbours, pref, a.max_speed, dt, &params);
-                        (v, Mode::Tracking, this.observe_one(i))
+                        (v, Mode::Tracking, obs)
                     })
                     .collect()
             }
