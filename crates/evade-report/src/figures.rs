@@ -482,6 +482,113 @@ pub fn trajectories(group: &Group) -> Figure {
     fig
 }
 
+/// The threat energy of SPEC §7 along the pair (A, B) of each run, from
+/// the recorded samples: d̈ = (v_t² + r·a)/d from the relative acceleration,
+/// ψ̇ recorded, ψ̈ by central differences of ψ̇. Terms singular at ψ = 0 are
+/// left out (gaps), never drawn as numbers.
+pub fn energy(group: &Group) -> Figure {
+    use evade_core::energy::{gain_lower_bound, EncounterRates, EnergyGains, ThreatEnergy};
+    let gains = EnergyGains::default();
+    let mut charts: Vec<TimeSeriesChart> = [
+        ("Radial potential EP_rad [53]", "k_EPr/d"),
+        ("Angular potential EP_ang [54]", "k_EPa(1/ψ − 1/ψ_miss)"),
+        ("Radial kinetic EK_rad [61]", "½k_EKr ḋ²/d⁴"),
+        ("Angular kinetic EK_ang [62]", "½k_EKa ψ̇²/ψ⁴"),
+        ("Rate of the total energy dE/dt [69]", "dE/dt (≤ 0: stable)"),
+        ("Gain lower bound [60] while A acts", "k_CA bound"),
+    ]
+    .into_iter()
+    .map(|(t, y)| TimeSeriesChart::new(t, "t [s]", y))
+    .collect();
+    let mut ranges: Vec<Vec<f64>> = vec![Vec::new(); charts.len()];
+    for (k, (label, run)) in group.runs.iter().enumerate() {
+        let c = palette(k);
+        let s = run.pair(0, 1).unwrap_or(&[]);
+        let mut rows: Vec<(f64, ThreatEnergy, Option<f64>)> = Vec::with_capacity(s.len());
+        for (i, x) in s.iter().enumerate() {
+            let psi_dd = match (i.checked_sub(1).and_then(|j| s.get(j)), s.get(i + 1)) {
+                (Some(a), Some(b)) => match (a.encounter_angle_rate, b.encounter_angle_rate) {
+                    (Some(wa), Some(wb)) if b.t > a.t => Some((wb - wa) / (b.t - a.t)),
+                    _ => None,
+                },
+                _ => None,
+            };
+            let d_dd = (x.tangential_speed * x.tangential_speed
+                + x.relative_position.dot(x.relative_acceleration))
+                / x.distance;
+            let state = EncounterRates {
+                distance: x.distance,
+                distance_rate: x.radial_speed,
+                distance_accel: d_dd,
+                encounter_angle: x.encounter_angle,
+                encounter_angle_rate: x.encounter_angle_rate,
+                encounter_angle_accel: psi_dd,
+                miss_angle: x.miss_angle,
+            };
+            let bound = (x.rate > 0.0)
+                .then(|| gain_lower_bound(&state, x.time_to_collide_s, &gains))
+                .flatten();
+            rows.push((x.t, ThreatEnergy::evaluate(&state, &gains), bound));
+        }
+        let nan = f64::NAN;
+        let cols: [&EnergyColumn; 6] = [
+            &|e, _| e.potential_radial,
+            &|e, _| e.potential_angular.unwrap_or(nan),
+            &|e, _| e.kinetic_radial,
+            &|e, _| e.kinetic_angular.unwrap_or(nan),
+            &|e, _| e.total_rate().unwrap_or(nan),
+            &|_, b| b.unwrap_or(nan),
+        ];
+        for (i, f) in cols.iter().enumerate() {
+            let values: Vec<(f64, f64)> = rows.iter().map(|(t, e, b)| (*t, f(e, *b))).collect();
+            ranges[i].extend(values.iter().map(|p| p.1).filter(|v| v.is_finite()));
+            let ch = std::mem::replace(&mut charts[i], TimeSeriesChart::new("", "", ""));
+            charts[i] = ch.series(Series::new(label.clone(), values).color(c));
+        }
+    }
+    // The switch-on of the law is a jump in ψ̇: ψ̈ (and so dE/dt) has a spike
+    // there that would flatten everything else. Show the 1–99 % range.
+    for (i, values) in ranges.iter_mut().enumerate() {
+        if let Some((lo, hi)) = robust_range(values) {
+            let ch = std::mem::replace(&mut charts[i], TimeSeriesChart::new("", "", ""));
+            let mut ch = ch.y_range(lo, hi);
+            ch.labels.title.push_str(" (1–99 % range)");
+            charts[i] = ch;
+        }
+    }
+    let rate = std::mem::replace(&mut charts[4], TimeSeriesChart::new("", "", ""));
+    charts[4] = rate.ref_line(RefLine::horizontal(0.0, ""));
+    let mut fig = Figure::with_grid(
+        format!(
+            "{} — threat energy of A relative to B (all k = 1)",
+            group.title
+        ),
+        2,
+        3,
+    );
+    for c in charts {
+        fig.push(c);
+    }
+    fig
+}
+
+/// One plotted quantity of the energy figure, from the energy terms and the
+/// gain bound of a sample.
+type EnergyColumn = dyn Fn(&evade_core::energy::ThreatEnergy, Option<f64>) -> f64;
+
+/// The 1st–99th percentile range of `values`, padded by 10 %; `None` when
+/// there are too few values for percentiles to mean anything.
+fn robust_range(values: &mut [f64]) -> Option<(f64, f64)> {
+    if values.len() < 20 {
+        return None;
+    }
+    values.sort_by(f64::total_cmp);
+    let q = |p: f64| values[((values.len() - 1) as f64 * p).round() as usize];
+    let (lo, hi) = (q(0.01), q(0.99));
+    let pad = 0.1 * (hi - lo).max(1e-12);
+    Some((lo - pad, hi + pad))
+}
+
 /// Bar charts of the evasion cost per case: deflection, controller cost and
 /// kinetic-energy change of each vehicle.
 pub fn cost_bars(runs: &[(String, &Run)]) -> Figure {
@@ -565,6 +672,13 @@ pub fn draw_group(dir: &Path, group: &Group) -> Result<Vec<FigureFile>, ReportEr
                 (1800, 1350),
             )?);
         }
+        out.push(write(
+            dir,
+            &format!("{}_energy", group.stem),
+            format!("{}: threat energy and stability (SPEC §7)", group.title),
+            &energy(group),
+            (1800, 1000),
+        )?);
         out.push(write(
             dir,
             &format!("{}_trajectories", group.stem),
