@@ -530,14 +530,13 @@ pub fn energy(group: &Group) -> Figure {
                 .flatten();
             rows.push((x.t, ThreatEnergy::evaluate(&state, &gains), bound));
         }
-        let nan = f64::NAN;
         let cols: [&EnergyColumn; 6] = [
             &|e, _| e.potential_radial,
-            &|e, _| e.potential_angular.unwrap_or(nan),
+            &|e, _| e.potential_angular.unwrap_or(f64::NAN),
             &|e, _| e.kinetic_radial,
-            &|e, _| e.kinetic_angular.unwrap_or(nan),
-            &|e, _| e.total_rate().unwrap_or(nan),
-            &|_, b| b.unwrap_or(nan),
+            &|e, _| e.kinetic_angular.unwrap_or(f64::NAN),
+            &|e, _| e.total_rate().unwrap_or(f64::NAN),
+            &|_, b| b.unwrap_or(f64::NAN),
         ];
         for (i, f) in cols.iter().enumerate() {
             let values: Vec<(f64, f64)> = rows.iter().map(|(t, e, b)| (*t, f(e, *b))).collect();
