@@ -14,7 +14,9 @@ pub struct SwarmArgs {
     /// N spreads N agents evenly on the sphere of radius 100. Random: default 1000.
     #[arg(long)]
     pub agents: Option<usize>,
-    /// Method: `cts` (the collision-threat law) or `orca`.
+    /// Method: `cts` (the collision-threat law), `orca`, or `both` (the two
+    /// on the same scene, one after the other in this process; `--json` then
+    /// prints an array of the two objects).
     #[arg(long, default_value = "cts")]
     pub method: String,
     /// Multi-intruder rule of `cts`: `threat-sum` or `greatest-threat` (the paper's).
@@ -29,6 +31,10 @@ pub struct SwarmArgs {
     /// Print one JSON object with the summary metrics.
     #[arg(long)]
     pub json: bool,
+    /// Write `swarm.json` (summaries) and the figure (3D trajectories,
+    /// separation over time) into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<std::path::PathBuf>,
 }
 
 /// Runs `evade swarm`.
@@ -39,42 +45,67 @@ pub fn swarm(args: SwarmArgs) -> Result<()> {
         ("random", n) => random(n.unwrap_or(1000), args.seed),
         (s, _) => bail!("unknown scene {s:?}: use sphere or random"),
     };
-    let method = match args.method.as_str() {
-        "cts" => Method::Cts(CtsParams::new(match args.rule.as_str() {
+    let cts = |rule: &str| -> Result<Method> {
+        Ok(Method::Cts(CtsParams::new(match rule {
             "threat-sum" => Composition::ThreatSum,
             "greatest-threat" => Composition::GreatestThreat,
             r => bail!("unknown rule {r:?}: use threat-sum or greatest-threat"),
-        })),
-        "orca" => Method::Orca(OrcaParams::default()),
-        m => bail!("unknown method {m:?}: use cts or orca"),
+        })))
+    };
+    let methods = match args.method.as_str() {
+        "cts" => vec![cts(&args.rule)?],
+        "orca" => vec![Method::Orca(OrcaParams::default())],
+        "both" => vec![cts(&args.rule)?, Method::Orca(OrcaParams::default())],
+        m => bail!("unknown method {m:?}: use cts, orca or both"),
     };
     let options = evade_swarm::RunOptions {
         max_steps: args.max_steps,
-        record_every: 0,
+        record_every: if args.out.is_some() { 8 } else { 0 },
     };
-    let result = run(&scene, method, &options);
-    let summary = result.summary();
+    let results: Vec<_> = methods
+        .into_iter()
+        .map(|m| run(&scene, m, &options))
+        .collect();
+    let summaries: Vec<_> = results.iter().map(|r| r.summary()).collect();
+    if let Some(dir) = &args.out {
+        crate::output::write_text(
+            &dir.join("swarm.json"),
+            &serde_json::to_string_pretty(&summaries)?,
+        )?;
+        let refs: Vec<&_> = results.iter().collect();
+        let stride = (scene.agents.len() / 60).max(1);
+        evade_report::draw_swarm(dir, &refs, scene.dt, stride)?;
+    }
     if args.json {
-        println!("{}", serde_json::to_string(&summary)?);
+        if summaries.len() == 1 {
+            println!("{}", serde_json::to_string(&summaries[0])?);
+        } else {
+            println!("{}", serde_json::to_string(&summaries)?);
+        }
     } else {
-        let done = summary
-            .completion_time
-            .map_or("not completed".to_string(), |t| format!("{t} s"));
-        println!(
-            "{} {} agents, {}: {} steps, completion {done}, {} overlapping pair-steps \
-             ({} from the {} pairs overlapping at start), min separation {:.3}, \
-             path ratio {:.3}, {:.1} µs/step",
-            result.scene,
-            summary.agents,
-            summary.method,
-            summary.steps,
-            summary.overlap_pair_steps,
-            result.inherited_overlap_pair_steps,
-            result.initial_overlaps,
-            result.min_separation,
-            summary.mean_path_ratio,
-            summary.step_time_us
-        );
+        for (result, summary) in results.iter().zip(&summaries) {
+            let done = summary
+                .completion_time
+                .map_or("not completed".to_string(), |t| format!("{t} s"));
+            println!(
+                "{} {} agents, {}: {} steps, completion {done}, {} overlapping pair-steps \
+                 ({} from the {} pairs overlapping at start), min separation {:.3}, \
+                 path ratio {:.3}, {:.1} µs/step",
+                result.scene,
+                summary.agents,
+                summary.method,
+                summary.steps,
+                summary.overlap_pair_steps,
+                result.inherited_overlap_pair_steps,
+                result.initial_overlaps,
+                result.min_separation,
+                summary.mean_path_ratio,
+                summary.step_time_us
+            );
+        }
+        if let Some(dir) = &args.out {
+            eprintln!("wrote {}", dir.join("swarm.png").display());
+        }
     }
     Ok(())
 }

@@ -212,3 +212,61 @@ fn paper_writes_every_case() {
         }
     }
 }
+
+#[test]
+fn swarm_json_has_exactly_the_summary_keys() {
+    let out = evade(&["swarm", "--scene", "sphere", "--agents", "8", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mut keys: Vec<&str> = v.as_object().unwrap().keys().map(|k| k.as_str()).collect();
+    keys.sort();
+    assert_eq!(
+        keys,
+        [
+            "agents",
+            "completion_time",
+            "mean_path_ratio",
+            "method",
+            "min_separation",
+            "overlap_pair_steps",
+            "step_time_us",
+            "steps"
+        ]
+    );
+    assert_eq!(v["agents"], 8);
+    assert_eq!(v["method"], "cts");
+    assert_eq!(v["overlap_pair_steps"], 0);
+    assert!(v["completion_time"].is_number());
+}
+
+#[test]
+fn swarm_both_methods_write_the_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = evade(&[
+        "swarm",
+        "--scene",
+        "sphere",
+        "--agents",
+        "20",
+        "--method",
+        "both",
+        "--json",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v.as_array().unwrap().len(), 2);
+    assert_eq!(v[1]["method"], "orca");
+    let png = std::fs::read(dir.path().join("swarm.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    assert!(dir.path().join("swarm.svg").is_file());
+}

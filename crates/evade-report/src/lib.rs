@@ -4,9 +4,11 @@
 
 pub mod figures;
 pub mod html;
+pub mod swarm;
 
 pub use figures::{draw_group, draw_paper, draw_run, FigureFile, Group};
 pub use html::write_report;
+pub use swarm::draw_swarm;
 
 /// An error drawing or writing. Occurs when a figure cannot be rendered or a
 /// file cannot be written.
