@@ -40,7 +40,7 @@ impl Rng {
     /// the seed and the index are mixed through SplitMix64 first, so nearby
     /// seeds and indices give unrelated streams.
     pub fn stream(seed: u64, index: u64) -> Self {
-        let mut sm = seed ^ 0x5EED_0F_E7ADE;
+        let mut sm = seed ^ 0x05EE_D0FE_7ADE;
         let a = splitmix64(&mut sm);
         let mut sm2 = a ^ index.wrapping_mul(0xD1B5_4A32_D192_ED03);
         Self::new(splitmix64(&mut sm2))

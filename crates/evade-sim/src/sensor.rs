@@ -215,7 +215,7 @@ struct ExactState {
 
 #[derive(Clone, Debug)]
 enum Track {
-    Filter(Tracker),
+    Filter(Box<Tracker>),
     Exact(Option<ExactState>),
 }
 
@@ -265,7 +265,7 @@ impl Onboard {
         let track = if spec.is_exact() {
             Track::Exact(None)
         } else {
-            Track::Filter(Tracker::new(spec.tracker_config()))
+            Track::Filter(Box::new(Tracker::new(spec.tracker_config())))
         };
         Self {
             spec,

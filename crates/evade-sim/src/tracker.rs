@@ -28,6 +28,9 @@
 //! 3×3 inverse, and fixed arrays keep the code allocation-free and its results
 //! bit-reproducible.
 
+// Matrix code indexes rows and columns by number throughout.
+#![allow(clippy::needless_range_loop)]
+
 use evade_core::DVec3;
 
 /// A fixed-size matrix, row-major.

@@ -605,8 +605,8 @@ proptest! {
         acc in 0.2f64..20.0, turn in 0.05f64..3.0,
         vmin in 0.0f64..10.0, span in 1.0f64..30.0,
         climb in 0.5f64..8.0, descent in 0.5f64..8.0,
-        frac in 0.05f64..0.95, heading in 0.0f64..6.28, pitch in -0.3f64..0.3,
-        dist in 20.0f64..150.0, az in 0.0f64..6.28, el in -0.5f64..0.5,
+        frac in 0.05f64..0.95, heading in 0.0f64..std::f64::consts::TAU, pitch in -0.3f64..0.3,
+        dist in 20.0f64..150.0, az in 0.0f64..std::f64::consts::TAU, el in -0.5f64..0.5,
         closing in 1.0f64..40.0, ox in -1.0f64..1.0, oy in -1.0f64..1.0, oz in -1.0f64..1.0,
         gain in 0.5f64..50.0,
     ) {
@@ -655,7 +655,7 @@ proptest! {
     #[test]
     fn saturation_on_a_boundary_never_reverses_the_command(
         ax in -20.0f64..20.0, ay in -20.0f64..20.0, az in -20.0f64..20.0,
-        which in 0usize..4, heading in 0.0f64..6.28,
+        which in 0usize..4, heading in 0.0f64..std::f64::consts::TAU,
     ) {
         let l = Preset::FixedWing.limits();
         let h = DVec3::new(heading.sin(), heading.cos(), 0.0);
