@@ -1,0 +1,42 @@
+//! Encounters per second per core for each method (one thread), on the
+//! built-in default campaign's encounters: dt = 0.01 s, 45–55 s encounters
+//! (25–35 s to the closest point plus 20 s after it).
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use evade_campaign::{generate, Campaign, Encounter, Flyer, Method};
+use std::hint::black_box;
+
+const BATCH: u64 = 256;
+
+fn encounters(c: &Campaign) -> Vec<Encounter> {
+    (0..BATCH).map(|i| generate(c, i)).collect()
+}
+
+fn bench(cr: &mut Criterion) {
+    let c = Campaign::default();
+    let flyer = Flyer::new(&c);
+    let encs = encounters(&c);
+    let mut g = cr.benchmark_group("encounters");
+    g.throughput(Throughput::Elements(BATCH));
+    g.sample_size(10);
+    for m in [Method::Cts, Method::None, Method::CtsCoop] {
+        g.bench_function(m.name(), |b| {
+            b.iter(|| {
+                for e in &encs {
+                    black_box(flyer.fly(black_box(e), m));
+                }
+            })
+        });
+    }
+    g.bench_function("generate", |b| {
+        b.iter(|| {
+            for i in 0..BATCH {
+                black_box(generate(&c, black_box(i)));
+            }
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,677 @@
+//! The campaign: vehicles and their limits, the encounter model, integration
+//! settings, the methods and their parameters, and its TOML form.
+//!
+//! Every field has a default (the built-in campaign, [`Campaign::default`]);
+//! a file sets only what it changes. Unknown fields are rejected, and every
+//! error names the field and the line.
+
+use serde::Deserialize;
+use thiserror::Error;
+
+/// A campaign that could not be used. The message names the field and, for
+/// files, the line.
+#[derive(Debug, Error, PartialEq)]
+pub enum ConfigError {
+    /// The TOML did not parse, or a field is unknown or of the wrong type.
+    #[error("{message} (line {line})")]
+    Toml {
+        /// What is wrong, with the field's name.
+        message: String,
+        /// 1-based line of the file.
+        line: usize,
+    },
+    /// A value is out of its domain.
+    #[error("{field}: {message}{}", line.map(|l| format!(" (line {l})")).unwrap_or_default())]
+    Invalid {
+        /// Dotted path of the field, e.g. `encounter.own_speed`.
+        field: String,
+        /// What is wrong.
+        message: String,
+        /// 1-based line in the file, when known.
+        line: Option<usize>,
+    },
+}
+
+fn invalid(field: &str, message: impl Into<String>) -> ConfigError {
+    ConfigError::Invalid {
+        field: field.to_string(),
+        message: message.into(),
+        line: None,
+    }
+}
+
+/// A method of collision avoidance run on every encounter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Method {
+    /// No avoidance: both vehicles fly their encounter unchanged (the
+    /// unequipped reference of the risk ratio).
+    None,
+    /// The kinematic collision-threat law (SPEC §6), non-cooperative: the
+    /// ownship evades, the intruder flies its encounter.
+    Cts,
+    /// The same law, cooperative: both vehicles evade with equal gains.
+    CtsCoop,
+    /// ORCA (optimal reciprocal collision avoidance) of the `dodgy_3d` crate,
+    /// the ownship taking the whole responsibility.
+    Orca,
+    /// A velocity-obstacle (collision-cone) method: the velocity closest to the
+    /// preferred one outside the collision cone of the protected sphere.
+    Vo,
+    /// A repulsive potential within an influence radius plus attraction to the
+    /// original velocity.
+    PotentialField,
+}
+
+impl Method {
+    /// Every method, in output order.
+    pub const ALL: [Method; 6] = [
+        Method::None,
+        Method::Cts,
+        Method::CtsCoop,
+        Method::Orca,
+        Method::Vo,
+        Method::PotentialField,
+    ];
+
+    /// The method's name in outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::None => "none",
+            Method::Cts => "cts",
+            Method::CtsCoop => "cts-coop",
+            Method::Orca => "orca",
+            Method::Vo => "vo",
+            Method::PotentialField => "potential-field",
+        }
+    }
+
+    /// The method of name `name`, if any.
+    pub fn from_name(name: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
+/// Limits of a vehicle, applied identically to every method (and to the
+/// intruder's own manoeuvres).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VehicleLimits {
+    /// Forbidden-sphere radius r_i, m (> 0).
+    pub radius: f64,
+    /// Largest acceleration magnitude, m/s² (> 0).
+    pub max_accel: f64,
+    /// Largest speed, m/s (> 0).
+    pub max_speed: f64,
+    /// Smallest speed, m/s (≥ 0; a fixed wing has one).
+    pub min_speed: f64,
+}
+
+impl VehicleLimits {
+    /// A small multirotor: radius 5 m (the sphere that envelops the airframe
+    /// with its position uncertainty), 5 m/s² (≈ 0.5 g), 0 to 20 m/s.
+    pub const fn multirotor() -> Self {
+        Self {
+            radius: 5.0,
+            max_accel: 5.0,
+            max_speed: 20.0,
+            min_speed: 0.0,
+        }
+    }
+
+    /// A small fixed wing: radius 5 m, 8 m/s² (a 38° banked turn at 25 m/s),
+    /// 15 to 35 m/s.
+    pub const fn fixed_wing() -> Self {
+        Self {
+            radius: 5.0,
+            max_accel: 8.0,
+            max_speed: 35.0,
+            min_speed: 15.0,
+        }
+    }
+}
+
+impl Default for VehicleLimits {
+    fn default() -> Self {
+        Self::multirotor()
+    }
+}
+
+/// The encounter model: the distributions the generator draws from (see the
+/// crate README for the full description).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EncounterModel {
+    /// Clearance r_clear, m; the protected radius is R = 2·radius + clearance.
+    pub clearance: f64,
+    /// Miss distances at the closest point of approach are drawn on
+    /// [0, miss_max_factor·R].
+    pub miss_max_factor: f64,
+    /// True: miss distance uniform on [0, miss_max] (the proposal) with weight
+    /// prior/proposal; false: drawn from the prior itself, weight 1.
+    pub importance_sampling: bool,
+    /// Time from the start to the closest point of approach, s, uniform.
+    pub time_to_cpa: [f64; 2],
+    /// Simulated time after the closest point of approach, s.
+    pub time_after_cpa: f64,
+    /// Smallest distance between the vehicles at the start, m: the time to the
+    /// closest point is raised to reach it when needed.
+    pub min_start_separation: f64,
+    /// Smallest relative speed, m/s: velocities are redrawn below it.
+    pub min_relative_speed: f64,
+    /// Ownship horizontal speed, m/s, uniform.
+    pub own_speed: [f64; 2],
+    /// Intruder horizontal speed, m/s, uniform.
+    pub intruder_speed: [f64; 2],
+    /// Ownship vertical rate, m/s, uniform.
+    pub own_vertical_rate: [f64; 2],
+    /// Intruder vertical rate, m/s, uniform.
+    pub intruder_vertical_rate: [f64; 2],
+    /// Probability that the intruder manoeuvres during the encounter.
+    pub manoeuvre_probability: f64,
+    /// Largest intruder turn rate, deg/s (uniform on ±this).
+    pub max_turn_rate_deg: f64,
+    /// Largest intruder target vertical rate of a manoeuvre, m/s (uniform on
+    /// ±this).
+    pub max_climb_rate: f64,
+    /// Time constant of the intruder's vertical-rate change, s.
+    pub climb_time_constant: f64,
+}
+
+impl Default for EncounterModel {
+    fn default() -> Self {
+        Self {
+            clearance: 15.0,
+            miss_max_factor: 2.0,
+            importance_sampling: true,
+            time_to_cpa: [25.0, 35.0],
+            time_after_cpa: 20.0,
+            min_start_separation: 200.0,
+            min_relative_speed: 5.0,
+            own_speed: [5.0, 15.0],
+            intruder_speed: [5.0, 15.0],
+            own_vertical_rate: [-2.0, 2.0],
+            intruder_vertical_rate: [-2.0, 2.0],
+            manoeuvre_probability: 0.25,
+            max_turn_rate_deg: 10.0,
+            max_climb_rate: 3.0,
+            climb_time_constant: 2.0,
+        }
+    }
+}
+
+/// Integration and sensing settings shared by every method.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimSettings {
+    /// Fixed RK4 step, s; every method is evaluated at every stage.
+    pub dt: f64,
+    /// Range within which a vehicle sees the other, m (perfect state within
+    /// it, nothing beyond). Every method acts only within it.
+    pub sensing_range: f64,
+    /// Allowance for integration error when flagging a clearance violation,
+    /// m: a violation is d < R − tolerance.
+    pub violation_tolerance: f64,
+    /// Time constant with which the velocity-command methods (orca, vo,
+    /// potential-field attraction) track their velocity, s.
+    pub tracking_time: f64,
+}
+
+impl Default for SimSettings {
+    fn default() -> Self {
+        Self {
+            dt: 0.01,
+            sensing_range: 150.0,
+            violation_tolerance: 1e-3,
+            tracking_time: 0.5,
+        }
+    }
+}
+
+/// Parameters of the kinematic law (`cts`, `cts-coop`).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CtsSettings {
+    /// Gain k_CA of each evading vehicle [32].
+    pub gain: f64,
+    /// Evasion-zone radius D_zone, m; 0 means the SPEC default 2R. Capped at
+    /// the sensing range.
+    pub zone_radius: f64,
+}
+
+impl Default for CtsSettings {
+    fn default() -> Self {
+        Self {
+            gain: 2.0,
+            zone_radius: 150.0,
+        }
+    }
+}
+
+/// Parameters of ORCA.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OrcaSettings {
+    /// Time horizon τ of the velocity obstacle, s.
+    pub time_horizon: f64,
+    /// The protected radius is inflated by this fraction.
+    pub radius_margin: f64,
+}
+
+impl Default for OrcaSettings {
+    fn default() -> Self {
+        Self {
+            time_horizon: 10.0,
+            radius_margin: 0.05,
+        }
+    }
+}
+
+/// Parameters of the velocity-obstacle method.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VoSettings {
+    /// Only conflicts within this time are avoided, s.
+    pub time_horizon: f64,
+    /// The protected radius is inflated by this fraction.
+    pub radius_margin: f64,
+}
+
+impl Default for VoSettings {
+    fn default() -> Self {
+        Self {
+            time_horizon: 10.0,
+            radius_margin: 0.05,
+        }
+    }
+}
+
+/// Parameters of the potential field.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PotentialFieldSettings {
+    /// Distance within which the repulsion acts, m (> R).
+    pub influence_radius: f64,
+    /// Gain k of the repulsive acceleration k·(1/ρ − 1/ρ₀)/ρ², m⁴/s², with
+    /// ρ = d − R the gap to the protected sphere and ρ₀ the gap at the
+    /// influence radius.
+    pub repulsion_gain: f64,
+}
+
+impl Default for PotentialFieldSettings {
+    fn default() -> Self {
+        Self {
+            influence_radius: 100.0,
+            repulsion_gain: 5.0e5,
+        }
+    }
+}
+
+/// A whole campaign.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Campaign {
+    /// Short name.
+    pub name: String,
+    /// Number of encounters.
+    pub encounters: u64,
+    /// Campaign seed.
+    pub seed: u64,
+    /// Encounters per chunk written to the CSV at once.
+    pub chunk: usize,
+    /// Limits of both vehicles.
+    pub vehicle: VehicleLimits,
+    /// The encounter model.
+    pub encounter: EncounterModel,
+    /// Integration and sensing.
+    pub simulation: SimSettings,
+    /// The methods run on every encounter (`none` is always run first: it is
+    /// the reference of the risk ratio and of induced violations).
+    pub methods: Vec<Method>,
+    /// The kinematic law.
+    pub cts: CtsSettings,
+    /// ORCA.
+    pub orca: OrcaSettings,
+    /// The velocity obstacle.
+    pub vo: VoSettings,
+    /// The potential field.
+    pub potential_field: PotentialFieldSettings,
+}
+
+impl Default for Campaign {
+    fn default() -> Self {
+        Self {
+            name: "default".into(),
+            encounters: 100_000,
+            seed: 1,
+            chunk: 1024,
+            vehicle: VehicleLimits::default(),
+            encounter: EncounterModel::default(),
+            simulation: SimSettings::default(),
+            methods: Method::ALL.to_vec(),
+            cts: CtsSettings::default(),
+            orca: OrcaSettings::default(),
+            vo: VoSettings::default(),
+            potential_field: PotentialFieldSettings::default(),
+        }
+    }
+}
+
+impl Campaign {
+    /// Protected radius R = 2·radius + clearance, m.
+    pub fn protected_radius(&self) -> f64 {
+        2.0 * self.vehicle.radius + self.encounter.clearance
+    }
+
+    /// Hit radius 2·radius, m.
+    pub fn hit_radius(&self) -> f64 {
+        2.0 * self.vehicle.radius
+    }
+
+    /// The methods in output order, `none` first, without repeats.
+    pub fn method_list(&self) -> Vec<Method> {
+        let mut m = self.methods.clone();
+        m.push(Method::None);
+        m.sort();
+        m.dedup();
+        m
+    }
+
+    /// Parses a campaign from TOML text; fields left out keep their defaults.
+    pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
+        let campaign: Campaign = toml::from_str(text).map_err(|e| {
+            let offset = e.span().map(|s| s.start.min(text.len())).unwrap_or(0);
+            let line = text[..offset].matches('\n').count() + 1;
+            let message = e.message().trim().to_string();
+            let message = match field_at(text, line) {
+                Some(field) if !message.contains(&format!("`{}`", leaf(&field))) => {
+                    format!("{field}: {message}")
+                }
+                _ => message,
+            };
+            ConfigError::Toml { message, line }
+        })?;
+        match campaign.validate() {
+            Ok(()) => Ok(campaign),
+            Err(ConfigError::Invalid { field, message, .. }) => Err(ConfigError::Invalid {
+                line: locate(text, &field),
+                field,
+                message,
+            }),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// Checks every value's domain; the error names the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let v = &self.vehicle;
+        positive("vehicle.radius", v.radius)?;
+        positive("vehicle.max_accel", v.max_accel)?;
+        positive("vehicle.max_speed", v.max_speed)?;
+        non_negative("vehicle.min_speed", v.min_speed)?;
+        if v.min_speed >= v.max_speed {
+            return Err(invalid("vehicle.min_speed", "must be below max_speed"));
+        }
+        let e = &self.encounter;
+        non_negative("encounter.clearance", e.clearance)?;
+        positive("encounter.miss_max_factor", e.miss_max_factor)?;
+        range("encounter.time_to_cpa", e.time_to_cpa, true)?;
+        non_negative("encounter.time_after_cpa", e.time_after_cpa)?;
+        non_negative("encounter.min_start_separation", e.min_start_separation)?;
+        positive("encounter.min_relative_speed", e.min_relative_speed)?;
+        range("encounter.own_speed", e.own_speed, true)?;
+        range("encounter.intruder_speed", e.intruder_speed, true)?;
+        range("encounter.own_vertical_rate", e.own_vertical_rate, false)?;
+        range(
+            "encounter.intruder_vertical_rate",
+            e.intruder_vertical_rate,
+            false,
+        )?;
+        if !(0.0..=1.0).contains(&e.manoeuvre_probability) {
+            return Err(invalid(
+                "encounter.manoeuvre_probability",
+                format!("must be in [0, 1], found {}", e.manoeuvre_probability),
+            ));
+        }
+        non_negative("encounter.max_turn_rate_deg", e.max_turn_rate_deg)?;
+        non_negative("encounter.max_climb_rate", e.max_climb_rate)?;
+        positive("encounter.climb_time_constant", e.climb_time_constant)?;
+        let fastest = (e.own_speed[1].max(e.intruder_speed[1]).powi(2)
+            + e.own_vertical_rate[0]
+                .abs()
+                .max(e.own_vertical_rate[1].abs())
+                .max(e.intruder_vertical_rate[0].abs())
+                .max(e.intruder_vertical_rate[1].abs())
+                .powi(2))
+        .sqrt();
+        if fastest > v.max_speed {
+            return Err(invalid(
+                "encounter.own_speed",
+                format!(
+                    "speeds up to {fastest:.3} m/s exceed vehicle.max_speed = {}",
+                    v.max_speed
+                ),
+            ));
+        }
+        let slowest = e.own_speed[0].min(e.intruder_speed[0]);
+        if slowest < v.min_speed {
+            return Err(invalid(
+                "encounter.own_speed",
+                format!(
+                    "horizontal speeds down to {slowest} m/s are below vehicle.min_speed = {}",
+                    v.min_speed
+                ),
+            ));
+        }
+        let s = &self.simulation;
+        positive("simulation.dt", s.dt)?;
+        positive("simulation.sensing_range", s.sensing_range)?;
+        non_negative("simulation.violation_tolerance", s.violation_tolerance)?;
+        positive("simulation.tracking_time", s.tracking_time)?;
+        let longest =
+            e.time_to_cpa[1].max(e.min_start_separation / e.min_relative_speed) + e.time_after_cpa;
+        if longest / s.dt > 1e7 {
+            return Err(invalid(
+                "simulation.dt",
+                "more than 10^7 steps per encounter: use a larger dt",
+            ));
+        }
+        if self.encounters == 0 {
+            return Err(invalid("encounters", "must be at least 1"));
+        }
+        if self.chunk == 0 {
+            return Err(invalid("chunk", "must be at least 1"));
+        }
+        if self.methods.is_empty() {
+            return Err(invalid("methods", "must name at least one method"));
+        }
+        non_negative("cts.gain", self.cts.gain)?;
+        non_negative("cts.zone_radius", self.cts.zone_radius)?;
+        positive("orca.time_horizon", self.orca.time_horizon)?;
+        non_negative("orca.radius_margin", self.orca.radius_margin)?;
+        positive("vo.time_horizon", self.vo.time_horizon)?;
+        non_negative("vo.radius_margin", self.vo.radius_margin)?;
+        positive(
+            "potential_field.influence_radius",
+            self.potential_field.influence_radius,
+        )?;
+        if self.potential_field.influence_radius <= self.protected_radius() {
+            return Err(invalid(
+                "potential_field.influence_radius",
+                format!(
+                    "must exceed the protected radius R = {}",
+                    self.protected_radius()
+                ),
+            ));
+        }
+        non_negative(
+            "potential_field.repulsion_gain",
+            self.potential_field.repulsion_gain,
+        )?;
+        Ok(())
+    }
+
+    /// The campaign as TOML text, readable by [`Campaign::from_toml`].
+    pub fn to_toml(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::new();
+        let pair = |a: [f64; 2]| format!("[{:?}, {:?}]", a[0], a[1]);
+        let _ = writeln!(s, "name = {:?}", self.name);
+        let _ = writeln!(s, "encounters = {}", self.encounters);
+        let _ = writeln!(s, "seed = {}", self.seed);
+        let _ = writeln!(s, "chunk = {}", self.chunk);
+        let names: Vec<String> = self
+            .methods
+            .iter()
+            .map(|m| format!("{:?}", m.name()))
+            .collect();
+        let _ = writeln!(s, "methods = [{}]", names.join(", "));
+        let v = &self.vehicle;
+        let _ = writeln!(s, "\n[vehicle]");
+        let _ = writeln!(s, "radius = {:?}", v.radius);
+        let _ = writeln!(s, "max_accel = {:?}", v.max_accel);
+        let _ = writeln!(s, "max_speed = {:?}", v.max_speed);
+        let _ = writeln!(s, "min_speed = {:?}", v.min_speed);
+        let e = &self.encounter;
+        let _ = writeln!(s, "\n[encounter]");
+        let _ = writeln!(s, "clearance = {:?}", e.clearance);
+        let _ = writeln!(s, "miss_max_factor = {:?}", e.miss_max_factor);
+        let _ = writeln!(s, "importance_sampling = {}", e.importance_sampling);
+        let _ = writeln!(s, "time_to_cpa = {}", pair(e.time_to_cpa));
+        let _ = writeln!(s, "time_after_cpa = {:?}", e.time_after_cpa);
+        let _ = writeln!(s, "min_start_separation = {:?}", e.min_start_separation);
+        let _ = writeln!(s, "min_relative_speed = {:?}", e.min_relative_speed);
+        let _ = writeln!(s, "own_speed = {}", pair(e.own_speed));
+        let _ = writeln!(s, "intruder_speed = {}", pair(e.intruder_speed));
+        let _ = writeln!(s, "own_vertical_rate = {}", pair(e.own_vertical_rate));
+        let _ = writeln!(
+            s,
+            "intruder_vertical_rate = {}",
+            pair(e.intruder_vertical_rate)
+        );
+        let _ = writeln!(s, "manoeuvre_probability = {:?}", e.manoeuvre_probability);
+        let _ = writeln!(s, "max_turn_rate_deg = {:?}", e.max_turn_rate_deg);
+        let _ = writeln!(s, "max_climb_rate = {:?}", e.max_climb_rate);
+        let _ = writeln!(s, "climb_time_constant = {:?}", e.climb_time_constant);
+        let m = &self.simulation;
+        let _ = writeln!(s, "\n[simulation]");
+        let _ = writeln!(s, "dt = {:?}", m.dt);
+        let _ = writeln!(s, "sensing_range = {:?}", m.sensing_range);
+        let _ = writeln!(s, "violation_tolerance = {:?}", m.violation_tolerance);
+        let _ = writeln!(s, "tracking_time = {:?}", m.tracking_time);
+        let _ = writeln!(s, "\n[cts]");
+        let _ = writeln!(s, "gain = {:?}", self.cts.gain);
+        let _ = writeln!(s, "zone_radius = {:?}", self.cts.zone_radius);
+        let _ = writeln!(s, "\n[orca]");
+        let _ = writeln!(s, "time_horizon = {:?}", self.orca.time_horizon);
+        let _ = writeln!(s, "radius_margin = {:?}", self.orca.radius_margin);
+        let _ = writeln!(s, "\n[vo]");
+        let _ = writeln!(s, "time_horizon = {:?}", self.vo.time_horizon);
+        let _ = writeln!(s, "radius_margin = {:?}", self.vo.radius_margin);
+        let p = &self.potential_field;
+        let _ = writeln!(s, "\n[potential_field]");
+        let _ = writeln!(s, "influence_radius = {:?}", p.influence_radius);
+        let _ = writeln!(s, "repulsion_gain = {:?}", p.repulsion_gain);
+        s
+    }
+}
+
+impl<'de> Deserialize<'de> for Method {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        Method::from_name(&s).ok_or_else(|| {
+            let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+            serde::de::Error::custom(format!(
+                "unknown method \"{s}\" in `methods`: expected one of {}",
+                names.join(", ")
+            ))
+        })
+    }
+}
+
+fn positive(field: &str, x: f64) -> Result<(), ConfigError> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(
+            field,
+            format!("must be a positive finite number, found {x}"),
+        ))
+    }
+}
+
+fn non_negative(field: &str, x: f64) -> Result<(), ConfigError> {
+    if x.is_finite() && x >= 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(
+            field,
+            format!("must be a non-negative finite number, found {x}"),
+        ))
+    }
+}
+
+fn range(field: &str, r: [f64; 2], non_negative: bool) -> Result<(), ConfigError> {
+    if !(r[0].is_finite() && r[1].is_finite() && r[0] <= r[1]) {
+        return Err(invalid(
+            field,
+            format!(
+                "must be [low, high] with low ≤ high, found [{}, {}]",
+                r[0], r[1]
+            ),
+        ));
+    }
+    if non_negative && r[0] < 0.0 {
+        return Err(invalid(
+            field,
+            format!("must not be negative, found {}", r[0]),
+        ));
+    }
+    Ok(())
+}
+
+/// The last part of a dotted path.
+fn leaf(field: &str) -> &str {
+    field.rsplit('.').next().unwrap_or(field)
+}
+
+/// The dotted path of the key set on 1-based line `line` (`section.key`),
+/// if that line sets one.
+fn field_at(text: &str, line: usize) -> Option<String> {
+    let mut section: Option<String> = None;
+    for (i, l) in text.lines().enumerate() {
+        let t = l.trim();
+        if t.starts_with('[') {
+            section = Some(t.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+        }
+        if i + 1 == line {
+            let (key, _) = t.split_once('=')?;
+            let key = key.trim();
+            return Some(match &section {
+                Some(s) => format!("{s}.{key}"),
+                None => key.to_string(),
+            });
+        }
+    }
+    None
+}
+
+/// 1-based line of the key a dotted field path names (`section.key` in
+/// `[section]`, or a top-level `key`).
+fn locate(text: &str, field: &str) -> Option<usize> {
+    let (section, key) = match field.split_once('.') {
+        Some((s, k)) => (Some(s), k),
+        None => (None, field),
+    };
+    let mut in_section = section.is_none();
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if t.starts_with('[') {
+            in_section = section.is_some_and(|s| t.trim_matches(|c| c == '[' || c == ']') == s);
+            continue;
+        }
+        if in_section && t.starts_with(key) && t[key.len()..].trim_start().starts_with('=') {
+            return Some(i + 1);
+        }
+    }
+    None
+}

@@ -1,0 +1,52 @@
+//! A malformed campaign file gives an error naming the field and the line.
+
+use evade_campaign::{Campaign, ConfigError};
+
+#[test]
+fn wrong_type_names_field_and_line() {
+    let text = "name = \"x\"\n\n[simulation]\ndt = \"fast\"\n";
+    let e = Campaign::from_toml(text).unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.contains("dt"), "{msg}");
+    assert!(msg.contains("line 4"), "{msg}");
+}
+
+#[test]
+fn unknown_field_names_field_and_line() {
+    let text = "[encounter]\nclearance = 10.0\nmis_max_factor = 2.0\n";
+    let msg = Campaign::from_toml(text).unwrap_err().to_string();
+    assert!(msg.contains("mis_max_factor"), "{msg}");
+    assert!(msg.contains("line 3"), "{msg}");
+}
+
+#[test]
+fn unknown_method_is_named() {
+    let text = "methods = [\"cts\", \"rrt\"]\n";
+    let msg = Campaign::from_toml(text).unwrap_err().to_string();
+    assert!(msg.contains("rrt"), "{msg}");
+    assert!(msg.contains("line 1"), "{msg}");
+}
+
+#[test]
+fn out_of_domain_value_names_field_and_line() {
+    let text = "seed = 3\n\n[vehicle]\nradius = 5.0\nmax_accel = -1.0\n";
+    let e = Campaign::from_toml(text).unwrap_err();
+    match &e {
+        ConfigError::Invalid { field, line, .. } => {
+            assert_eq!(field, "vehicle.max_accel");
+            assert_eq!(*line, Some(5));
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(e.to_string().contains("vehicle.max_accel"));
+    assert!(e.to_string().contains("line 5"));
+}
+
+#[test]
+fn default_round_trips_through_toml() {
+    let c = Campaign::default();
+    let back = Campaign::from_toml(&c.to_toml()).unwrap();
+    assert_eq!(back, c);
+    // An empty file is the default campaign.
+    assert_eq!(Campaign::from_toml("").unwrap(), c);
+}

@@ -1,0 +1,89 @@
+//! `evade campaign`: a Monte Carlo safety campaign of every method on the
+//! same seeded encounters.
+
+use anyhow::{Context, Result};
+use clap::Args;
+use evade_campaign::report::{table, to_json, write_outputs};
+use evade_campaign::{run, summarize, Campaign, RunOptions};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Options of `evade campaign`.
+#[derive(Args)]
+pub struct CampaignArgs {
+    /// A campaign file (TOML); without one the built-in default campaign
+    /// runs (see the evade-campaign README; `--print-default` shows it).
+    #[arg(value_name = "FILE.toml")]
+    pub file: Option<PathBuf>,
+    /// Number of encounters (overrides the campaign's).
+    #[arg(long, value_name = "N")]
+    pub encounters: Option<u64>,
+    /// Campaign seed (overrides the campaign's).
+    #[arg(long, value_name = "S")]
+    pub seed: Option<u64>,
+    /// Output directory: encounters.csv (streamed), campaign.toml,
+    /// summary.json, summary.csv, outcome_grid.csv, deflections.csv.
+    #[arg(long, value_name = "DIR", default_value = "out/campaign")]
+    pub out: PathBuf,
+    /// Print exactly one JSON object with the metrics to stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Worker threads (default: one per core). Results do not depend on it.
+    #[arg(long, value_name = "K")]
+    pub threads: Option<usize>,
+    /// Continue the encounters.csv already in the output directory.
+    #[arg(long)]
+    pub resume: bool,
+    /// Print the built-in default campaign as TOML and exit.
+    #[arg(long)]
+    pub print_default: bool,
+}
+
+/// Runs `evade campaign`.
+pub fn campaign(args: CampaignArgs) -> Result<()> {
+    if args.print_default {
+        print!("{}", Campaign::default().to_toml());
+        return Ok(());
+    }
+    let mut c = match &args.file {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read {}", path.display()))?;
+            Campaign::from_toml(&text).with_context(|| format!("{}", path.display()))?
+        }
+        None => Campaign::default(),
+    };
+    if let Some(n) = args.encounters {
+        c.encounters = n;
+    }
+    if let Some(s) = args.seed {
+        c.seed = s;
+    }
+    c.validate().context("campaign")?;
+    let start = Instant::now();
+    let rows = run(
+        &c,
+        &RunOptions {
+            out_dir: Some(args.out.clone()),
+            resume: args.resume,
+            threads: args.threads,
+            progress: true,
+        },
+    )?;
+    let elapsed = start.elapsed().as_secs_f64();
+    let summaries = summarize(&c, &rows);
+    write_outputs(&args.out, &c, &rows, &summaries)
+        .with_context(|| format!("cannot write into {}", args.out.display()))?;
+    if args.json {
+        println!("{}", to_json(&c, &summaries));
+    } else {
+        print!("{}", table(&summaries));
+        eprintln!(
+            "{} encounters × {} methods in {elapsed:.1} s; results in {}",
+            rows.len(),
+            summaries.len(),
+            args.out.display()
+        );
+    }
+    Ok(())
+}
