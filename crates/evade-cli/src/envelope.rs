@@ -35,6 +35,9 @@ pub struct EnvelopeArgs {
     /// "min_detection_range_m"} rows instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Write `envelope.json` and the chart (`envelope.png`, `.svg`) into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<std::path::PathBuf>,
 }
 
 /// Runs `evade envelope`.
@@ -92,6 +95,17 @@ pub fn envelope(args: EnvelopeArgs) -> Result<()> {
         bail!("closing speeds must be positive, found {v}");
     }
     let rows = search(&config, &args.speeds);
+    if let Some(dir) = &args.out {
+        crate::output::write_text(
+            &dir.join("envelope.json"),
+            &serde_json::to_string_pretty(&rows)?,
+        )?;
+        evade_report::draw_envelope(
+            dir,
+            &format!("Detection envelope, {}", preset.name()),
+            &rows,
+        )?;
+    }
     if args.json {
         println!("{}", serde_json::to_string(&rows)?);
         return Ok(());

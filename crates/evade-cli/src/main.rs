@@ -1,6 +1,7 @@
 //! `evade`: reproduce the paper's cases, run scenario files, write metrics and
 //! time series (and figures, with the plotting crate).
 
+mod envelope;
 mod output;
 mod plot;
 mod replay;
@@ -42,6 +43,9 @@ enum Command {
     /// Many vehicles: the Sphere scene of RVO2-3D or a random dense
     /// airspace, with our law or ORCA.
     Swarm(swarm::SwarmArgs),
+    /// Minimum detection range that still avoids a head-on and a 90°
+    /// crossing intruder, by closing speed, under a preset's vehicle limits.
+    Envelope(envelope::EnvelopeArgs),
 }
 
 /// Restores the default action of SIGPIPE, so `evade … | head` ends quietly
@@ -65,6 +69,7 @@ fn main() -> ExitCode {
         Command::Replay(args) => replay::run(args),
         Command::Plot(args) => plot::plot(args),
         Command::Swarm(args) => swarm::swarm(args),
+        Command::Envelope(args) => envelope::envelope(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -270,3 +270,45 @@ fn swarm_both_methods_write_the_figure() {
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     assert!(dir.path().join("swarm.svg").is_file());
 }
+
+#[test]
+fn envelope_json_rows_and_chart() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = evade(&[
+        "envelope",
+        "--preset",
+        "fixed-wing",
+        "--speeds",
+        "20,60",
+        "--json",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 4);
+    for r in rows {
+        let mut keys: Vec<&str> = r.as_object().unwrap().keys().map(|k| k.as_str()).collect();
+        keys.sort();
+        assert_eq!(
+            keys,
+            ["closing_speed_mps", "geometry", "min_detection_range_m"]
+        );
+    }
+    // Faster closing needs more range, head-on and crossing alike.
+    let range = |speed: f64, g: &str| {
+        rows.iter()
+            .find(|r| r["closing_speed_mps"] == speed && r["geometry"] == g)
+            .and_then(|r| r["min_detection_range_m"].as_f64())
+            .unwrap()
+    };
+    assert!(range(60.0, "head-on") > range(20.0, "head-on"));
+    assert!(range(60.0, "crossing-90") > range(20.0, "crossing-90"));
+    assert!(dir.path().join("envelope.png").is_file());
+    assert!(!evade(&["envelope", "--preset", "glider"]).status.success());
+}

@@ -755,3 +755,43 @@ pub fn draw_paper(
     sections.push(("Cost of evasion".into(), vec![bars]));
     Ok(sections)
 }
+
+/// The detection-range envelope as a chart: minimum detection range against
+/// closing speed, one line per geometry; written to `dir/envelope.png/.svg`.
+pub fn draw_envelope(
+    dir: &Path,
+    title: &str,
+    rows: &[evade_sim::envelope::EnvelopeRow],
+) -> Result<FigureFile, ReportError> {
+    let mut geometries: Vec<&str> = rows.iter().map(|r| r.geometry).collect();
+    geometries.dedup();
+    geometries.sort();
+    geometries.dedup();
+    let mut chart = TimeSeriesChart::new(
+        title.to_string(),
+        "closing speed [m/s]",
+        "minimum detection range [m]",
+    )
+    .include_zero();
+    for (k, g) in geometries.iter().enumerate() {
+        let points = rows.iter().filter(|r| r.geometry == *g).map(|r| {
+            (
+                r.closing_speed_mps,
+                r.min_detection_range_m.unwrap_or(f64::NAN),
+            )
+        });
+        chart = chart.series(
+            Series::new(g.to_string(), points)
+                .color(palette(k))
+                .markers(MarkerShape::Circle),
+        );
+    }
+    let fig = Figure::single(chart);
+    write(
+        dir,
+        "envelope",
+        format!("{title}: minimum detection range that avoids"),
+        &fig,
+        (1200, 800),
+    )
+}

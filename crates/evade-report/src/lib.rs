@@ -6,7 +6,7 @@ pub mod figures;
 pub mod html;
 pub mod swarm;
 
-pub use figures::{draw_group, draw_paper, draw_run, FigureFile, Group};
+pub use figures::{draw_envelope, draw_group, draw_paper, draw_run, FigureFile, Group};
 pub use html::write_report;
 pub use swarm::draw_swarm;
 
