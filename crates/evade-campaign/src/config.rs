@@ -5,6 +5,7 @@
 //! a file sets only what it changes. Unknown fields are rejected, and every
 //! error names the field and the line.
 
+use evade_sim::{Preset, VehicleLimits};
 use serde::Deserialize;
 use thiserror::Error;
 
@@ -91,48 +92,73 @@ impl Method {
     }
 }
 
-/// Limits of a vehicle, applied identically to every method (and to the
-/// intruder's own manoeuvres).
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+/// The vehicles (both the same): a preset of the simulator's
+/// (`evade_sim::Preset`) with optional overrides. Its limits are applied
+/// identically to every method (and to the intruder's own manoeuvres) with
+/// `evade_sim::saturate`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct VehicleLimits {
-    /// Forbidden-sphere radius r_i, m (> 0).
-    pub radius: f64,
-    /// Largest acceleration magnitude, m/s² (> 0).
-    pub max_accel: f64,
-    /// Largest speed, m/s (> 0).
-    pub max_speed: f64,
-    /// Smallest speed, m/s (≥ 0; a fixed wing has one).
-    pub min_speed: f64,
+pub struct VehicleConfig {
+    /// `"multirotor"` (default) or `"fixed-wing"`.
+    pub preset: String,
+    /// Forbidden-sphere radius r_i, m (> 0); default the preset's.
+    pub radius: Option<f64>,
+    /// Overrides the preset's largest acceleration, m/s².
+    pub max_acceleration: Option<f64>,
+    /// Overrides the preset's largest turn rate of the velocity, rad/s.
+    pub max_turn_rate: Option<f64>,
+    /// Overrides the preset's smallest speed, m/s.
+    pub min_speed: Option<f64>,
+    /// Overrides the preset's largest speed, m/s.
+    pub max_speed: Option<f64>,
+    /// Overrides the preset's largest climb rate, m/s.
+    pub max_climb_rate: Option<f64>,
+    /// Overrides the preset's largest descent rate, m/s.
+    pub max_descent_rate: Option<f64>,
 }
 
-impl VehicleLimits {
-    /// A small multirotor: radius 5 m (the sphere that envelops the airframe
-    /// with its position uncertainty), 5 m/s² (≈ 0.5 g), 0 to 20 m/s.
-    pub const fn multirotor() -> Self {
-        Self {
-            radius: 5.0,
-            max_accel: 5.0,
-            max_speed: 20.0,
-            min_speed: 0.0,
-        }
-    }
-
-    /// A small fixed wing: radius 5 m, 8 m/s² (a 38° banked turn at 25 m/s),
-    /// 15 to 35 m/s.
-    pub const fn fixed_wing() -> Self {
-        Self {
-            radius: 5.0,
-            max_accel: 8.0,
-            max_speed: 35.0,
-            min_speed: 15.0,
-        }
-    }
-}
-
-impl Default for VehicleLimits {
+impl Default for VehicleConfig {
     fn default() -> Self {
-        Self::multirotor()
+        Self {
+            preset: Preset::Multirotor.name().into(),
+            radius: None,
+            max_acceleration: None,
+            max_turn_rate: None,
+            min_speed: None,
+            max_speed: None,
+            max_climb_rate: None,
+            max_descent_rate: None,
+        }
+    }
+}
+
+impl VehicleConfig {
+    /// The preset (multirotor when the name is unknown; [`Campaign::validate`]
+    /// refuses unknown names).
+    pub fn preset(&self) -> Preset {
+        Preset::from_name(&self.preset).unwrap_or(Preset::Multirotor)
+    }
+
+    /// The limits: the preset's with the overrides.
+    pub fn limits(&self) -> VehicleLimits {
+        let mut l = self.preset().limits();
+        let set = |x: &mut f64, o: Option<f64>| {
+            if let Some(v) = o {
+                *x = v;
+            }
+        };
+        set(&mut l.max_acceleration, self.max_acceleration);
+        set(&mut l.max_turn_rate, self.max_turn_rate);
+        set(&mut l.min_speed, self.min_speed);
+        set(&mut l.max_speed, self.max_speed);
+        set(&mut l.max_climb_rate, self.max_climb_rate);
+        set(&mut l.max_descent_rate, self.max_descent_rate);
+        l
+    }
+
+    /// The forbidden-sphere radius, m.
+    pub fn radius(&self) -> f64 {
+        self.radius.unwrap_or_else(|| self.preset().radius())
     }
 }
 
@@ -180,15 +206,15 @@ pub struct EncounterModel {
 impl Default for EncounterModel {
     fn default() -> Self {
         Self {
-            clearance: 15.0,
+            clearance: 24.0,
             miss_max_factor: 2.0,
             importance_sampling: true,
             time_to_cpa: [25.0, 35.0],
             time_after_cpa: 20.0,
             min_start_separation: 200.0,
-            min_relative_speed: 5.0,
-            own_speed: [5.0, 15.0],
-            intruder_speed: [5.0, 15.0],
+            min_relative_speed: 3.0,
+            own_speed: [3.0, 12.0],
+            intruder_speed: [3.0, 12.0],
             own_vertical_rate: [-2.0, 2.0],
             intruder_vertical_rate: [-2.0, 2.0],
             manoeuvre_probability: 0.25,
@@ -318,8 +344,8 @@ pub struct Campaign {
     pub seed: u64,
     /// Encounters per chunk written to the CSV at once.
     pub chunk: usize,
-    /// Limits of both vehicles.
-    pub vehicle: VehicleLimits,
+    /// Both vehicles: preset and limits.
+    pub vehicle: VehicleConfig,
     /// The encounter model.
     pub encounter: EncounterModel,
     /// Integration and sensing.
@@ -344,7 +370,7 @@ impl Default for Campaign {
             encounters: 100_000,
             seed: 1,
             chunk: 1024,
-            vehicle: VehicleLimits::default(),
+            vehicle: VehicleConfig::default(),
             encounter: EncounterModel::default(),
             simulation: SimSettings::default(),
             methods: Method::ALL.to_vec(),
@@ -359,12 +385,12 @@ impl Default for Campaign {
 impl Campaign {
     /// Protected radius R = 2·radius + clearance, m.
     pub fn protected_radius(&self) -> f64 {
-        2.0 * self.vehicle.radius + self.encounter.clearance
+        2.0 * self.vehicle.radius() + self.encounter.clearance
     }
 
     /// Hit radius 2·radius, m.
     pub fn hit_radius(&self) -> f64 {
-        2.0 * self.vehicle.radius
+        2.0 * self.vehicle.radius()
     }
 
     /// The methods in output order, `none` first, without repeats.
@@ -403,13 +429,19 @@ impl Campaign {
 
     /// Checks every value's domain; the error names the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let v = &self.vehicle;
-        positive("vehicle.radius", v.radius)?;
-        positive("vehicle.max_accel", v.max_accel)?;
-        positive("vehicle.max_speed", v.max_speed)?;
-        non_negative("vehicle.min_speed", v.min_speed)?;
-        if v.min_speed >= v.max_speed {
-            return Err(invalid("vehicle.min_speed", "must be below max_speed"));
+        if Preset::from_name(&self.vehicle.preset).is_none() {
+            return Err(invalid(
+                "vehicle.preset",
+                format!(
+                    "unknown preset \"{}\": expected multirotor or fixed-wing",
+                    self.vehicle.preset
+                ),
+            ));
+        }
+        positive("vehicle.radius", self.vehicle.radius())?;
+        let v = self.vehicle.limits();
+        if let Err((field, message)) = v.validate() {
+            return Err(invalid(&format!("vehicle.{field}"), message));
         }
         let e = &self.encounter;
         non_negative("encounter.clearance", e.clearance)?;
@@ -435,30 +467,36 @@ impl Campaign {
         non_negative("encounter.max_turn_rate_deg", e.max_turn_rate_deg)?;
         non_negative("encounter.max_climb_rate", e.max_climb_rate)?;
         positive("encounter.climb_time_constant", e.climb_time_constant)?;
-        let fastest = (e.own_speed[1].max(e.intruder_speed[1]).powi(2)
-            + e.own_vertical_rate[0]
-                .abs()
-                .max(e.own_vertical_rate[1].abs())
-                .max(e.intruder_vertical_rate[0].abs())
-                .max(e.intruder_vertical_rate[1].abs())
-                .powi(2))
-        .sqrt();
+        // Every drawn velocity must lie inside the envelope.
+        let h_max = e.own_speed[1].max(e.intruder_speed[1]);
+        let h_min = e.own_speed[0].min(e.intruder_speed[0]);
+        let up = e.own_vertical_rate[1].max(e.intruder_vertical_rate[1]);
+        let down = -e.own_vertical_rate[0].min(e.intruder_vertical_rate[0]);
+        let fastest = h_max.hypot(up.max(down).max(0.0));
         if fastest > v.max_speed {
             return Err(invalid(
                 "encounter.own_speed",
                 format!(
-                    "speeds up to {fastest:.3} m/s exceed vehicle.max_speed = {}",
+                    "speeds up to {fastest:.3} m/s exceed the vehicle's max_speed = {}",
                     v.max_speed
                 ),
             ));
         }
-        let slowest = e.own_speed[0].min(e.intruder_speed[0]);
-        if slowest < v.min_speed {
+        if h_min < v.min_speed {
             return Err(invalid(
                 "encounter.own_speed",
                 format!(
-                    "horizontal speeds down to {slowest} m/s are below vehicle.min_speed = {}",
+                    "horizontal speeds down to {h_min} m/s are below the vehicle's min_speed = {}",
                     v.min_speed
+                ),
+            ));
+        }
+        if up > v.max_climb_rate || down > v.max_descent_rate {
+            return Err(invalid(
+                "encounter.own_vertical_rate",
+                format!(
+                    "vertical rates [{}, {up}] m/s exceed the vehicle's [-{}, {}]",
+                    -down, v.max_descent_rate, v.max_climb_rate
                 ),
             ));
         }
@@ -527,10 +565,19 @@ impl Campaign {
         let _ = writeln!(s, "methods = [{}]", names.join(", "));
         let v = &self.vehicle;
         let _ = writeln!(s, "\n[vehicle]");
-        let _ = writeln!(s, "radius = {:?}", v.radius);
-        let _ = writeln!(s, "max_accel = {:?}", v.max_accel);
-        let _ = writeln!(s, "max_speed = {:?}", v.max_speed);
-        let _ = writeln!(s, "min_speed = {:?}", v.min_speed);
+        let _ = writeln!(s, "preset = {:?}", v.preset);
+        let opt = |s: &mut String, k: &str, x: Option<f64>| {
+            if let Some(x) = x {
+                let _ = writeln!(s, "{k} = {x:?}");
+            }
+        };
+        opt(&mut s, "radius", v.radius);
+        opt(&mut s, "max_acceleration", v.max_acceleration);
+        opt(&mut s, "max_turn_rate", v.max_turn_rate);
+        opt(&mut s, "min_speed", v.min_speed);
+        opt(&mut s, "max_speed", v.max_speed);
+        opt(&mut s, "max_climb_rate", v.max_climb_rate);
+        opt(&mut s, "max_descent_rate", v.max_descent_rate);
         let e = &self.encounter;
         let _ = writeln!(s, "\n[encounter]");
         let _ = writeln!(s, "clearance = {:?}", e.clearance);

@@ -7,6 +7,7 @@ use crate::encounter::Encounter;
 use crate::methods::{hold_to_limits, orca, potential_field, track, velocity_obstacle};
 use evade_core::math::angle_between;
 use evade_core::{command, Body, DVec3, EvasionZone, LawOptions};
+use evade_sim::VehicleLimits;
 
 /// What one method made of one encounter (ownship metrics for A).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -86,6 +87,8 @@ fn segment_min(r0: DVec3, r1: DVec3) -> (f64, f64) {
 #[derive(Clone, Debug)]
 pub struct Flyer {
     campaign: Campaign,
+    limits: VehicleLimits,
+    radius: f64,
     law: LawOptions,
     protected_radius: f64,
     hit_radius: f64,
@@ -106,10 +109,13 @@ impl Flyer {
             gain: campaign.cts.gain,
             clearance: campaign.encounter.clearance,
             zone: EvasionZone::Radius(zone),
+            actuation: campaign.vehicle.preset().actuation(),
             ..LawOptions::default()
         };
         Self {
             campaign: campaign.clone(),
+            limits: campaign.vehicle.limits(),
+            radius: campaign.vehicle.radius(),
             law,
             protected_radius: r,
             hit_radius: campaign.hit_radius(),
@@ -125,7 +131,7 @@ impl Flyer {
     /// Derivative of the state at time `t`, and whether a method acts.
     fn derivative(&self, method: Method, enc: &Encounter, t: f64, y: &State) -> (State, bool) {
         let c = &self.campaign;
-        let limits = &c.vehicle;
+        let limits = &self.limits;
         let pref = enc.own_velocity;
         let to_intruder = y.pb - y.pa;
         let sensed = to_intruder.length_squared() < self.sensing2;
@@ -138,8 +144,8 @@ impl Flyer {
             Method::None => (DVec3::ZERO, false),
             Method::Cts | Method::CtsCoop => {
                 if sensed && may_threaten(-to_intruder, y.va - y.vb, self.protected_radius) {
-                    let a = Body::new(y.pa, y.va, limits.radius);
-                    let b = Body::new(y.pb, y.vb, limits.radius);
+                    let a = Body::new(y.pa, y.va, self.radius);
+                    let b = Body::new(y.pb, y.vb, self.radius);
                     let ca = command(&a, &b, &self.law);
                     let mut alert = ca.is_active();
                     if method == Method::CtsCoop {
@@ -317,9 +323,15 @@ impl Flyer {
             let w = dt / 6.0;
             y = State {
                 pa: y.pa + (k1.pa + (k2.pa + k3.pa) * 2.0 + k4.pa) * w,
-                va: y.va + (k1.va + (k2.va + k3.va) * 2.0 + k4.va) * w,
+                // Back into the envelope after the step, as the simulator
+                // does (unchanged, bit for bit, when inside).
+                va: self
+                    .limits
+                    .project_velocity(y.va + (k1.va + (k2.va + k3.va) * 2.0 + k4.va) * w),
                 pb: y.pb + (k1.pb + (k2.pb + k3.pb) * 2.0 + k4.pb) * w,
-                vb: y.vb + (k1.vb + (k2.vb + k3.vb) * 2.0 + k4.vb) * w,
+                vb: self
+                    .limits
+                    .project_velocity(y.vb + (k1.vb + (k2.vb + k3.vb) * 2.0 + k4.vb) * w),
             };
             let (d, s) = segment_min(r0, y.pa - y.pb);
             if d < min_d {

@@ -8,7 +8,7 @@ pub mod fly;
 pub mod methods;
 pub mod rng;
 
-pub use config::{Campaign, ConfigError, Method, VehicleLimits};
+pub use config::{Campaign, ConfigError, Method, VehicleConfig};
 pub use encounter::{generate, Encounter, Manoeuvre};
 pub use fly::{Flyer, Outcome};
 pub mod report;

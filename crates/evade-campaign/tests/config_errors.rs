@@ -29,16 +29,16 @@ fn unknown_method_is_named() {
 
 #[test]
 fn out_of_domain_value_names_field_and_line() {
-    let text = "seed = 3\n\n[vehicle]\nradius = 5.0\nmax_accel = -1.0\n";
+    let text = "seed = 3\n\n[vehicle]\nradius = 0.5\nmax_acceleration = -1.0\n";
     let e = Campaign::from_toml(text).unwrap_err();
     match &e {
         ConfigError::Invalid { field, line, .. } => {
-            assert_eq!(field, "vehicle.max_accel");
+            assert_eq!(field, "vehicle.max_acceleration");
             assert_eq!(*line, Some(5));
         }
         other => panic!("{other:?}"),
     }
-    assert!(e.to_string().contains("vehicle.max_accel"));
+    assert!(e.to_string().contains("vehicle.max_acceleration"));
     assert!(e.to_string().contains("line 5"));
 }
 
