@@ -28,7 +28,8 @@ pub struct ReplayArgs {
     /// Print the per-step CSV to stdout instead of the table.
     #[arg(long)]
     pub csv: bool,
-    /// Write replay.csv (and closed_loop.csv with --closed-loop) into DIR.
+    /// Write replay.csv (and closed_loop.csv with --closed-loop) and the
+    /// figure replay.png/.svg into DIR.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Also fly the ownship under the law while the intruders follow their
@@ -38,6 +39,10 @@ pub struct ReplayArgs {
     /// RK4 step of the closed-loop run, s.
     #[arg(long, default_value_t = 0.05)]
     pub dt: f64,
+    /// Closed loop: time constant with which the ownship returns to its
+    /// recorded velocity while the law is idle, s (0: keep the velocity).
+    #[arg(long, default_value_t = 5.0)]
+    pub recovery_time: f64,
 }
 
 /// Columns of the replay CSV.
@@ -100,9 +105,13 @@ pub fn run(args: ReplayArgs) -> Result<()> {
         law.zone = evade_core::EvasionZone::Radius(z);
     }
     law.validate().context("invalid law options")?;
+    if !(args.recovery_time.is_finite() && args.recovery_time >= 0.0) {
+        anyhow::bail!("--recovery-time must be a non-negative number of seconds");
+    }
     let options = ReplayOptions {
         protected_radius_m: args.protected_radius,
         law,
+        recovery_time_s: (args.recovery_time > 0.0).then_some(args.recovery_time),
     };
     let rows = replay(&encounter, &options);
     let flown = if args.closed_loop {
@@ -138,6 +147,14 @@ pub fn run(args: ReplayArgs) -> Result<()> {
                 Ok(())
             })?;
         }
+    }
+    if let Some(dir) = &args.out {
+        let title = args
+            .file
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        evade_report::draw_replay(dir, &title, &rows, flown.as_ref(), args.protected_radius)?;
     }
     if args.csv {
         let stdout = std::io::stdout();

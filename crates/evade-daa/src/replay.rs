@@ -17,6 +17,12 @@ pub struct ReplayOptions {
     /// The law's options (gain, zone, actuation, conventions); its `clearance`
     /// is ignored (see `protected_radius_m`).
     pub law: LawOptions,
+    /// Closed loop only: while the law is idle the ownship tracks its
+    /// recorded velocity, dv/dt = a_rec + (v_rec − v)/τ with this time
+    /// constant τ, s (tracking – avoidance – tracking; it resumes the recorded
+    /// course without flying back to the recorded track). `None`: after an
+    /// avoidance it keeps the velocity it has. Typical: 5 s.
+    pub recovery_time_s: Option<f64>,
 }
 
 impl ReplayOptions {
@@ -78,6 +84,12 @@ pub fn replay(encounter: &Encounter, options: &ReplayOptions) -> Vec<ReplayRow> 
 /// interpolation between the bracketing states (exact for straight flight),
 /// held at the ends. `None` outside the recorded span.
 pub fn track_state(track: &Track, t: f64) -> Option<(DVec3, DVec3)> {
+    track_kinematics(track, t).map(|(p, v, _)| (p, v))
+}
+
+/// Position, velocity and acceleration of a recorded track at time `t`
+/// (the cubic Hermite interpolant and its first two derivatives).
+pub fn track_kinematics(track: &Track, t: f64) -> Option<(DVec3, DVec3, DVec3)> {
     let s = &track.states;
     let first = s.first()?;
     let last = s.last()?;
@@ -87,11 +99,11 @@ pub fn track_state(track: &Track, t: f64) -> Option<(DVec3, DVec3)> {
     let k = s.partition_point(|x| x.time_s <= t).saturating_sub(1);
     let a: &State = &s[k];
     let Some(b) = s.get(k + 1) else {
-        return Some((a.position_m, a.velocity_mps));
+        return Some((a.position_m, a.velocity_mps, DVec3::ZERO));
     };
     let h = b.time_s - a.time_s;
     if h.is_nan() || h <= 0.0 {
-        return Some((a.position_m, a.velocity_mps));
+        return Some((a.position_m, a.velocity_mps, DVec3::ZERO));
     }
     let u = (t - a.time_s) / h;
     let (p0, p1, m0, m1) = (
@@ -111,7 +123,12 @@ pub fn track_state(track: &Track, t: f64) -> Option<(DVec3, DVec3)> {
         + p1 * (-6.0 * u2 + 6.0 * u)
         + m1 * (3.0 * u2 - 2.0 * u))
         / h;
-    Some((p, dp))
+    let ddp = (p0 * (12.0 * u - 6.0)
+        + m0 * (6.0 * u - 4.0)
+        + p1 * (-12.0 * u + 6.0)
+        + m1 * (6.0 * u - 2.0))
+        / (h * h);
+    Some((p, dp, ddp))
 }
 
 /// One sample of a closed-loop replay.
@@ -150,7 +167,10 @@ pub struct ClosedLoop {
 
 /// Flies the ownship of `encounter` under the law (fixed-step RK4 of `dt_s`,
 /// the law at every stage, responding to the intruder of greatest threat
-/// state) while every intruder follows its recorded track. Uses the file's
+/// state) while every intruder follows its recorded track. While the law is
+/// idle the ownship flies its recorded trajectory until the law first acts,
+/// and afterwards tracks its recorded velocity (see
+/// [`ReplayOptions::recovery_time_s`]). Uses the file's
 /// world frame (for a geodetic file, one projection centred on the first
 /// ownship position). `None` when the file has no ownship or no states.
 pub fn closed_loop(
@@ -185,7 +205,12 @@ pub fn closed_loop(
         let own = Body::new(p, v, r);
         match select_priority(&own, bodies.iter(), &law) {
             Some(pr) => (pr.command.acceleration, pr.command.rate),
-            None => (DVec3::ZERO, 0.0),
+            None => match (options.recovery_time_s, track_kinematics(own_track, t)) {
+                (Some(tau), Some((_, v_rec, a_rec))) if tau > 0.0 => {
+                    (a_rec + (v_rec - v) / tau, 0.0)
+                }
+                _ => (DVec3::ZERO, 0.0),
+            },
         }
     };
     let distance_to = |t: f64, p: DVec3| {
@@ -201,7 +226,15 @@ pub fn closed_loop(
     let mut activation = None;
     let mut next_sample = 0usize;
     let times: Vec<f64> = own_track.states.iter().map(|s| s.time_s).collect();
+    let mut k: u64 = 0;
     loop {
+        // Until the law first acts, the ownship is where the recording says.
+        if activation.is_none() {
+            if let Some((q, w)) = track_state(own_track, t) {
+                p = q;
+                v = w;
+            }
+        }
         let (a1, u1) = accel(t, p, v, &mut bodies);
         if u1 > 0.0 && activation.is_none() {
             activation = Some(t);
@@ -245,7 +278,8 @@ pub fn closed_loop(
         let (a4, _) = accel(t + h, p + v3 * h, v4, &mut bodies);
         p += (v + v2 * 2.0 + v3 * 2.0 + v4) * (h / 6.0);
         v += (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (h / 6.0);
-        t += h;
+        k += 1;
+        t = (start.time_s + k as f64 * dt).min(end);
     }
     Some(ClosedLoop {
         samples,

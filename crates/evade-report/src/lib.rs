@@ -4,10 +4,12 @@
 
 pub mod figures;
 pub mod html;
+pub mod replay;
 pub mod swarm;
 
 pub use figures::{draw_envelope, draw_group, draw_paper, draw_run, FigureFile, Group};
 pub use html::write_report;
+pub use replay::draw_replay;
 pub use swarm::draw_swarm;
 
 /// An error drawing or writing. Occurs when a figure cannot be rendered or a

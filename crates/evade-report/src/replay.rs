@@ -1,0 +1,134 @@
+//! The figure of a replayed recorded encounter: DAIDALUS-comparable
+//! quantities beside our threat assessment, over time, per intruder; and the
+//! separation flown under the law against the recorded one.
+
+use crate::figures::FigureFile;
+use crate::ReportError;
+use evade_daa::{ClosedLoop, ReplayRow};
+use evade_plot::{palette, Figure, RefLine, Series, TimeSeriesChart};
+use std::path::Path;
+
+/// Draws `dir/replay.png` and `.svg` from the open-loop rows (and the
+/// closed-loop run, when given). `protected_radius_m` is R.
+pub fn draw_replay(
+    dir: &Path,
+    title: &str,
+    rows: &[ReplayRow],
+    closed: Option<&ClosedLoop>,
+    protected_radius_m: f64,
+) -> Result<FigureFile, ReportError> {
+    let mut intruders: Vec<&str> = rows.iter().map(|r| r.intruder.as_str()).collect();
+    intruders.sort();
+    intruders.dedup();
+    let specs: [(&str, &str, &dyn Fn(&ReplayRow) -> f64); 8] = [
+        ("Horizontal separation", "m", &|r| {
+            r.metrics.horizontal_separation_m
+        }),
+        ("Vertical separation", "m", &|r| {
+            r.metrics.vertical_separation_m
+        }),
+        ("Horizontal TCPA", "s", &|r| r.metrics.tcpa_s),
+        ("Horizontal DCPA", "m", &|r| r.metrics.dcpa_m),
+        ("Estimated time to collide (ETC)", "s", &|r| {
+            r.assessment.time_to_collide_s
+        }),
+        (
+            "Encounter angle ψ (solid), miss angle ψ_miss (dashed)",
+            "deg",
+            &|r| r.assessment.encounter_angle.to_degrees(),
+        ),
+        ("Threat state ξ", "rad/s", &|r| r.assessment.threat_state),
+        ("Command u of the ownship", "rad/s", &|r| r.command.rate),
+    ];
+    let mut charts: Vec<TimeSeriesChart> = specs
+        .iter()
+        .map(|(t, unit, _)| TimeSeriesChart::new(*t, "t [s]", *unit))
+        .collect();
+    for (k, name) in intruders.iter().enumerate() {
+        let c = palette(k);
+        let mine: Vec<&ReplayRow> = rows.iter().filter(|r| r.intruder == *name).collect();
+        for (i, (_, _, f)) in specs.iter().enumerate() {
+            let ch = std::mem::replace(&mut charts[i], TimeSeriesChart::new("", "", ""));
+            charts[i] = ch.series(
+                Series::new(name.to_string(), mine.iter().map(|r| (r.time_s, f(r)))).color(c),
+            );
+        }
+        let ch = std::mem::replace(&mut charts[5], TimeSeriesChart::new("", "", ""));
+        charts[5] = ch.series(
+            Series::new(
+                String::new(),
+                mine.iter()
+                    .map(|r| (r.time_s, r.assessment.miss_angle.to_degrees())),
+            )
+            .color(c)
+            .dashed(),
+        );
+    }
+    // ETC is +∞ when not closing and huge when barely closing: show up to the
+    // largest TCPA.
+    let tcpa_max = rows
+        .iter()
+        .map(|r| r.metrics.tcpa_s)
+        .filter(|t| t.is_finite())
+        .fold(1.0, f64::max);
+    let etc = std::mem::replace(&mut charts[4], TimeSeriesChart::new("", "", ""));
+    charts[4] = etc.y_range(0.0, tcpa_max * 1.1);
+    let hsep = std::mem::replace(&mut charts[0], TimeSeriesChart::new("", "", ""));
+    charts[0] = hsep
+        .ref_line(RefLine::horizontal(protected_radius_m, "R"))
+        .include_zero();
+    let dcpa = std::mem::replace(&mut charts[3], TimeSeriesChart::new("", "", ""));
+    charts[3] = dcpa
+        .ref_line(RefLine::horizontal(protected_radius_m, "R"))
+        .include_zero();
+    let mut fig = Figure::with_grid(title.to_string(), 3, 3);
+    for c in charts {
+        fig.push(c);
+    }
+    if let Some(cl) = closed {
+        let flown = TimeSeriesChart::new(
+            "Closed loop: distance to the nearest intruder",
+            "t [s]",
+            "m",
+        )
+        .series(
+            Series::new(
+                "recorded",
+                cl.samples
+                    .iter()
+                    .map(|s| (s.time_s, s.recorded_min_distance_m)),
+            )
+            .color(palette(7))
+            .dashed(),
+        )
+        .series(
+            Series::new(
+                "flown under the law",
+                cl.samples.iter().map(|s| (s.time_s, s.min_distance_m)),
+            )
+            .color(palette(2)),
+        )
+        .ref_line(RefLine::horizontal(protected_radius_m, "R"))
+        .include_zero();
+        fig.push(flown);
+    }
+    std::fs::create_dir_all(dir).map_err(|e| ReportError::Io {
+        path: dir.display().to_string(),
+        source: e,
+    })?;
+    let size = (1800, 1350);
+    let err = |e| ReportError::Plot {
+        name: "replay".into(),
+        source: e,
+    };
+    fig.write_png(dir.join("replay.png"), size.0, size.1)
+        .map_err(err)?;
+    fig.write_svg(dir.join("replay.svg"), size.0, size.1)
+        .map_err(err)?;
+    Ok(FigureFile {
+        caption: format!("{title}: replay"),
+        png: "replay.png".into(),
+        svg: "replay.svg".into(),
+        size,
+    })
+}
