@@ -8,6 +8,9 @@ use evade_daa::{ClosedLoop, ReplayRow};
 use evade_plot::{palette, Figure, RefLine, Series, TimeSeriesChart};
 use std::path::Path;
 
+/// One plotted quantity of a replay row.
+type Quantity = dyn Fn(&ReplayRow) -> f64;
+
 /// Draws `dir/replay.png` and `.svg` from the open-loop rows (and the
 /// closed-loop run, when given). `protected_radius_m` is R.
 pub fn draw_replay(
@@ -20,7 +23,7 @@ pub fn draw_replay(
     let mut intruders: Vec<&str> = rows.iter().map(|r| r.intruder.as_str()).collect();
     intruders.sort();
     intruders.dedup();
-    let specs: [(&str, &str, &dyn Fn(&ReplayRow) -> f64); 8] = [
+    let specs: [(&str, &str, &Quantity); 8] = [
         ("Horizontal separation", "m", &|r| {
             r.metrics.horizontal_separation_m
         }),
