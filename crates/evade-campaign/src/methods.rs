@@ -12,6 +12,10 @@ use std::borrow::Cow;
 /// the direction of the command is kept). Returns the held acceleration and
 /// whether any limit acted.
 pub fn hold_to_limits(v: DVec3, a: DVec3, limits: &VehicleLimits) -> (DVec3, bool) {
+    if a == DVec3::ZERO {
+        // Nothing to hold (and the commonest case by far).
+        return (a, false);
+    }
     let s = saturate(limits, v, a);
     (s.acceleration, s.is_saturated())
 }
