@@ -63,6 +63,7 @@ pub struct Relative {
 
 impl Relative {
     /// The relative state of `own` (A) with respect to `intruder` (B).
+    #[inline]
     pub fn between(own: &Body, intruder: &Body) -> Self {
         Self::from_vectors(
             own.position - intruder.position,
@@ -71,6 +72,7 @@ impl Relative {
     }
 
     /// The relative state from r = p_A − p_B and v = v_A − v_B directly.
+    #[inline]
     pub fn from_vectors(position: DVec3, velocity: DVec3) -> Self {
         let distance = norm(position);
         let speed = norm(velocity);
@@ -86,14 +88,14 @@ impl Relative {
                 tangential_unit: DVec3::ZERO,
             };
         }
-        let radial_unit = position / distance;
+        let inv_d = 1.0 / distance;
+        let radial_unit = position * inv_d;
         let radial_speed = radial_unit.dot(velocity);
         // [19] through the cross product: accurate when v is nearly radial.
-        let tangential_speed = norm(position.cross(velocity)) / distance;
-        let tangential = velocity - radial_unit * radial_speed;
-        let tangential_norm = norm(tangential);
-        let tangential_unit = if tangential_norm > 0.0 && tangential_speed > 0.0 {
-            tangential / tangential_norm
+        let tangential_speed = norm(position.cross(velocity)) * inv_d;
+        // [20][21]: |v − v_r·î_r| = v_t, so no second square root is needed.
+        let tangential_unit = if tangential_speed > 0.0 {
+            (velocity - radial_unit * radial_speed) * (1.0 / tangential_speed)
         } else {
             DVec3::ZERO
         };

@@ -3,8 +3,8 @@
 
 use crate::kinematics::Body;
 use crate::math::{norm, DVec3, Real, DEGENERATE_PLANE_EPSILON};
-use crate::plane::{evasion_plane_with, DegenerateTurn, EvasionPlane, PlaneKind};
-use crate::threat::{assess, Assessment, InvalidInput, ThreatStatus};
+use crate::plane::{evasion_plane_of, DegenerateTurn, EvasionPlane, PlaneKind};
+use crate::threat::{screen, Assessment, InvalidInput, Screen, ThreatStatus};
 
 /// How a vehicle realises its share of the commanded relative turn (SPEC §6
 /// "Actuation").
@@ -201,12 +201,13 @@ pub struct Command {
     /// larger ψ, rad/s: the component of the acceleration along n × v̂ over
     /// |v|. Equals `rate` in relative actuation.
     pub delivered_rate: Real,
-    /// The threat assessment the command was computed from.
-    pub assessment: Assessment,
+    /// The threat screen the command was computed from (the angles follow
+    /// with [`Command::assessment`]).
+    pub threat: Screen,
 }
 
 impl Command {
-    fn idle(status: CommandStatus, assessment: Assessment) -> Self {
+    fn idle(status: CommandStatus, threat: Screen) -> Self {
         Self {
             status,
             rate: 0.0,
@@ -215,7 +216,7 @@ impl Command {
             angular_rate: DVec3::ZERO,
             acceleration: DVec3::ZERO,
             delivered_rate: 0.0,
-            assessment,
+            threat,
         }
     }
 
@@ -223,45 +224,54 @@ impl Command {
     pub fn is_active(&self) -> bool {
         self.rate > 0.0
     }
+
+    /// The full threat assessment (the screen with its angles).
+    pub fn assessment(&self) -> Assessment {
+        self.threat.assessment()
+    }
 }
 
 /// The command of `own` (A) against `intruder` (B) under `options`.
 /// Never panics and never returns a non-finite number.
+#[inline]
 pub fn command(own: &Body, intruder: &Body, options: &LawOptions) -> Command {
-    let assessment = assess(own, intruder, options.clearance);
-    command_from(own, &assessment, options)
+    let threat = screen(own, intruder, options.clearance);
+    command_from(own, &threat, options)
 }
 
-/// The command of `own` from an assessment already made against the intruder
-/// (for callers that assess once and command several times).
-pub fn command_from(own: &Body, assessment: &Assessment, options: &LawOptions) -> Command {
-    if let ThreatStatus::InvalidInput(e) = assessment.status {
-        return Command::idle(CommandStatus::InvalidInput(e), *assessment);
+/// The command of `own` from a screen already made against the intruder
+/// (for callers that screen once and command several times).
+#[inline]
+pub fn command_from(own: &Body, threat: &Screen, options: &LawOptions) -> Command {
+    if let ThreatStatus::InvalidInput(e) = threat.status {
+        return Command::idle(CommandStatus::InvalidInput(e), *threat);
     }
     if let Err(e) = options.validate() {
-        return Command::idle(CommandStatus::InvalidInput(e), *assessment);
+        return Command::idle(CommandStatus::InvalidInput(e), *threat);
     }
-    let rel = &assessment.relative;
-    let zone = options.zone.radius(assessment.protected_radius);
+    let rel = &threat.relative;
+    let zone = options.zone.radius(threat.protected_radius);
     if !(rel.distance < zone) {
-        return Command::idle(CommandStatus::Idle(IdleReason::OutsideZone), *assessment);
+        return Command::idle(CommandStatus::Idle(IdleReason::OutsideZone), *threat);
     }
-    if !assessment.needs_action() {
-        return Command::idle(CommandStatus::Idle(IdleReason::NoThreat), *assessment);
+    if !threat.needs_action() {
+        return Command::idle(CommandStatus::Idle(IdleReason::NoThreat), *threat);
     }
     if options.gain == 0.0 {
-        return Command::idle(CommandStatus::Idle(IdleReason::ZeroGain), *assessment);
+        return Command::idle(CommandStatus::Idle(IdleReason::ZeroGain), *threat);
     }
-    let Some(plane) = evasion_plane_with(
+    let Some(plane) = evasion_plane_of(
         rel.position,
         rel.velocity,
+        rel.distance,
+        rel.speed,
         options.degenerate_turn,
         options.plane_epsilon,
     ) else {
-        return Command::idle(CommandStatus::Idle(IdleReason::NoThreat), *assessment);
+        return Command::idle(CommandStatus::Idle(IdleReason::NoThreat), *threat);
     };
-    let inside = assessment.status == ThreatStatus::InsideProtectedSphere;
-    let wanted = options.gain * regularised_threat_state(assessment, options.pole_margin);
+    let inside = threat.status == ThreatStatus::InsideProtectedSphere;
+    let wanted = options.gain * regularised_threat_state(threat, options.pole_margin);
     let saturated = !(wanted <= options.max_turn_rate);
     let rate = if saturated {
         options.max_turn_rate
@@ -280,11 +290,13 @@ pub fn command_from(own: &Body, assessment: &Assessment, options: &LawOptions) -
     if limited && !inside {
         status = CommandStatus::GeometryLimited;
     }
-    let turn_dir = plane.axis.cross(rel.velocity);
-    let delivered_rate = if rel.speed > 0.0 {
-        acceleration.dot(turn_dir) / (rel.speed * rel.speed)
-    } else {
-        0.0
+    let delivered_rate = match options.actuation {
+        // ω × v turns v at exactly u.
+        Actuation::Relative => rate,
+        _ if rel.speed > 0.0 => {
+            acceleration.dot(plane.axis.cross(rel.velocity)) / (rel.speed * rel.speed)
+        }
+        _ => 0.0,
     };
     Command {
         status,
@@ -294,31 +306,32 @@ pub fn command_from(own: &Body, assessment: &Assessment, options: &LawOptions) -
         angular_rate: plane.axis * rate,
         acceleration,
         delivered_rate,
-        assessment: *assessment,
+        threat: *threat,
     }
 }
 
 /// ξ = |v|·(R − y)/(d·max(d − R, δ)): [29] with its pole regularised
-/// (see [`LawOptions::pole_margin`]); equal to the assessment's ξ wherever
+/// (see [`LawOptions::pole_margin`]); equal to the screen's ξ wherever
 /// d − R ≥ δ. Never negative.
-pub fn regularised_threat_state(assessment: &Assessment, pole_margin: Real) -> Real {
-    let rel = &assessment.relative;
-    let r_p = assessment.protected_radius;
+pub fn regularised_threat_state(threat: &Screen, pole_margin: Real) -> Real {
+    let rel = &threat.relative;
+    let r_p = threat.protected_radius;
     let d = rel.distance;
     if !(d > 0.0) {
         // Coincident: no geometry to scale by; the largest rate applies.
         return Real::INFINITY;
     }
     let gap = d - r_p;
-    if gap >= pole_margin && assessment.status == ThreatStatus::Threat {
-        return assessment.threat_state;
+    if gap >= pole_margin && threat.status == ThreatStatus::Threat {
+        return threat.threat_state;
     }
-    let xi = rel.speed * (r_p - assessment.miss_distance) / (d * gap.max(pole_margin));
+    let xi = rel.speed * (r_p - threat.miss_distance) / (d * gap.max(pole_margin));
     xi.max(0.0)
 }
 
 /// The acceleration realising rate `rate` about `plane.axis` with `mode`
 /// [30][34][35]; the flag says whether speed-preserving actuation was limited.
+#[inline]
 fn actuate(
     own_velocity: DVec3,
     relative_velocity: DVec3,

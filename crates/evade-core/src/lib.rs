@@ -26,4 +26,4 @@ pub use law::{
 pub use math::DVec3;
 pub use plane::{evasion_plane, DegenerateTurn, EvasionPlane, PlaneKind};
 pub use priority::{select_priority, Priority};
-pub use threat::{assess, Assessment, InvalidInput, ThreatStatus};
+pub use threat::{assess, screen, Assessment, InvalidInput, Screen, ThreatStatus};

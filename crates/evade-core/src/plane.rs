@@ -63,16 +63,27 @@ pub fn evasion_plane_with(
     degenerate: DegenerateTurn,
     epsilon: Real,
 ) -> Option<EvasionPlane> {
-    let speed = norm(v);
+    evasion_plane_of(r, v, norm(r), norm(v), degenerate, epsilon)
+}
+
+/// [`evasion_plane_with`] with d = |r| and |v| already known.
+#[inline]
+pub fn evasion_plane_of(
+    r: DVec3,
+    v: DVec3,
+    d: Real,
+    speed: Real,
+    degenerate: DegenerateTurn,
+    epsilon: Real,
+) -> Option<EvasionPlane> {
     if !(speed > 0.0) || !speed.is_finite() {
         return None;
     }
     let cross = v.cross(r);
     let cross_norm = norm(cross);
-    let d = norm(r);
     if cross_norm.is_finite() && cross_norm > epsilon * speed * d && cross_norm > 0.0 {
         return Some(EvasionPlane {
-            axis: cross / cross_norm,
+            axis: cross * (1.0 / cross_norm),
             kind: PlaneKind::Spanned,
         });
     }

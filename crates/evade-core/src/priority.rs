@@ -17,7 +17,7 @@ pub struct Priority {
 /// Priority key of a command: ξ, with +∞ for an intruder already inside the
 /// protected sphere and closing (the most urgent of all).
 fn key(c: &Command) -> Real {
-    c.assessment.threat_state
+    c.threat.threat_state
 }
 
 /// The intruder with the greatest threat state ξ among those the law acts on,

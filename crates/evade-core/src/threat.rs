@@ -60,7 +60,113 @@ pub enum ThreatStatus {
     Threat,
 }
 
-/// The threat assessment of a pair seen from A: SPEC §3–5 in one value.
+/// The threat screen of a pair seen from A: everything of SPEC §3–5 that
+/// takes no transcendental function (relative kinematics, ETC, miss distance,
+/// threat flag, threat state ξ). It is what the avoidance law needs, and what
+/// the law computes at every step; the angles follow from it on demand
+/// ([`Screen::encounter_angle`], [`Screen::miss_angle`], [`Screen::assessment`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Screen {
+    /// What the geometry says; tells which fields below can be trusted.
+    pub status: ThreatStatus,
+    /// The relative kinematics [13]–[21].
+    pub relative: Relative,
+    /// Distance at which the bodies touch, r_A + r_B, units.
+    pub hit_radius: Real,
+    /// Protected radius R = r_A + r_B + r_clear [13], units. Paper: 25.
+    pub protected_radius: Real,
+    /// Estimated time to collide (d − R)/(−v_r) [13], s; +∞ when not closing.
+    pub time_to_collide_s: Real,
+    /// Miss distance y = d·sin ψ [24]: distance from B to the line of v, units.
+    pub miss_distance: Real,
+    /// Threat state ξ [29] in the singularity-free form of SPEC §5, rad/s;
+    /// positive under threat, 0 when there is none.
+    pub threat_state: Real,
+}
+
+impl Screen {
+    /// True when A is on a collision course with B, or already inside R and
+    /// still closing: the two situations the law must act on.
+    pub fn needs_action(&self) -> bool {
+        match self.status {
+            ThreatStatus::Threat => true,
+            ThreatStatus::InsideProtectedSphere => self.relative.is_closing(),
+            _ => false,
+        }
+    }
+
+    /// Encounter angle ψ ∈ [0, π] between the line of sight −r and v, rad
+    /// (SPEC §4): atan2(v_t, −v_r); 0 without relative motion, NaN for
+    /// invalid input.
+    pub fn encounter_angle(&self) -> Real {
+        if let ThreatStatus::InvalidInput(_) = self.status {
+            return Real::NAN;
+        }
+        let rel = &self.relative;
+        if rel.speed < MIN_RELATIVE_SPEED || rel.distance < MIN_DISTANCE {
+            0.0
+        } else {
+            atan2(rel.tangential_speed, -rel.radial_speed)
+        }
+    }
+
+    /// Miss angle ψ_miss = asin(min(1, R/d)) ∈ (0, π/2], rad; NaN for invalid
+    /// input.
+    pub fn miss_angle(&self) -> Real {
+        if let ThreatStatus::InvalidInput(_) = self.status {
+            return Real::NAN;
+        }
+        if self.relative.distance <= self.protected_radius {
+            core::f64::consts::FRAC_PI_2
+        } else {
+            asin(self.protected_radius / self.relative.distance)
+        }
+    }
+
+    /// The full assessment: this screen with its angles.
+    pub fn assessment(&self) -> Assessment {
+        let encounter_angle = self.encounter_angle();
+        let miss_angle = self.miss_angle();
+        Assessment {
+            status: self.status,
+            relative: self.relative,
+            hit_radius: self.hit_radius,
+            protected_radius: self.protected_radius,
+            time_to_collide_s: self.time_to_collide_s,
+            encounter_angle,
+            miss_angle,
+            to_evade_angle: miss_angle - encounter_angle,
+            miss_distance: self.miss_distance,
+            threat_state: self.threat_state,
+        }
+    }
+
+    fn invalid(reason: InvalidInput) -> Self {
+        let nan = Real::NAN;
+        let nan3 = DVec3::splat(nan);
+        Self {
+            status: ThreatStatus::InvalidInput(reason),
+            relative: Relative {
+                position: nan3,
+                velocity: nan3,
+                distance: nan,
+                speed: nan,
+                radial_speed: nan,
+                tangential_speed: nan,
+                radial_unit: nan3,
+                tangential_unit: nan3,
+            },
+            hit_radius: nan,
+            protected_radius: nan,
+            time_to_collide_s: nan,
+            miss_distance: nan,
+            threat_state: 0.0,
+        }
+    }
+}
+
+/// The threat assessment of a pair seen from A: SPEC §3–5 in one value (a
+/// [`Screen`] with its angles).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Assessment {
     /// What the geometry says; tells which fields below can be trusted.
@@ -97,32 +203,6 @@ impl Assessment {
             _ => false,
         }
     }
-
-    fn invalid(reason: InvalidInput) -> Self {
-        let nan = Real::NAN;
-        let nan3 = DVec3::splat(nan);
-        Self {
-            status: ThreatStatus::InvalidInput(reason),
-            relative: Relative {
-                position: nan3,
-                velocity: nan3,
-                distance: nan,
-                speed: nan,
-                radial_speed: nan,
-                tangential_speed: nan,
-                radial_unit: nan3,
-                tangential_unit: nan3,
-            },
-            hit_radius: nan,
-            protected_radius: nan,
-            time_to_collide_s: nan,
-            encounter_angle: nan,
-            miss_angle: nan,
-            to_evade_angle: nan,
-            miss_distance: nan,
-            threat_state: 0.0,
-        }
-    }
 }
 
 /// Assess the pair (own = A, intruder = B) with clearance `clearance`
@@ -132,66 +212,63 @@ impl Assessment {
 /// Never panics; non-finite numbers or a non-positive radius give
 /// [`ThreatStatus::InvalidInput`].
 pub fn assess(own: &Body, intruder: &Body, clearance: Real) -> Assessment {
+    screen(own, intruder, clearance).assessment()
+}
+
+/// [`assess`] without the angles: the cheap part the law needs.
+#[inline]
+pub fn screen(own: &Body, intruder: &Body, clearance: Real) -> Screen {
     if !(is_finite(own.position)
         && is_finite(own.velocity)
         && is_finite(intruder.position)
         && is_finite(intruder.velocity))
     {
-        return Assessment::invalid(InvalidInput::NonFiniteState);
+        return Screen::invalid(InvalidInput::NonFiniteState);
     }
     if !(own.radius.is_finite()
         && own.radius > 0.0
         && intruder.radius.is_finite()
         && intruder.radius > 0.0)
     {
-        return Assessment::invalid(InvalidInput::BadRadius);
+        return Screen::invalid(InvalidInput::BadRadius);
     }
     if !(clearance.is_finite() && clearance >= 0.0) {
-        return Assessment::invalid(InvalidInput::BadClearance);
+        return Screen::invalid(InvalidInput::BadClearance);
     }
     let hit_radius = own.radius + intruder.radius;
     let protected_radius = hit_radius + clearance;
     let relative = Relative::between(own, intruder);
-    assess_relative(relative, hit_radius, protected_radius)
+    screen_relative(relative, hit_radius, protected_radius)
 }
 
 /// [`assess`] from an already computed relative state and radii (both finite,
 /// `protected_radius ≥ hit_radius > 0`; the caller checks).
 pub fn assess_relative(relative: Relative, hit_radius: Real, protected_radius: Real) -> Assessment {
+    screen_relative(relative, hit_radius, protected_radius).assessment()
+}
+
+/// [`screen`] from an already computed relative state and radii.
+#[inline]
+pub fn screen_relative(relative: Relative, hit_radius: Real, protected_radius: Real) -> Screen {
     if !(relative.distance.is_finite() && relative.speed.is_finite()) {
-        return Assessment::invalid(InvalidInput::NonFiniteState);
+        return Screen::invalid(InvalidInput::NonFiniteState);
     }
     let d = relative.distance;
     let r_p = protected_radius;
     let speed = relative.speed;
     let time_to_collide_s = relative.time_to_collide(r_p);
-    // SPEC §4: ψ measured from the line of sight −r: cos ψ = −v_r/|v|,
-    // sin ψ = v_t/|v|.
-    let encounter_angle = if speed < MIN_RELATIVE_SPEED || d < MIN_DISTANCE {
-        0.0
-    } else {
-        atan2(relative.tangential_speed, -relative.radial_speed)
-    };
-    let miss_angle = if d <= r_p {
-        core::f64::consts::FRAC_PI_2
-    } else {
-        asin(r_p / d)
-    };
     // [24] y = d·sin ψ = |r × v|/|v| = d·v_t/|v|.
     let miss_distance = if speed < MIN_RELATIVE_SPEED {
         d
     } else {
         d * relative.tangential_speed / speed
     };
-    let mut a = Assessment {
+    let mut a = Screen {
         status: ThreatStatus::Clear,
         relative,
         hit_radius,
         protected_radius: r_p,
         time_to_collide_s,
-        encounter_angle,
-        miss_angle,
-        to_evade_angle: miss_angle - encounter_angle,
         miss_distance,
         threat_state: 0.0,
     };

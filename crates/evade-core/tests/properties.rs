@@ -107,8 +107,8 @@ proptest! {
         let o = LawOptions { gain: 1.0, clearance: 5.0, ..LawOptions::default() };
         let c = command(&a, &b, &o);
         prop_assume!(c.status == CommandStatus::Evading || c.status == CommandStatus::EvadingDegeneratePlane);
-        let r = c.assessment.relative.position;
-        let v = c.assessment.relative.velocity;
+        let r = c.assessment().relative.position;
+        let v = c.assessment().relative.velocity;
         let before = angle_between(-r, v);
         let after = angle_between(-r, rotate_about(v, c.axis, angle));
         prop_assert!(after > before, "{} -> {}", before, after);
@@ -155,7 +155,7 @@ proptest! {
         prop_assert!(c.rate >= 0.0 && c.rate.is_finite());
         prop_assert!(finite3(c.acceleration) && finite3(c.angular_rate) && finite3(c.axis));
         prop_assert!(c.delivered_rate.is_finite());
-        let s = c.assessment;
+        let s = c.assessment();
         prop_assert!(s.relative.distance.is_finite() && s.encounter_angle.is_finite());
         prop_assert!(s.miss_angle.is_finite() && s.miss_distance.is_finite());
         prop_assert!(s.threat_state >= 0.0);
@@ -187,11 +187,11 @@ fn coincident_and_motionless_pairs() {
     let a = Body::new(DVec3::ZERO, DVec3::X, 10.0);
     let b = Body::new(DVec3::ZERO, -DVec3::X, 10.0);
     let c = command(&a, &b, &o);
-    assert_eq!(c.assessment.status, ThreatStatus::InsideProtectedSphere);
+    assert_eq!(c.assessment().status, ThreatStatus::InsideProtectedSphere);
     assert!(c.rate.is_finite() && finite3(c.acceleration));
     let a = Body::new(DVec3::new(30.0, 0.0, 0.0), DVec3::X, 10.0);
     let b = Body::new(DVec3::ZERO, DVec3::X, 10.0);
     let c = command(&a, &b, &o);
-    assert_eq!(c.assessment.status, ThreatStatus::NoRelativeMotion);
+    assert_eq!(c.assessment().status, ThreatStatus::NoRelativeMotion);
     assert_eq!(c.rate, 0.0);
 }

@@ -494,7 +494,7 @@ impl Simulator {
         for (i, j, series) in self.pairs.iter_mut() {
             let (i, j) = (*i, *j);
             let c: Command = command(&self.bodies[i], &self.bodies[j], &self.options[i]);
-            let s = c.assessment;
+            let s = c.assessment();
             let rel_accel = flown[i].acceleration - flown[j].acceleration;
             series.push(PairSample {
                 t,

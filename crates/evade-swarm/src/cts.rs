@@ -219,7 +219,7 @@ where
             let p = select_priority(own, screened, &law);
             let mut acceleration = p.map_or(DVec3::ZERO, |p| p.command.acceleration);
             if let (Some(p), true) = (p, params.radial_gain > 0.0) {
-                acceleration += brake(&p.command.assessment, params);
+                acceleration += brake(&p.command.threat, params);
             }
             (p.is_some(), acceleration)
         }
@@ -232,7 +232,7 @@ where
                     threatened = true;
                     acceleration += c.acceleration;
                     if params.radial_gain > 0.0 {
-                        acceleration += brake(&c.assessment, params);
+                        acceleration += brake(&c.threat, params);
                     }
                 }
             }
@@ -250,7 +250,7 @@ where
 /// The radial braking term against one threat (see [`CtsParams::radial_gain`]):
 /// half the deceleration that stops the closing at R (the other half is the
 /// intruder's, who runs the same law).
-fn brake(a: &evade_core::Assessment, params: &CtsParams) -> DVec3 {
+fn brake(a: &evade_core::Screen, params: &CtsParams) -> DVec3 {
     let rel = &a.relative;
     let vr = rel.radial_speed;
     if !(vr < 0.0) {
