@@ -1,6 +1,7 @@
 //! `evade`: reproduce the paper's cases, run scenario files, write metrics and
 //! time series (and figures, with the plotting crate).
 
+mod campaign;
 mod envelope;
 mod output;
 mod plot;
@@ -46,6 +47,10 @@ enum Command {
     /// Minimum detection range that still avoids a head-on and a 90°
     /// crossing intruder, by closing speed, under a preset's vehicle limits.
     Envelope(envelope::EnvelopeArgs),
+    /// Monte Carlo safety campaign: sampled encounters, our law against
+    /// baselines (none, cts, cts-coop, orca, vo, potential-field), risk
+    /// ratio, alert rate, induced risk.
+    Campaign(campaign::CampaignArgs),
 }
 
 /// Restores the default action of SIGPIPE, so `evade … | head` ends quietly
@@ -70,6 +75,7 @@ fn main() -> ExitCode {
         Command::Plot(args) => plot::plot(args),
         Command::Swarm(args) => swarm::swarm(args),
         Command::Envelope(args) => envelope::envelope(args),
+        Command::Campaign(args) => campaign::campaign(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
