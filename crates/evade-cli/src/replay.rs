@@ -5,7 +5,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use evade_core::LawOptions;
 use evade_daa::{closed_loop, read_daa_file, replay, ReplayOptions, ReplayRow};
-use evade_sim::record::status_name;
+use evade_sim::record::{csv_number, status_name};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -48,18 +48,6 @@ pub struct ReplayArgs {
 /// Columns of the replay CSV.
 pub const REPLAY_COLUMNS: &str = "time_s,ownship,intruder,horizontal_separation_m,vertical_separation_m,horizontal_closure_rate_mps,vertical_closure_rate_mps,tcpa_s,dcpa_m,distance_m,etc_s,encounter_angle_deg,miss_angle_deg,miss_distance_m,threat_state,threat,status,command_rate_rad_s,command_ax,command_ay,command_az";
 
-fn num(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x}")
-    } else if x.is_nan() {
-        String::new()
-    } else if x > 0.0 {
-        "inf".into()
-    } else {
-        "-inf".into()
-    }
-}
-
 fn write_csv(w: &mut dyn Write, rows: &[ReplayRow]) -> std::io::Result<()> {
     writeln!(w, "{REPLAY_COLUMNS}")?;
     for r in rows {
@@ -69,27 +57,27 @@ fn write_csv(w: &mut dyn Write, rows: &[ReplayRow]) -> std::io::Result<()> {
         writeln!(
             w,
             "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            num(r.time_s),
+            csv_number(r.time_s),
             r.ownship,
             r.intruder,
-            num(m.horizontal_separation_m),
-            num(m.vertical_separation_m),
-            num(m.horizontal_closure_rate_mps),
-            num(m.vertical_closure_rate_mps),
-            num(m.tcpa_s),
-            num(m.dcpa_m),
-            num(a.relative.distance),
-            num(a.time_to_collide_s),
-            num(a.encounter_angle.to_degrees()),
-            num(a.miss_angle.to_degrees()),
-            num(a.miss_distance),
-            num(a.threat_state),
+            csv_number(m.horizontal_separation_m),
+            csv_number(m.vertical_separation_m),
+            csv_number(m.horizontal_closure_rate_mps),
+            csv_number(m.vertical_closure_rate_mps),
+            csv_number(m.tcpa_s),
+            csv_number(m.dcpa_m),
+            csv_number(a.relative.distance),
+            csv_number(a.time_to_collide_s),
+            csv_number(a.encounter_angle.to_degrees()),
+            csv_number(a.miss_angle.to_degrees()),
+            csv_number(a.miss_distance),
+            csv_number(a.threat_state),
             a.needs_action() as u8,
             status_name(a.status),
-            num(c.rate),
-            num(c.acceleration.x),
-            num(c.acceleration.y),
-            num(c.acceleration.z),
+            csv_number(c.rate),
+            csv_number(c.acceleration.x),
+            csv_number(c.acceleration.y),
+            csv_number(c.acceleration.z),
         )?;
     }
     Ok(())
@@ -139,8 +127,8 @@ pub fn run(args: ReplayArgs) -> Result<()> {
                         q.x,
                         q.y,
                         q.z,
-                        num(s.min_distance_m),
-                        num(s.recorded_min_distance_m),
+                        csv_number(s.min_distance_m),
+                        csv_number(s.recorded_min_distance_m),
                         s.rate
                     )?;
                 }

@@ -193,7 +193,9 @@ pub const VEHICLE_COLUMNS: &str =
 /// Columns of a pair time-series CSV.
 pub const PAIR_COLUMNS: &str = "t_s,rx,ry,rz,vx,vy,vz,ax,ay,az,distance,speed,radial_speed,tangential_speed,accel,etc_s,encounter_angle_rad,encounter_angle_rate_rad_s,miss_angle_rad,to_evade_angle_rad,miss_distance,threat_state,u_rad_s,threat,status,est_rx,est_ry,est_rz,est_vx,est_vy,est_vz,est_position_std,track_status";
 
-fn num(x: f64) -> String {
+/// A number as written in evade's CSV files: shortest round-trip decimal,
+/// `inf`/`-inf`, and empty for NaN (read back by the CSV readers).
+pub fn csv_number(x: f64) -> String {
     if x.is_finite() {
         format!("{x}")
     } else if x.is_nan() {
@@ -225,26 +227,26 @@ pub fn write_vehicle_csv<W: Write>(
         writeln!(
             w,
             "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            num(s.t),
-            num(p.x),
-            num(p.y),
-            num(p.z),
-            num(v.x),
-            num(v.y),
-            num(v.z),
-            num(v.length()),
-            num(a.x),
-            num(a.y),
-            num(a.z),
-            num(a.length()),
-            num(s.rate),
+            csv_number(s.t),
+            csv_number(p.x),
+            csv_number(p.y),
+            csv_number(p.z),
+            csv_number(v.x),
+            csv_number(v.y),
+            csv_number(v.z),
+            csv_number(v.length()),
+            csv_number(a.x),
+            csv_number(a.y),
+            csv_number(a.z),
+            csv_number(a.length()),
+            csv_number(s.rate),
             target,
-            num(s.control_cost),
-            num(s.accel_cost),
-            num(s.commanded_acceleration.x),
-            num(s.commanded_acceleration.y),
-            num(s.commanded_acceleration.z),
-            num(s.saturation),
+            csv_number(s.control_cost),
+            csv_number(s.accel_cost),
+            csv_number(s.commanded_acceleration.x),
+            csv_number(s.commanded_acceleration.y),
+            csv_number(s.commanded_acceleration.z),
+            csv_number(s.saturation),
             s.limits.0,
             s.geometry_limited as u8
         )?;
@@ -262,29 +264,29 @@ pub fn write_pair_csv<W: Write>(mut w: W, series: &[PairSample]) -> io::Result<(
         writeln!(
             w,
             "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            num(s.t),
-            num(r.x),
-            num(r.y),
-            num(r.z),
-            num(v.x),
-            num(v.y),
-            num(v.z),
-            num(a.x),
-            num(a.y),
-            num(a.z),
-            num(s.distance),
-            num(s.speed),
-            num(s.radial_speed),
-            num(s.tangential_speed),
-            num(a.length()),
-            num(s.time_to_collide_s),
-            num(s.encounter_angle),
-            s.encounter_angle_rate.map(num).unwrap_or_default(),
-            num(s.miss_angle),
-            num(s.miss_angle - s.encounter_angle),
-            num(s.miss_distance),
-            num(s.threat_state),
-            num(s.rate),
+            csv_number(s.t),
+            csv_number(r.x),
+            csv_number(r.y),
+            csv_number(r.z),
+            csv_number(v.x),
+            csv_number(v.y),
+            csv_number(v.z),
+            csv_number(a.x),
+            csv_number(a.y),
+            csv_number(a.z),
+            csv_number(s.distance),
+            csv_number(s.speed),
+            csv_number(s.radial_speed),
+            csv_number(s.tangential_speed),
+            csv_number(a.length()),
+            csv_number(s.time_to_collide_s),
+            csv_number(s.encounter_angle),
+            s.encounter_angle_rate.map(csv_number).unwrap_or_default(),
+            csv_number(s.miss_angle),
+            csv_number(s.miss_angle - s.encounter_angle),
+            csv_number(s.miss_distance),
+            csv_number(s.threat_state),
+            csv_number(s.rate),
             s.threat as u8,
             status_name(s.status),
             track_fields(s.track.as_ref())
@@ -322,14 +324,19 @@ fn track_fields(t: Option<&TrackSnapshot>) -> String {
         return ",,,,,,,".into();
     };
     let v = |x: Option<DVec3>| match x {
-        Some(v) => format!("{},{},{}", num(v.x), num(v.y), num(v.z)),
+        Some(v) => format!(
+            "{},{},{}",
+            csv_number(v.x),
+            csv_number(v.y),
+            csv_number(v.z)
+        ),
         None => ",,".into(),
     };
     format!(
         "{},{},{},{}",
         v(t.relative_position),
         v(t.relative_velocity),
-        num(t.position_std),
+        csv_number(t.position_std),
         track_status_name(t.status)
     )
 }
