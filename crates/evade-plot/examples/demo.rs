@@ -3,11 +3,13 @@
 //!
 //! - `composite.png` / `.svg`: the 13-panel composite of one time instant;
 //! - `view3d.png` / `.svg`: a 3D view of an out-of-plane encounter;
-//! - `bars.png` / `.svg`: per-case metrics as grouped bars.
+//! - `bars.png` / `.svg`: per-case metrics as grouped bars;
+//! - `heatmap.png` / `.svg`: probabilities over bearing × miss distance
+//!   (with "no data" cells and per-cell values) and a finer automatic-range map.
 
 use evade_plot::{
-    Arrow, BarChart, BarGroup, Cell, Circle, Figure, GeometryChart, Marker, Marker3, MarkerShape,
-    RefLine, Rgb, Series, Series3, Sphere, TimeSeriesChart, View3d, PALETTE,
+    Arrow, BarChart, BarGroup, Cell, Circle, Figure, GeometryChart, HeatmapChart, Marker, Marker3,
+    MarkerShape, RefLine, Rgb, Series, Series3, Sphere, TimeSeriesChart, View3d, PALETTE,
 };
 use std::path::PathBuf;
 
@@ -349,6 +351,42 @@ fn bars() -> Figure {
     fig
 }
 
+fn heatmaps() -> Figure {
+    // A toy P(violation) over approach bearing × designed miss distance:
+    // high for small misses, lower from the side; the last column is empty.
+    let bearing: Vec<f64> = (0..=12).map(|i| i as f64 * 30.0).collect();
+    let miss: Vec<f64> = (0..=10).map(|i| i as f64 * 5.0).collect();
+    let p = |ix: usize, iy: usize| {
+        if ix == 11 && iy >= 7 {
+            return f64::NAN;
+        }
+        let b = (ix as f64 + 0.5) * 30.0_f64.to_radians();
+        let m = (iy as f64 + 0.5) * 5.0;
+        let edge = 25.0 + 8.0 * b.cos();
+        1.0 / (1.0 + ((m - edge) / 3.0).exp())
+    };
+    let coarse = HeatmapChart::new(
+        "P(clearance violation)",
+        "approach bearing [deg]",
+        "miss distance [m]",
+    )
+    .grid_fn(bearing, miss, p)
+    .value_range(0.0, 1.0)
+    .colorbar_label("P(violation) [-]")
+    .cell_text(2);
+    let x: Vec<f64> = (0..=60).map(|i| -30.0 + i as f64).collect();
+    let y: Vec<f64> = (0..=40).map(|i| -20.0 + i as f64).collect();
+    let fine = HeatmapChart::new("Separation field (auto range)", "x [m]", "y [m]")
+        .grid_fn(x, y, |ix, iy| {
+            let (px, py) = (ix as f64 - 29.5, iy as f64 - 19.5);
+            (px * px + 4.0 * py * py).sqrt() + 4.0 * (px * 0.2).sin()
+        })
+        .colorbar_label("d [m]");
+    let mut fig = Figure::with_grid("Heat maps (synthetic)", 1, 2);
+    fig.push(coarse).push(fine);
+    fig
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = std::env::args()
         .nth(1)
@@ -385,6 +423,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let fig = bars();
     fig.write_png(dir.join("bars.png"), 1800, 600)?;
     fig.write_svg(dir.join("bars.svg"), 1800, 600)?;
+
+    let fig = heatmaps();
+    fig.write_png(dir.join("heatmap.png"), 1800, 700)?;
+    fig.write_svg(dir.join("heatmap.svg"), 1800, 700)?;
 
     println!("wrote the demo figures to {}", dir.display());
     Ok(())

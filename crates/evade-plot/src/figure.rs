@@ -4,6 +4,7 @@ use crate::chart2d::{
     bar_layout, draw_bars, draw_geometry, draw_time_series, geometry_layout, time_series_layout,
 };
 use crate::error::{draw_err, PlotError};
+use crate::heatmap::{draw_heatmap, heatmap_layout};
 use crate::panel::Panel;
 use crate::render::{Ctx, HAlign, Res, VAlign};
 use crate::scale::{Frame, PixelRect};
@@ -301,6 +302,7 @@ impl Figure {
                     Panel::TimeSeries(c) => time_series_layout(&ctx, c, w, h),
                     Panel::Geometry(c) => geometry_layout(&ctx, c, w, h),
                     Panel::Bars(c) => bar_layout(&ctx, c, w, h),
+                    Panel::Heatmap(c) => heatmap_layout(&ctx, c, w, h).layout,
                     Panel::View3d(_) => return None,
                 };
                 Some(Frame::from_mapping(&l.frame, (r.x0, r.y0), ss as f64))
@@ -453,6 +455,7 @@ fn draw_panel<DB: DrawingBackend>(ctx: &Ctx, area: &DrawingArea<DB, Shift>, p: &
         Panel::Geometry(c) => draw_geometry(ctx, area, c),
         Panel::Bars(c) => draw_bars(ctx, area, c),
         Panel::View3d(c) => draw_view3d(ctx, area, c),
+        Panel::Heatmap(c) => draw_heatmap(ctx, area, c),
     }
 }
 

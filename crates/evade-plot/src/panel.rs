@@ -1,5 +1,6 @@
 //! The data model of a panel: what to draw, independent of how.
 
+use crate::colormap::Colormap;
 use crate::style::{Dash, MarkerShape, Rgb, Style};
 
 /// A labelled 2D line series.
@@ -790,6 +791,127 @@ impl View3d {
     }
 }
 
+/// A heat map over a grid of rectangular bins, with a colour bar.
+///
+/// Bins are given by their edges: `x_edges` (`nx + 1` increasing values)
+/// and `y_edges` (`ny + 1`). Values are **row-major with y as the row**:
+/// the cell of x bin `ix` and y bin `iy` is `values[iy * nx + ix]`, row
+/// `iy = 0` being the lowest y bin (drawn at the bottom). Missing values
+/// (a short `values`) and NaN are "no data", drawn light grey and hatched
+/// (and keyed under the colour bar); ±inf are clamped to the ends of the
+/// colour range like any value outside it. Cells whose edges are not finite
+/// or not increasing are not drawn.
+///
+/// When the bins are few enough, the axis ticks sit on the bin edges.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HeatmapChart {
+    /// Title and axis titles.
+    pub labels: Labels,
+    /// The `nx + 1` bin edges along x.
+    pub x_edges: Vec<f64>,
+    /// The `ny + 1` bin edges along y.
+    pub y_edges: Vec<f64>,
+    /// `values[iy * nx + ix]`; NaN for no data.
+    pub values: Vec<f64>,
+    /// Fixed colour range (e.g. `(0, 1)` for probabilities); `None` spans
+    /// the finite values.
+    pub value_range: Option<(f64, f64)>,
+    /// The colour map.
+    pub colormap: Colormap,
+    /// Title of the colour bar, with units; empty for none.
+    pub colorbar_label: String,
+    /// Decimals of the value written in every cell (`None`: no text). The
+    /// text is written only if it fits every cell.
+    pub cell_decimals: Option<usize>,
+}
+
+impl HeatmapChart {
+    /// An empty heat map with the given panel title and axis titles.
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> HeatmapChart {
+        HeatmapChart {
+            labels: Labels::new(title, x_label, y_label),
+            x_edges: Vec::new(),
+            y_edges: Vec::new(),
+            values: Vec::new(),
+            value_range: None,
+            colormap: Colormap::Viridis,
+            colorbar_label: String::new(),
+            cell_decimals: None,
+        }
+    }
+
+    /// Sets the bins and values (`values[iy * nx + ix]`, see the type).
+    pub fn grid(
+        mut self,
+        x_edges: impl IntoIterator<Item = f64>,
+        y_edges: impl IntoIterator<Item = f64>,
+        values: impl IntoIterator<Item = f64>,
+    ) -> HeatmapChart {
+        self.x_edges = x_edges.into_iter().collect();
+        self.y_edges = y_edges.into_iter().collect();
+        self.values = values.into_iter().collect();
+        self
+    }
+
+    /// Sets the bins and fills every cell with `f(ix, iy)`.
+    pub fn grid_fn(
+        self,
+        x_edges: impl IntoIterator<Item = f64>,
+        y_edges: impl IntoIterator<Item = f64>,
+        f: impl Fn(usize, usize) -> f64,
+    ) -> HeatmapChart {
+        let mut c = self.grid(x_edges, y_edges, []);
+        let (nx, ny) = c.shape();
+        c.values = (0..nx * ny).map(|k| f(k % nx, k / nx)).collect();
+        c
+    }
+
+    /// The number of bins `(nx, ny)`.
+    pub fn shape(&self) -> (usize, usize) {
+        (
+            self.x_edges.len().saturating_sub(1),
+            self.y_edges.len().saturating_sub(1),
+        )
+    }
+
+    /// The value of cell `(ix, iy)`; NaN when missing.
+    pub fn value(&self, ix: usize, iy: usize) -> f64 {
+        let (nx, ny) = self.shape();
+        if ix >= nx || iy >= ny {
+            return f64::NAN;
+        }
+        self.values.get(iy * nx + ix).copied().unwrap_or(f64::NAN)
+    }
+
+    /// Fixes the colour range.
+    pub fn value_range(mut self, lo: f64, hi: f64) -> HeatmapChart {
+        self.value_range = Some((lo, hi));
+        self
+    }
+
+    /// Sets the colour map.
+    pub fn colormap(mut self, map: Colormap) -> HeatmapChart {
+        self.colormap = map;
+        self
+    }
+
+    /// Sets the colour bar title.
+    pub fn colorbar_label(mut self, label: impl Into<String>) -> HeatmapChart {
+        self.colorbar_label = label.into();
+        self
+    }
+
+    /// Writes every cell's value with `decimals` decimals, where it fits.
+    pub fn cell_text(mut self, decimals: usize) -> HeatmapChart {
+        self.cell_decimals = Some(decimals);
+        self
+    }
+}
+
 /// One panel of a [`crate::Figure`].
 #[derive(Clone, Debug, PartialEq)]
 pub enum Panel {
@@ -801,6 +923,8 @@ pub enum Panel {
     Bars(BarChart),
     /// A 3D view.
     View3d(View3d),
+    /// A heat map with a colour bar.
+    Heatmap(HeatmapChart),
 }
 
 impl Panel {
@@ -811,6 +935,7 @@ impl Panel {
             Panel::Geometry(c) => &c.labels.title,
             Panel::Bars(c) => &c.labels.title,
             Panel::View3d(c) => &c.title,
+            Panel::Heatmap(c) => &c.labels.title,
         }
     }
 }
@@ -836,5 +961,11 @@ impl From<BarChart> for Panel {
 impl From<View3d> for Panel {
     fn from(c: View3d) -> Panel {
         Panel::View3d(c)
+    }
+}
+
+impl From<HeatmapChart> for Panel {
+    fn from(c: HeatmapChart) -> Panel {
+        Panel::Heatmap(c)
     }
 }
