@@ -46,6 +46,9 @@ fn bench(c: &mut Criterion) {
     c.bench_function("command_one_intruder", |b| {
         b.iter(|| command(black_box(&own), black_box(&intruder), black_box(&options)))
     });
+    c.bench_function("screen_no_angles", |b| {
+        b.iter(|| evade_core::screen(black_box(&own), black_box(&intruder), black_box(5.0)))
+    });
     c.bench_function("assess_full", |b| {
         b.iter(|| assess(black_box(&own), black_box(&intruder), black_box(5.0)))
     });

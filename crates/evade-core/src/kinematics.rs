@@ -57,13 +57,11 @@ pub struct Relative {
     pub tangential_speed: Real,
     /// Radial unit vector î_r = r/d [15].
     pub radial_unit: DVec3,
-    /// Tangential unit vector î_t, the unit of v − v_r·î_r [20][21].
-    pub tangential_unit: DVec3,
 }
 
 impl Relative {
     /// The relative state of `own` (A) with respect to `intruder` (B).
-    #[inline]
+    #[inline(always)]
     pub fn between(own: &Body, intruder: &Body) -> Self {
         Self::from_vectors(
             own.position - intruder.position,
@@ -72,7 +70,7 @@ impl Relative {
     }
 
     /// The relative state from r = p_A − p_B and v = v_A − v_B directly.
-    #[inline]
+    #[inline(always)]
     pub fn from_vectors(position: DVec3, velocity: DVec3) -> Self {
         let distance = norm(position);
         let speed = norm(velocity);
@@ -85,7 +83,6 @@ impl Relative {
                 radial_speed: 0.0,
                 tangential_speed: speed,
                 radial_unit: DVec3::ZERO,
-                tangential_unit: DVec3::ZERO,
             };
         }
         let inv_d = 1.0 / distance;
@@ -93,12 +90,6 @@ impl Relative {
         let radial_speed = radial_unit.dot(velocity);
         // [19] through the cross product: accurate when v is nearly radial.
         let tangential_speed = norm(position.cross(velocity)) * inv_d;
-        // [20][21]: |v − v_r·î_r| = v_t, so no second square root is needed.
-        let tangential_unit = if tangential_speed > 0.0 {
-            (velocity - radial_unit * radial_speed) * (1.0 / tangential_speed)
-        } else {
-            DVec3::ZERO
-        };
         Self {
             position,
             velocity,
@@ -107,7 +98,17 @@ impl Relative {
             radial_speed,
             tangential_speed,
             radial_unit,
-            tangential_unit,
+        }
+    }
+
+    /// Tangential unit vector î_t, the unit of v − v_r·î_r [20][21]; zero
+    /// when v is radial or the positions coincide. (|v − v_r·î_r| = v_t, so
+    /// no square root is needed.)
+    pub fn tangential_unit(&self) -> DVec3 {
+        if self.tangential_speed > 0.0 && self.distance >= MIN_DISTANCE {
+            (self.velocity - self.radial_unit * self.radial_speed) * (1.0 / self.tangential_speed)
+        } else {
+            DVec3::ZERO
         }
     }
 
@@ -154,7 +155,8 @@ mod tests {
     fn decomposition_recovers_velocity() {
         let rel = Relative::from_vectors(DVec3::new(3.0, 4.0, 0.0), DVec3::new(-1.0, 0.5, 2.0));
         assert_eq!(rel.distance, 5.0);
-        let back = rel.radial_unit * rel.radial_speed + rel.tangential_unit * rel.tangential_speed;
+        let back =
+            rel.radial_unit * rel.radial_speed + rel.tangential_unit() * rel.tangential_speed;
         assert!((back - rel.velocity).length() < 1e-12);
         // r·v/d = (-3 + 2)/5
         assert!((rel.radial_speed - (-0.2)).abs() < 1e-15);

@@ -241,7 +241,7 @@ pub fn command(own: &Body, intruder: &Body, options: &LawOptions) -> Command {
 
 /// The command of `own` from a screen already made against the intruder
 /// (for callers that screen once and command several times).
-#[inline]
+#[inline(always)]
 pub fn command_from(own: &Body, threat: &Screen, options: &LawOptions) -> Command {
     if let ThreatStatus::InvalidInput(e) = threat.status {
         return Command::idle(CommandStatus::InvalidInput(e), *threat);
@@ -265,6 +265,7 @@ pub fn command_from(own: &Body, threat: &Screen, options: &LawOptions) -> Comman
         rel.velocity,
         rel.distance,
         rel.speed,
+        rel.tangential_speed * rel.distance,
         options.degenerate_turn,
         options.plane_epsilon,
     ) else {
@@ -331,7 +332,7 @@ pub fn regularised_threat_state(threat: &Screen, pole_margin: Real) -> Real {
 
 /// The acceleration realising rate `rate` about `plane.axis` with `mode`
 /// [30][34][35]; the flag says whether speed-preserving actuation was limited.
-#[inline]
+#[inline(always)]
 fn actuate(
     own_velocity: DVec3,
     relative_velocity: DVec3,

@@ -63,16 +63,26 @@ pub fn evasion_plane_with(
     degenerate: DegenerateTurn,
     epsilon: Real,
 ) -> Option<EvasionPlane> {
-    evasion_plane_of(r, v, norm(r), norm(v), degenerate, epsilon)
+    evasion_plane_of(
+        r,
+        v,
+        norm(r),
+        norm(v),
+        norm(v.cross(r)),
+        degenerate,
+        epsilon,
+    )
 }
 
-/// [`evasion_plane_with`] with d = |r| and |v| already known.
-#[inline]
+/// [`evasion_plane_with`] with d = |r|, |v| and |v × r| already known (the
+/// relative kinematics have them: |v × r| = v_t·d [19]).
+#[inline(always)]
 pub fn evasion_plane_of(
     r: DVec3,
     v: DVec3,
     d: Real,
     speed: Real,
+    cross_norm: Real,
     degenerate: DegenerateTurn,
     epsilon: Real,
 ) -> Option<EvasionPlane> {
@@ -80,7 +90,6 @@ pub fn evasion_plane_of(
         return None;
     }
     let cross = v.cross(r);
-    let cross_norm = norm(cross);
     if cross_norm.is_finite() && cross_norm > epsilon * speed * d && cross_norm > 0.0 {
         return Some(EvasionPlane {
             axis: cross * (1.0 / cross_norm),

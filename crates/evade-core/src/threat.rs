@@ -154,7 +154,6 @@ impl Screen {
                 radial_speed: nan,
                 tangential_speed: nan,
                 radial_unit: nan3,
-                tangential_unit: nan3,
             },
             hit_radius: nan,
             protected_radius: nan,
@@ -216,7 +215,7 @@ pub fn assess(own: &Body, intruder: &Body, clearance: Real) -> Assessment {
 }
 
 /// [`assess`] without the angles: the cheap part the law needs.
-#[inline]
+#[inline(always)]
 pub fn screen(own: &Body, intruder: &Body, clearance: Real) -> Screen {
     if !(is_finite(own.position)
         && is_finite(own.velocity)
@@ -248,7 +247,7 @@ pub fn assess_relative(relative: Relative, hit_radius: Real, protected_radius: R
 }
 
 /// [`screen`] from an already computed relative state and radii.
-#[inline]
+#[inline(always)]
 pub fn screen_relative(relative: Relative, hit_radius: Real, protected_radius: Real) -> Screen {
     if !(relative.distance.is_finite() && relative.speed.is_finite()) {
         return Screen::invalid(InvalidInput::NonFiniteState);
