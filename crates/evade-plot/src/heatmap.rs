@@ -200,6 +200,34 @@ pub(crate) fn heatmap_layout(ctx: &Ctx, c: &HeatmapChart, w: u32, h: u32) -> Hea
     }
 }
 
+/// The text of every drawn cell that has one: `(ix, iy, value, text)`.
+fn cell_texts(c: &HeatmapChart) -> Vec<(usize, usize, f64, String)> {
+    let (nx, _) = c.shape();
+    if !c.cell_labels.is_empty() {
+        return cells(c)
+            .filter_map(|(ix, iy, v)| {
+                let t = c.cell_labels.get(iy * nx + ix)?;
+                (!t.is_empty()).then(|| (ix, iy, v, t.clone()))
+            })
+            .collect();
+    }
+    let Some(decimals) = c.cell_decimals else {
+        return Vec::new();
+    };
+    let text = |v: f64| {
+        let s = format!("{v:.decimals$}");
+        if s.starts_with('-') && s[1..].chars().all(|ch| ch == '0' || ch == '.') {
+            s[1..].to_string()
+        } else {
+            s.replace('-', "\u{2212}")
+        }
+    };
+    cells(c)
+        .filter(|(_, _, v)| !v.is_nan())
+        .map(|(ix, iy, v)| (ix, iy, v, text(v)))
+        .collect()
+}
+
 /// Relative luminance in `[0, 255]`, for choosing the text colour.
 fn luma(c: Rgb) -> f64 {
     0.2126 * c.0 as f64 + 0.7152 * c.1 as f64 + 0.0722 * c.2 as f64
@@ -273,37 +301,28 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
             fill_rect(area, a, b, c.colormap.color(norm(v)), 1.0, None)?;
         }
     }
-    if let Some(decimals) = c.cell_decimals {
-        let text = |v: f64| {
-            let s = format!("{v:.decimals$}");
-            if s.starts_with('-') && s[1..].chars().all(|ch| ch == '0' || ch == '.') {
-                s[1..].to_string()
-            } else {
-                s.replace('-', "\u{2212}")
-            }
-        };
+    let texts = cell_texts(c);
+    if !texts.is_empty() {
         // One size for every cell: the largest that fits them all.
         let (mut min_w, mut min_h, mut widest_text) = (f64::INFINITY, f64::INFINITY, 0.0f64);
-        for (ix, iy, v) in cells(c) {
-            if v.is_nan() {
-                continue;
-            }
-            let (a, b) = px(ix, iy);
+        for (ix, iy, _, t) in &texts {
+            let (a, b) = px(*ix, *iy);
             min_w = min_w.min(b.0 - a.0);
             min_h = min_h.min(b.1 - a.1);
-            widest_text = widest_text.max(ctx.text_width(&text(v), m.tick, false) / m.tick);
+            widest_text = widest_text.max(ctx.text_width(t, m.tick, false) / m.tick);
         }
         let mut em = 0.85 * m.tick;
         while em >= 0.6 * m.tick && (widest_text * em + 0.4 * em > min_w || 1.4 * em > min_h) {
             em -= 0.05 * m.tick;
         }
-        if em >= 0.6 * m.tick && min_w.is_finite() {
-            for (ix, iy, v) in cells(c) {
-                if v.is_nan() {
-                    continue;
-                }
-                let (a, b) = px(ix, iy);
-                let fill = c.colormap.color(norm(v));
+        if em >= 0.6 * m.tick {
+            for (ix, iy, v, t) in &texts {
+                let (a, b) = px(*ix, *iy);
+                let fill = if v.is_nan() {
+                    NO_DATA_FILL
+                } else {
+                    c.colormap.color(norm(*v))
+                };
                 let color = if luma(fill) < 128.0 {
                     Rgb::WHITE
                 } else {
@@ -311,7 +330,7 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
                 };
                 ctx.text(
                     area,
-                    &text(v),
+                    t,
                     em,
                     false,
                     color,

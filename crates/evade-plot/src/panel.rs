@@ -823,6 +823,10 @@ pub struct HeatmapChart {
     /// Decimals of the value written in every cell (`None`: no text). The
     /// text is written only if it fits every cell.
     pub cell_decimals: Option<usize>,
+    /// Explicit cell texts, indexed like `values` (empty strings and
+    /// missing entries write nothing); when not empty, they replace the
+    /// values of `cell_decimals`. Written only if they fit every cell.
+    pub cell_labels: Vec<String>,
 }
 
 impl HeatmapChart {
@@ -841,6 +845,7 @@ impl HeatmapChart {
             colormap: Colormap::Viridis,
             colorbar_label: String::new(),
             cell_decimals: None,
+            cell_labels: Vec::new(),
         }
     }
 
@@ -908,6 +913,16 @@ impl HeatmapChart {
     /// Writes every cell's value with `decimals` decimals, where it fits.
     pub fn cell_text(mut self, decimals: usize) -> HeatmapChart {
         self.cell_decimals = Some(decimals);
+        self
+    }
+
+    /// Writes the given texts in the cells (indexed like `values`), where
+    /// they fit, e.g. `"<0.01"` for small probabilities.
+    pub fn cell_labels<S: Into<String>>(
+        mut self,
+        labels: impl IntoIterator<Item = S>,
+    ) -> HeatmapChart {
+        self.cell_labels = labels.into_iter().map(Into::into).collect();
         self
     }
 }

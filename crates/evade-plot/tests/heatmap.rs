@@ -66,6 +66,21 @@ fn writes_png_and_svg_of_the_requested_size() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+#[test]
+fn explicit_cell_labels_replace_the_values() {
+    let c = HeatmapChart::new("labels", "x", "y")
+        .grid([0.0, 1.0, 2.0], [0.0, 1.0], [0.25, NAN])
+        .cell_text(3)
+        .cell_labels(["quarter", "none"]);
+    let svg = Figure::single(c).render_svg(600, 400).unwrap();
+    let texts: Vec<&str> = svg.lines().map(str::trim).collect();
+    assert!(
+        texts.contains(&"quarter") && texts.contains(&"none"),
+        "{svg}"
+    );
+    assert!(!svg.contains("0.250"));
+}
+
 fn tempfile_dir(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("evade-plot-heatmap-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);

@@ -31,7 +31,7 @@ pub struct FigureFile {
     pub size: (u32, u32),
 }
 
-fn write(
+pub(crate) fn write(
     dir: &Path,
     name: &str,
     caption: String,

@@ -2,11 +2,13 @@
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod campaign;
 pub mod figures;
 pub mod html;
 pub mod replay;
 pub mod swarm;
 
+pub use campaign::draw_campaign;
 pub use figures::{draw_envelope, draw_group, draw_paper, draw_run, FigureFile, Group};
 pub use html::write_report;
 pub use replay::draw_replay;
@@ -24,6 +26,25 @@ pub enum ReportError {
         /// What went wrong.
         #[source]
         source: evade_plot::PlotError,
+    },
+    /// Reading an input file failed (e.g. it does not exist).
+    #[error("reading {path}: {source}")]
+    Read {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        #[source]
+        source: std::io::Error,
+    },
+    /// An input file is malformed.
+    #[error("{path}, line {line}: {message}")]
+    Data {
+        /// The file.
+        path: String,
+        /// The 1-based line (1 is the header).
+        line: usize,
+        /// What is wrong with it.
+        message: String,
     },
     /// Writing a file failed.
     #[error("writing {path}: {source}")]
