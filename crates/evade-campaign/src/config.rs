@@ -231,9 +231,6 @@ impl Default for EncounterModel {
 pub struct SimSettings {
     /// Fixed RK4 step, s; every method is evaluated at every stage.
     pub dt: f64,
-    /// Range within which a vehicle sees the other, m (perfect state within
-    /// it, nothing beyond). Every method acts only within it.
-    pub sensing_range: f64,
     /// Allowance for integration error when flagging a clearance violation,
     /// m: a violation is d < R − tolerance.
     pub violation_tolerance: f64,
@@ -246,9 +243,166 @@ impl Default for SimSettings {
     fn default() -> Self {
         Self {
             dt: 0.01,
-            sensing_range: 150.0,
             violation_tolerance: 1e-3,
             tracking_time: 0.5,
+        }
+    }
+}
+
+/// How the evading vehicles know the other one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SensorModel {
+    /// The simulator's onboard sensor and tracker (`evade_sim::sensor`):
+    /// noisy range/bearing/elevation measurements at the sensor's period,
+    /// dropouts, latency, one extended Kalman filter per intruder; every
+    /// method acts on the track's estimate.
+    Onboard,
+    /// The true relative state, at every RK4 stage, within the range (and
+    /// field of view): the behaviour of the campaign before sensing was
+    /// modelled. The noise, dropout, latency, period and tracker fields are
+    /// not used.
+    Ideal,
+}
+
+impl SensorModel {
+    /// The model's name in the campaign file.
+    pub fn name(self) -> &'static str {
+        match self {
+            SensorModel::Onboard => "onboard",
+            SensorModel::Ideal => "ideal",
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for SensorModel {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        match s.as_str() {
+            "onboard" => Ok(SensorModel::Onboard),
+            "ideal" => Ok(SensorModel::Ideal),
+            _ => Err(serde::de::Error::custom(format!(
+                "unknown sensor model \"{s}\" in `model`: expected onboard or ideal"
+            ))),
+        }
+    }
+}
+
+/// The sensor of every evading vehicle (the ownship; both vehicles in
+/// `cts-coop`): the fields of the simulator's `[vehicle.sensor]`
+/// (`evade_sim::SensorSpec`), with a small-UAV radar as the default.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SensorSettings {
+    /// `"onboard"` (default) or `"ideal"`.
+    pub model: SensorModel,
+    /// Detection range, m.
+    pub range: f64,
+    /// Half-angle of the field-of-view cone about the own velocity, deg, in
+    /// (0, 180]; 180 sees all around.
+    pub fov_half_angle_deg: f64,
+    /// Standard deviation of the range noise, m.
+    pub range_std: f64,
+    /// Standard deviation of the bearing noise, deg.
+    pub bearing_std_deg: f64,
+    /// Standard deviation of the elevation noise, deg.
+    pub elevation_std_deg: f64,
+    /// Probability that a detection is lost, in [0, 1).
+    pub dropout: f64,
+    /// Delay from a measurement to its arrival at the tracker, s (rounded to
+    /// whole steps).
+    pub latency: f64,
+    /// Measurement period, s (≥ dt; rounded to whole steps).
+    pub period: f64,
+    /// Tracker: spectral density of the intruder's acceleration noise,
+    /// m²/s³.
+    pub process_noise: f64,
+    /// Tracker: standard deviation of a new track's relative velocity per
+    /// axis, m/s.
+    pub initial_velocity_std: f64,
+    /// A track without a measurement for this long is dropped, s.
+    pub track_timeout: f64,
+}
+
+impl Default for SensorSettings {
+    /// A small-UAV detect-and-avoid radar: 150 m, all around, range σ 0.5 m,
+    /// bearing and elevation σ 1°, 5 % dropout, 20 Hz, 50 ms latency; the
+    /// simulator's tracker defaults (q = 1 m²/s³, initial velocity σ 30 m/s,
+    /// timeout 2 s).
+    fn default() -> Self {
+        Self {
+            model: SensorModel::Onboard,
+            range: 150.0,
+            fov_half_angle_deg: 180.0,
+            range_std: 0.5,
+            bearing_std_deg: 1.0,
+            elevation_std_deg: 1.0,
+            dropout: 0.05,
+            latency: 0.05,
+            period: 0.05,
+            process_noise: 1.0,
+            initial_velocity_std: 30.0,
+            track_timeout: 2.0,
+        }
+    }
+}
+
+impl SensorSettings {
+    /// Ideal sensing within `range` all around (the former behaviour).
+    pub fn ideal(range: f64) -> Self {
+        Self {
+            model: SensorModel::Ideal,
+            range,
+            ..Self::default()
+        }
+    }
+
+    /// The simulator's sensor specification; `None` for ideal sensing.
+    pub fn spec(&self) -> Option<evade_sim::SensorSpec> {
+        (self.model == SensorModel::Onboard).then_some(evade_sim::SensorSpec {
+            range_m: self.range,
+            fov_half_angle_deg: self.fov_half_angle_deg,
+            range_std: self.range_std,
+            bearing_std_deg: self.bearing_std_deg,
+            elevation_std_deg: self.elevation_std_deg,
+            dropout: self.dropout,
+            latency_s: self.latency,
+            period_s: self.period,
+            process_noise: self.process_noise,
+            initial_velocity_std: self.initial_velocity_std,
+            track_timeout_s: self.track_timeout,
+        })
+    }
+}
+
+/// Recorded encounters flown besides (or instead of) the generated ones:
+/// in each file the first aircraft is the ownship and every other aircraft
+/// an intruder, one encounter per intruder.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RecordedSettings {
+    /// `.daa` files (DAIDALUS or MIT LL tables), read with `evade_daa`;
+    /// relative paths are taken from the working directory.
+    pub files: Vec<String>,
+    /// Protected radius R of the recorded encounters, m (500 ft = 152.4 m by
+    /// default; 4000 ft = 1219.2 m suits DAIDALUS's horizontal well clear).
+    pub protected_radius: f64,
+    /// Hit radius of the recorded encounters, m (100 ft = 30.48 m by
+    /// default: the airframes' touching, roughly).
+    pub hit_radius: f64,
+    /// Largest acceleration of the recorded ownship's manoeuvres (and of the
+    /// intruder's evasion in `cts-coop`), m/s²; 0.5 g by default. The speed
+    /// envelope is not limited; the law's actuation is speed-preserving (a
+    /// fixed wing).
+    pub max_acceleration: f64,
+}
+
+impl Default for RecordedSettings {
+    fn default() -> Self {
+        Self {
+            files: Vec::new(),
+            protected_radius: 152.4,
+            hit_radius: 30.48,
+            max_acceleration: 0.5 * 9.80665,
         }
     }
 }
@@ -260,7 +414,7 @@ pub struct CtsSettings {
     /// Gain k_CA of each evading vehicle [32].
     pub gain: f64,
     /// Evasion-zone radius D_zone, m; 0 means the SPEC default 2R. Capped at
-    /// the sensing range.
+    /// the sensor's range.
     pub zone_radius: f64,
 }
 
@@ -348,8 +502,12 @@ pub struct Campaign {
     pub vehicle: VehicleConfig,
     /// The encounter model.
     pub encounter: EncounterModel,
-    /// Integration and sensing.
+    /// Integration.
     pub simulation: SimSettings,
+    /// Sensing of the evading vehicles.
+    pub sensor: SensorSettings,
+    /// Recorded encounters.
+    pub recorded: RecordedSettings,
     /// The methods run on every encounter (`none` is always run first: it is
     /// the reference of the risk ratio and of induced violations).
     pub methods: Vec<Method>,
@@ -373,6 +531,8 @@ impl Default for Campaign {
             vehicle: VehicleConfig::default(),
             encounter: EncounterModel::default(),
             simulation: SimSettings::default(),
+            sensor: SensorSettings::default(),
+            recorded: RecordedSettings::default(),
             methods: Method::ALL.to_vec(),
             cts: CtsSettings::default(),
             orca: OrcaSettings::default(),
@@ -383,6 +543,64 @@ impl Default for Campaign {
 }
 
 impl Campaign {
+    /// The built-in campaign of recorded encounters (`evade campaign
+    /// --recorded FILE ...` without a campaign file): no generated
+    /// encounter, `files` with protected radius `protected_radius`, and
+    /// settings of aircraft scale: an airborne detect-and-avoid radar (range
+    /// 20 km all around, range σ 15 m, bearing and elevation σ 0.5°, 5 %
+    /// dropout, 1 Hz, 0.5 s latency; tracker q = 2 m²/s³, initial velocity σ
+    /// 300 m/s, timeout 5 s), the law's zone the sensor's range, ORCA and VO
+    /// horizons 60 s, the potential field's influence radius 4R and gain
+    /// 5·10⁵·(R/25 m)³ m⁴/s² (the default's scaled), velocity tracking 2 s.
+    pub fn recorded_default(files: Vec<String>, protected_radius: f64) -> Self {
+        let d = Self::default();
+        let scale = protected_radius / d.protected_radius();
+        Self {
+            name: "recorded".into(),
+            encounters: 0,
+            simulation: SimSettings {
+                tracking_time: 2.0,
+                ..d.simulation
+            },
+            sensor: SensorSettings {
+                model: SensorModel::Onboard,
+                range: 20_000.0,
+                fov_half_angle_deg: 180.0,
+                range_std: 15.0,
+                bearing_std_deg: 0.5,
+                elevation_std_deg: 0.5,
+                dropout: 0.05,
+                latency: 0.5,
+                period: 1.0,
+                process_noise: 2.0,
+                initial_velocity_std: 300.0,
+                track_timeout: 5.0,
+            },
+            recorded: RecordedSettings {
+                files,
+                protected_radius,
+                ..RecordedSettings::default()
+            },
+            cts: CtsSettings {
+                zone_radius: 20_000.0,
+                ..d.cts
+            },
+            orca: OrcaSettings {
+                time_horizon: 60.0,
+                ..d.orca
+            },
+            vo: VoSettings {
+                time_horizon: 60.0,
+                ..d.vo
+            },
+            potential_field: PotentialFieldSettings {
+                influence_radius: 4.0 * protected_radius,
+                repulsion_gain: d.potential_field.repulsion_gain * scale.powi(3),
+            },
+            ..d
+        }
+    }
+
     /// Protected radius R = 2·radius + clearance, m.
     pub fn protected_radius(&self) -> f64 {
         2.0 * self.vehicle.radius() + self.encounter.clearance
@@ -502,7 +720,53 @@ impl Campaign {
         }
         let s = &self.simulation;
         positive("simulation.dt", s.dt)?;
-        positive("simulation.sensing_range", s.sensing_range)?;
+        let z = &self.sensor;
+        let spec = SensorSettings {
+            model: SensorModel::Onboard,
+            ..*z
+        }
+        .spec()
+        .unwrap_or_default();
+        if let Err((field, message)) = spec.validate() {
+            return Err(invalid(&format!("sensor.{field}"), message));
+        }
+        if !z.range.is_finite() {
+            return Err(invalid("sensor.range", "must be finite"));
+        }
+        if z.model == SensorModel::Onboard && z.period < s.dt {
+            return Err(invalid(
+                "sensor.period",
+                format!(
+                    "must be at least simulation.dt = {}, found {}",
+                    s.dt, z.period
+                ),
+            ));
+        }
+        let r = &self.recorded;
+        positive("recorded.protected_radius", r.protected_radius)?;
+        positive("recorded.hit_radius", r.hit_radius)?;
+        if r.hit_radius > r.protected_radius {
+            return Err(invalid(
+                "recorded.hit_radius",
+                format!(
+                    "must not exceed recorded.protected_radius = {}",
+                    r.protected_radius
+                ),
+            ));
+        }
+        positive("recorded.max_acceleration", r.max_acceleration)?;
+        if !r.files.is_empty()
+            && self.potential_field.influence_radius <= r.protected_radius
+            && self.methods.contains(&Method::PotentialField)
+        {
+            return Err(invalid(
+                "potential_field.influence_radius",
+                format!(
+                    "must exceed the recorded encounters' protected radius {}",
+                    r.protected_radius
+                ),
+            ));
+        }
         non_negative("simulation.violation_tolerance", s.violation_tolerance)?;
         positive("simulation.tracking_time", s.tracking_time)?;
         let longest =
@@ -513,8 +777,11 @@ impl Campaign {
                 "more than 10^7 steps per encounter: use a larger dt",
             ));
         }
-        if self.encounters == 0 {
-            return Err(invalid("encounters", "must be at least 1"));
+        if self.encounters == 0 && self.recorded.files.is_empty() {
+            return Err(invalid(
+                "encounters",
+                "must be at least 1 (or give recorded.files)",
+            ));
         }
         if self.chunk == 0 {
             return Err(invalid("chunk", "must be at least 1"));
@@ -602,9 +869,29 @@ impl Campaign {
         let m = &self.simulation;
         let _ = writeln!(s, "\n[simulation]");
         let _ = writeln!(s, "dt = {:?}", m.dt);
-        let _ = writeln!(s, "sensing_range = {:?}", m.sensing_range);
         let _ = writeln!(s, "violation_tolerance = {:?}", m.violation_tolerance);
         let _ = writeln!(s, "tracking_time = {:?}", m.tracking_time);
+        let z = &self.sensor;
+        let _ = writeln!(s, "\n[sensor]");
+        let _ = writeln!(s, "model = {:?}", z.model.name());
+        let _ = writeln!(s, "range = {:?}", z.range);
+        let _ = writeln!(s, "fov_half_angle_deg = {:?}", z.fov_half_angle_deg);
+        let _ = writeln!(s, "range_std = {:?}", z.range_std);
+        let _ = writeln!(s, "bearing_std_deg = {:?}", z.bearing_std_deg);
+        let _ = writeln!(s, "elevation_std_deg = {:?}", z.elevation_std_deg);
+        let _ = writeln!(s, "dropout = {:?}", z.dropout);
+        let _ = writeln!(s, "latency = {:?}", z.latency);
+        let _ = writeln!(s, "period = {:?}", z.period);
+        let _ = writeln!(s, "process_noise = {:?}", z.process_noise);
+        let _ = writeln!(s, "initial_velocity_std = {:?}", z.initial_velocity_std);
+        let _ = writeln!(s, "track_timeout = {:?}", z.track_timeout);
+        let r = &self.recorded;
+        let _ = writeln!(s, "\n[recorded]");
+        let files: Vec<String> = r.files.iter().map(|f| format!("{f:?}")).collect();
+        let _ = writeln!(s, "files = [{}]", files.join(", "));
+        let _ = writeln!(s, "protected_radius = {:?}", r.protected_radius);
+        let _ = writeln!(s, "hit_radius = {:?}", r.hit_radius);
+        let _ = writeln!(s, "max_acceleration = {:?}", r.max_acceleration);
         let _ = writeln!(s, "\n[cts]");
         let _ = writeln!(s, "gain = {:?}", self.cts.gain);
         let _ = writeln!(s, "zone_radius = {:?}", self.cts.zone_radius);

@@ -6,11 +6,15 @@ pub mod config;
 pub mod encounter;
 pub mod fly;
 pub mod methods;
+pub mod recorded;
 pub mod rng;
 
-pub use config::{Campaign, ConfigError, Method, VehicleConfig};
+pub use config::{
+    Campaign, ConfigError, Method, RecordedSettings, SensorModel, SensorSettings, VehicleConfig,
+};
 pub use encounter::{generate, Encounter, Manoeuvre};
 pub use fly::{Flyer, Outcome};
+pub use recorded::RecordedEncounter;
 pub mod report;
 pub mod runner;
 pub mod stats;

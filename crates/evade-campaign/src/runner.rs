@@ -5,6 +5,8 @@
 use crate::config::{Campaign, Method};
 use crate::encounter::{generate, Encounter};
 use crate::fly::{Flyer, Outcome};
+use crate::recorded::{load, RecordedEncounter};
+use evade_core::DVec3;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use std::fs::{File, OpenOptions};
@@ -16,6 +18,8 @@ use thiserror::Error;
 pub const ENCOUNTERS_CSV: &str = "encounters.csv";
 /// Name of the resolved campaign file in the output directory.
 pub const CAMPAIGN_TOML: &str = "campaign.toml";
+/// Name of the file that says which recorded pair each recorded row is.
+pub const RECORDED_CSV: &str = "recorded.csv";
 
 /// A campaign that could not run or resume.
 #[derive(Debug, Error)]
@@ -36,6 +40,9 @@ pub enum RunError {
         /// Why.
         message: String,
     },
+    /// A recorded encounter file could not be used.
+    #[error("recorded encounter: {0}")]
+    Recorded(String),
     /// The thread pool could not be built.
     #[error("thread pool: {0}")]
     Threads(String),
@@ -136,6 +143,37 @@ impl Row {
             time_to_cpa: enc.time_to_cpa,
             relative_speed: enc.relative_speed(),
             manoeuvre: enc.manoeuvre.is_some(),
+            outcomes,
+        }
+    }
+
+    /// The row of recorded encounter `rec` with `outcomes` (the first being
+    /// `none`'s): weight 1; the "designed" miss distance, its parts and the
+    /// time to the closest point are those of the recording (the `none`
+    /// flight); bearings and headings are from the start, relative to the
+    /// ownship's heading.
+    pub fn recorded(rec: &RecordedEncounter, outcomes: Vec<Outcome>) -> Self {
+        let (_, va) = rec.own_at(rec.start);
+        let (_, vb) = rec.intruder_at(rec.start);
+        let none = outcomes.first().copied();
+        let t_cpa = none.map_or(0.0, |o| o.t_min_separation);
+        let (pa, _) = rec.own_at(rec.start + t_cpa);
+        let (pb, _) = rec.intruder_at(rec.start + t_cpa);
+        let miss = pa - pb;
+        let heading = |v: DVec3| v.x.atan2(v.y).to_degrees();
+        let v_rel = va - vb;
+        Self {
+            index: rec.index,
+            weight: 1.0,
+            miss_distance: none.map_or(miss.length(), |o| o.min_separation),
+            horizontal_miss: miss.x.hypot(miss.y),
+            vertical_miss: miss.z,
+            relative_heading_deg: (heading(vb) - heading(va)).rem_euclid(360.0),
+            approach_bearing_deg: (heading(v_rel) - heading(va)).rem_euclid(360.0),
+            approach_elevation_deg: v_rel.z.atan2(v_rel.x.hypot(v_rel.y)).to_degrees(),
+            time_to_cpa: t_cpa,
+            relative_speed: v_rel.length(),
+            manoeuvre: rec.manoeuvres(),
             outcomes,
         }
     }
@@ -249,6 +287,40 @@ pub fn fly_encounter(campaign: &Campaign, flyer: &Flyer, methods: &[Method], ind
     Row::new(&enc, outcomes)
 }
 
+/// Flies every method on recorded encounter `rec` (`methods` starting with
+/// `none`; `flyer` made by [`Flyer::recorded`]).
+pub fn fly_recorded(flyer: &Flyer, methods: &[Method], rec: &RecordedEncounter) -> Row {
+    let outcomes = methods
+        .iter()
+        .map(|&m| flyer.fly_recorded(rec, m))
+        .collect();
+    Row::recorded(rec, outcomes)
+}
+
+/// The recorded encounters of `campaign` (indexed after its generated
+/// ones).
+pub fn recorded_encounters(campaign: &Campaign) -> Result<Vec<RecordedEncounter>, RunError> {
+    load(&campaign.recorded.files, campaign.encounters).map_err(RunError::Recorded)
+}
+
+/// The `recorded.csv` text: which file and aircraft each recorded row is.
+pub fn recorded_csv(campaign: &Campaign, recorded: &[RecordedEncounter]) -> String {
+    let mut s = String::from("index,file,ownship,intruder,start_s,end_s,protected_radius\n");
+    for r in recorded {
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{}\n",
+            r.index,
+            r.file.replace(',', ";"),
+            r.ownship.name.replace(',', ";"),
+            r.intruder.name.replace(',', ";"),
+            r.start,
+            r.end,
+            campaign.recorded.protected_radius
+        ));
+    }
+    s
+}
+
 /// The campaign file with the encounter count left out: what must agree for
 /// a resume.
 fn identity(toml: &str) -> String {
@@ -325,7 +397,10 @@ pub fn run(campaign: &Campaign, options: &RunOptions) -> Result<Vec<Row>, RunErr
     };
     let methods = campaign.method_list();
     let flyer = Flyer::new(campaign);
-    let total = campaign.encounters;
+    let recorded = recorded_encounters(campaign)?;
+    let recorded_flyer = Flyer::recorded(campaign);
+    let generated = campaign.encounters;
+    let total = generated + recorded.len() as u64;
     let mut rows: Vec<Row> = Vec::new();
     let mut writer: Option<(BufWriter<File>, PathBuf)> = None;
     if let Some(dir) = &options.out_dir {
@@ -335,11 +410,18 @@ pub fn run(campaign: &Campaign, options: &RunOptions) -> Result<Vec<Row>, RunErr
         let toml = campaign.to_toml();
         if options.resume && csv_path.exists() {
             if let Ok(old) = std::fs::read_to_string(&toml_path) {
-                if identity(&old) != identity(&toml) {
+                // Recorded rows are indexed after the generated ones: with
+                // recorded files the count must not change either.
+                let same = if recorded.is_empty() {
+                    identity(&old) == identity(&toml)
+                } else {
+                    old == toml
+                };
+                if !same {
                     return Err(RunError::Resume {
                         path: toml_path,
                         message: "the campaign differs from the one that wrote the results \
-                                  (only `encounters` may change)"
+                                  (only `encounters` may change, and not with recorded files)"
                             .into(),
                     });
                 }
@@ -360,6 +442,10 @@ pub fn run(campaign: &Campaign, options: &RunOptions) -> Result<Vec<Row>, RunErr
             writer = Some((BufWriter::new(file), csv_path));
         }
         std::fs::write(&toml_path, toml).map_err(io(&toml_path))?;
+        if !recorded.is_empty() {
+            let p = dir.join(RECORDED_CSV);
+            std::fs::write(&p, recorded_csv(campaign, &recorded)).map_err(io(&p))?;
+        }
     }
     let bar = if options.progress && std::io::stderr().is_terminal() {
         let bar = ProgressBar::new(total);
@@ -382,7 +468,17 @@ pub fn run(campaign: &Campaign, options: &RunOptions) -> Result<Vec<Row>, RunErr
         let done: Vec<Row> = pool.install(|| {
             (next..end)
                 .into_par_iter()
-                .map(|i| fly_encounter(campaign, &flyer, &methods, i))
+                .map(|i| {
+                    if i < generated {
+                        fly_encounter(campaign, &flyer, &methods, i)
+                    } else {
+                        fly_recorded(
+                            &recorded_flyer,
+                            &methods,
+                            &recorded[(i - generated) as usize],
+                        )
+                    }
+                })
                 .collect()
         });
         if let Some((w, path)) = writer.as_mut() {

@@ -37,6 +37,20 @@ pub struct CampaignArgs {
     /// Print the built-in default campaign as TOML and exit.
     #[arg(long)]
     pub print_default: bool,
+    /// Recorded encounters (.daa files, MIT LL tables) to fly: the first
+    /// aircraft of each is the ownship, every other one an intruder. Without
+    /// FILE.toml the built-in recorded campaign runs (aircraft-scale
+    /// sensing, no generated encounters unless --encounters is given).
+    #[arg(long, value_name = "FILE.daa", num_args = 1..)]
+    pub recorded: Vec<PathBuf>,
+    /// Protected radius of the recorded encounters, m (default 152.4 m =
+    /// 500 ft; 1219.2 m = 4000 ft suits DAIDALUS encounters).
+    #[arg(long, value_name = "M")]
+    pub protected_radius: Option<f64>,
+    /// Sensing: `onboard` (the sensor and tracker of the campaign's
+    /// [sensor] table) or `ideal` (the true state within its range).
+    #[arg(long, value_name = "MODEL")]
+    pub sensor: Option<String>,
 }
 
 /// Runs `evade campaign`.
@@ -45,14 +59,37 @@ pub fn campaign(args: CampaignArgs) -> Result<()> {
         print!("{}", Campaign::default().to_toml());
         return Ok(());
     }
+    let recorded: Vec<String> = args
+        .recorded
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect();
     let mut c = match &args.file {
         Some(path) => {
             let text = std::fs::read_to_string(path)
                 .with_context(|| format!("cannot read {}", path.display()))?;
-            Campaign::from_toml(&text).with_context(|| format!("{}", path.display()))?
+            let mut c =
+                Campaign::from_toml(&text).with_context(|| format!("{}", path.display()))?;
+            c.recorded.files.extend(recorded);
+            c
         }
+        None if !recorded.is_empty() => Campaign::recorded_default(
+            recorded,
+            args.protected_radius
+                .unwrap_or(evade_campaign::RecordedSettings::default().protected_radius),
+        ),
         None => Campaign::default(),
     };
+    if let Some(r) = args.protected_radius {
+        c.recorded.protected_radius = r;
+    }
+    if let Some(m) = &args.sensor {
+        c.sensor.model = match m.as_str() {
+            "onboard" => evade_campaign::SensorModel::Onboard,
+            "ideal" => evade_campaign::SensorModel::Ideal,
+            _ => anyhow::bail!("--sensor: expected onboard or ideal, found {m:?}"),
+        };
+    }
     if let Some(n) = args.encounters {
         c.encounters = n;
     }

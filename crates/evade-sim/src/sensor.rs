@@ -281,6 +281,13 @@ impl Onboard {
         }
     }
 
+    /// Replaces the noise stream (e.g. one stream per measurement instant,
+    /// so that runs flown differently still draw the same noise at the same
+    /// instant: common random numbers across compared controllers).
+    pub fn set_rng(&mut self, rng: Rng) {
+        self.rng = rng;
+    }
+
     /// The sensor's configuration.
     pub fn spec(&self) -> &SensorSpec {
         &self.spec
@@ -379,10 +386,7 @@ impl Onboard {
             return Some(*truth);
         } else {
             match &self.tracks[j] {
-                Track::Filter(f) => {
-                    let e = f.estimate(t, own.position, own.velocity)?;
-                    (e.line_of_sight, e.line_of_sight_rate)
-                }
+                Track::Filter(f) => f.estimate_mean(t, own.position, own.velocity)?,
                 Track::Exact(e) => {
                     let s = (*e)?;
                     let dt = t - s.t;

@@ -279,6 +279,15 @@ impl Estimate {
     }
 }
 
+/// The constant-velocity prediction of the mean over `dt`.
+fn advance_mean(x: &[f64; 6], dt: f64) -> [f64; 6] {
+    let mut xn = *x;
+    for i in 0..3 {
+        xn[i] += dt * x[i + 3];
+    }
+    xn
+}
+
 fn prediction(x: &[f64; 6], p: &Mat<6, 6>, dt: f64, q: f64) -> ([f64; 6], Mat<6, 6>) {
     let mut f = [[0.0; 6]; 6];
     for i in 0..6 {
@@ -287,10 +296,7 @@ fn prediction(x: &[f64; 6], p: &Mat<6, 6>, dt: f64, q: f64) -> ([f64; 6], Mat<6,
     for i in 0..3 {
         f[i][i + 3] = dt;
     }
-    let mut xn = *x;
-    for i in 0..3 {
-        xn[i] += dt * x[i + 3];
-    }
+    let xn = advance_mean(x, dt);
     let mut pn = mul(&mul(&f, p), &transpose(&f));
     let (q11, q12, q22) = (q * dt * dt * dt / 3.0, q * dt * dt / 2.0, q * dt);
     for i in 0..3 {
@@ -301,6 +307,27 @@ fn prediction(x: &[f64; 6], p: &Mat<6, 6>, dt: f64, q: f64) -> ([f64; 6], Mat<6,
     }
     symmetrise(&mut pn);
     (xn, pn)
+}
+
+/// The predicted mean `x` corrected for the own vehicle's motion since the
+/// track's time (see the module documentation).
+fn own_motion(
+    st: &TrackState,
+    mut x: [f64; 6],
+    t: f64,
+    own_position: DVec3,
+    own_velocity: DVec3,
+) -> [f64; 6] {
+    let dt = t - st.t;
+    let dp = own_position - st.own_position - st.own_velocity * dt;
+    let dv = own_velocity - st.own_velocity;
+    x[0] -= dp.x;
+    x[1] -= dp.y;
+    x[2] -= dp.z;
+    x[3] -= dv.x;
+    x[4] -= dv.y;
+    x[5] -= dv.z;
+    x
 }
 
 impl Tracker {
@@ -341,16 +368,24 @@ impl Tracker {
     ) -> Option<([f64; 6], Mat<6, 6>)> {
         let st = self.state?;
         let dt = t - st.t;
-        let (mut x, p) = prediction(&st.x, &st.p, dt.max(0.0), self.config.process_noise);
-        let dp = own_position - st.own_position - st.own_velocity * dt;
-        let dv = own_velocity - st.own_velocity;
-        x[0] -= dp.x;
-        x[1] -= dp.y;
-        x[2] -= dp.z;
-        x[3] -= dv.x;
-        x[4] -= dv.y;
-        x[5] -= dv.z;
-        Some((x, p))
+        let (x, p) = prediction(&st.x, &st.p, dt.max(0.0), self.config.process_noise);
+        Some((own_motion(&st, x, t, own_position, own_velocity), p))
+    }
+
+    /// The estimated line of sight and its rate at time `t` (the mean of
+    /// [`Tracker::estimate`], bit for bit, without the covariance: the cheap
+    /// query of a controller evaluated at every integration stage); `None`
+    /// without a track.
+    pub fn estimate_mean(
+        &self,
+        t: f64,
+        own_position: DVec3,
+        own_velocity: DVec3,
+    ) -> Option<(DVec3, DVec3)> {
+        let st = self.state?;
+        let x = advance_mean(&st.x, (t - st.t).max(0.0));
+        let x = own_motion(&st, x, t, own_position, own_velocity);
+        Some((DVec3::new(x[0], x[1], x[2]), DVec3::new(x[3], x[4], x[5])))
     }
 
     /// The estimate at time `t` (≥ the last measurement's), the own vehicle
