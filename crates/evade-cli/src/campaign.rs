@@ -22,12 +22,16 @@ pub struct CampaignArgs {
     #[arg(long, value_name = "S")]
     pub seed: Option<u64>,
     /// Output directory: encounters.csv (streamed), campaign.toml,
-    /// summary.json, summary.csv, outcome_grid.csv, deflections.csv.
+    /// summary.json, summary.csv, outcome_grid.csv, deflections.csv, and the
+    /// figures (campaign_outcome, campaign_deflections) with campaign.html.
     #[arg(long, value_name = "DIR", default_value = "out/campaign")]
     pub out: PathBuf,
     /// Print exactly one JSON object with the metrics to stdout.
     #[arg(long)]
     pub json: bool,
+    /// Write the data only, no figures or campaign.html.
+    #[arg(long)]
+    pub no_figures: bool,
     /// Worker threads (default: one per core). Results do not depend on it.
     #[arg(long, value_name = "K")]
     pub threads: Option<usize>,
@@ -111,6 +115,9 @@ pub fn campaign(args: CampaignArgs) -> Result<()> {
     let summaries = summarize(&c, &rows);
     write_outputs(&args.out, &c, &rows, &summaries)
         .with_context(|| format!("cannot write into {}", args.out.display()))?;
+    if !args.no_figures {
+        evade_report::draw_campaign(&args.out)?;
+    }
     if args.json {
         println!("{}", to_json(&c, &summaries));
     } else {

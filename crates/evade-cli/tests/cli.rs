@@ -312,3 +312,59 @@ fn envelope_json_rows_and_chart() {
     assert!(dir.path().join("envelope.png").is_file());
     assert!(!evade(&["envelope", "--preset", "glider"]).status.success());
 }
+
+#[test]
+fn campaign_json_and_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = evade(&[
+        "campaign",
+        "--encounters",
+        "60",
+        "--seed",
+        "7",
+        "--json",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let methods = v["methods"].as_array().unwrap();
+    let names: Vec<&str> = methods
+        .iter()
+        .map(|m| m["method"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        ["none", "cts", "cts-coop", "orca", "vo", "potential-field"]
+    );
+    for m in methods {
+        for key in [
+            "encounters",
+            "hits",
+            "clearance_violations",
+            "risk_ratio",
+            "ci_low",
+            "ci_high",
+            "alert_rate",
+            "induced_violations",
+            "mean_deflection_deg",
+        ] {
+            assert!(!m[key].is_null(), "{} lacks {key}", m["method"]);
+        }
+        assert_eq!(m["encounters"], 60);
+    }
+    assert_eq!(methods[0]["risk_ratio"], 1.0);
+    for f in [
+        "encounters.csv",
+        "summary.json",
+        "campaign_outcome.png",
+        "campaign_deflections.png",
+        "campaign.html",
+    ] {
+        assert!(dir.path().join(f).is_file(), "{f} missing");
+    }
+}
