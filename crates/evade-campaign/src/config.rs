@@ -321,13 +321,17 @@ pub struct SensorSettings {
     pub initial_velocity_std: f64,
     /// A track without a measurement for this long is dropped, s.
     pub track_timeout: f64,
+    /// Track confirmation: the methods see a track only once the standard
+    /// deviation of its relative-velocity estimate is at most this, m/s
+    /// (`inf`: at once; see `evade_sim::SensorSpec::confirm_velocity_std`).
+    pub confirm_velocity_std: f64,
 }
 
 impl Default for SensorSettings {
     /// A small-UAV detect-and-avoid radar: 150 m, all around, range σ 0.5 m,
     /// bearing and elevation σ 1°, 5 % dropout, 20 Hz, 50 ms latency; the
     /// simulator's tracker defaults (q = 1 m²/s³, initial velocity σ 30 m/s,
-    /// timeout 2 s).
+    /// timeout 2 s); a track is used once its velocity σ is at most 2 m/s.
     fn default() -> Self {
         Self {
             model: SensorModel::Onboard,
@@ -342,6 +346,7 @@ impl Default for SensorSettings {
             process_noise: 1.0,
             initial_velocity_std: 30.0,
             track_timeout: 2.0,
+            confirm_velocity_std: 2.0,
         }
     }
 }
@@ -370,6 +375,7 @@ impl SensorSettings {
             process_noise: self.process_noise,
             initial_velocity_std: self.initial_velocity_std,
             track_timeout_s: self.track_timeout,
+            confirm_velocity_std: self.confirm_velocity_std,
         })
     }
 }
@@ -575,6 +581,7 @@ impl Campaign {
                 process_noise: 2.0,
                 initial_velocity_std: 300.0,
                 track_timeout: 5.0,
+                confirm_velocity_std: f64::INFINITY,
             },
             recorded: RecordedSettings {
                 files,
@@ -885,6 +892,9 @@ impl Campaign {
         let _ = writeln!(s, "process_noise = {:?}", z.process_noise);
         let _ = writeln!(s, "initial_velocity_std = {:?}", z.initial_velocity_std);
         let _ = writeln!(s, "track_timeout = {:?}", z.track_timeout);
+        if z.confirm_velocity_std.is_finite() {
+            let _ = writeln!(s, "confirm_velocity_std = {:?}", z.confirm_velocity_std);
+        }
         let r = &self.recorded;
         let _ = writeln!(s, "\n[recorded]");
         let files: Vec<String> = r.files.iter().map(|f| format!("{f:?}")).collect();

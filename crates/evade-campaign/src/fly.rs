@@ -766,6 +766,7 @@ mod tests {
         let mut a = f.sensing(Method::Cts, 7, va, vb).unwrap();
         let mut b = f.sensing(Method::Orca, 7, va, vb).unwrap();
         let mut other = f.sensing(Method::Cts, 8, va, vb).unwrap();
+        let mut seen = 0;
         for step in 0..300u64 {
             let t = step as f64 * 0.01;
             let bodies = [
@@ -777,11 +778,13 @@ mod tests {
             other.sense(step, t, &bodies);
             let pa = a.own.perceive(1, t, &bodies[0], &bodies[1]);
             assert_eq!(pa, b.own.perceive(1, t, &bodies[0], &bodies[1]));
-            if step > 10 {
-                assert!(pa.is_some());
-                assert_ne!(pa, other.own.perceive(1, t, &bodies[0], &bodies[1]));
+            // Once the track is confirmed, another encounter's noise differs.
+            if let (Some(p), Some(q)) = (pa, other.own.perceive(1, t, &bodies[0], &bodies[1])) {
+                assert_ne!(p, q);
+                seen += 1;
             }
         }
+        assert!(seen > 200, "confirmed for {seen} of 300 steps");
     }
 
     #[test]

@@ -422,6 +422,7 @@ impl Scenario {
                 field(&mut s, "process_noise", z.process_noise);
                 field(&mut s, "initial_velocity_std", z.initial_velocity_std);
                 field(&mut s, "track_timeout", z.track_timeout_s);
+                field(&mut s, "confirm_velocity_std", z.confirm_velocity_std);
             }
         }
         s
@@ -745,6 +746,8 @@ struct SensorFile {
     initial_velocity_std: Option<f64>,
     #[serde(default, deserialize_with = "finite_opt")]
     track_timeout: Option<f64>,
+    #[serde(default, deserialize_with = "finite_opt")]
+    confirm_velocity_std: Option<f64>,
 }
 
 impl SensorFile {
@@ -762,6 +765,7 @@ impl SensorFile {
             process_noise: self.process_noise.unwrap_or(d.process_noise),
             initial_velocity_std: self.initial_velocity_std.unwrap_or(d.initial_velocity_std),
             track_timeout_s: self.track_timeout.unwrap_or(d.track_timeout_s),
+            confirm_velocity_std: self.confirm_velocity_std.unwrap_or(d.confirm_velocity_std),
         }
     }
 }

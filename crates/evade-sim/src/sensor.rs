@@ -59,6 +59,12 @@ pub struct SensorSpec {
     pub initial_velocity_std: f64,
     /// A track with no measurement for this long is dropped, s (> 0).
     pub track_timeout_s: f64,
+    /// Track confirmation: a track is handed to the law only once the
+    /// standard deviation of its relative-velocity estimate (largest axis, at
+    /// its last update) is at most this, m/s (> 0). A new track starts with a
+    /// zero velocity of σ `initial_velocity_std`, so without confirmation its
+    /// first estimates make the law act on noise. +∞ (default): at once.
+    pub confirm_velocity_std: f64,
 }
 
 impl Default for SensorSpec {
@@ -78,6 +84,7 @@ impl Default for SensorSpec {
             process_noise: 1.0,
             initial_velocity_std: 30.0,
             track_timeout_s: 2.0,
+            confirm_velocity_std: f64::INFINITY,
         }
     }
 }
@@ -162,6 +169,12 @@ impl SensorSpec {
             self.track_timeout_s > 0.0,
             "must be positive",
             self.track_timeout_s,
+        )?;
+        check(
+            "confirm_velocity_std",
+            self.confirm_velocity_std > 0.0,
+            "must be positive (inf: no confirmation)",
+            self.confirm_velocity_std,
         )?;
         Ok(())
     }
@@ -386,7 +399,13 @@ impl Onboard {
             return Some(*truth);
         } else {
             match &self.tracks[j] {
-                Track::Filter(f) => f.estimate_mean(t, own.position, own.velocity)?,
+                Track::Filter(f) => {
+                    // Not yet confirmed: the law does not see it.
+                    if !(f.velocity_std()? <= self.spec.confirm_velocity_std) {
+                        return None;
+                    }
+                    f.estimate_mean(t, own.position, own.velocity)?
+                }
                 Track::Exact(e) => {
                     let s = (*e)?;
                     let dt = t - s.t;

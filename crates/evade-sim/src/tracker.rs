@@ -351,6 +351,14 @@ impl Tracker {
         self.state.map(|s| s.last_update)
     }
 
+    /// Standard deviation of the relative-velocity estimate at the last
+    /// update, largest axis, m/s; `None` without a track.
+    pub fn velocity_std(&self) -> Option<f64> {
+        let st = self.state?;
+        let v = st.p[3][3].max(st.p[4][4]).max(st.p[5][5]);
+        Some(libm::sqrt(v.max(0.0)))
+    }
+
     /// Drops the track (it starts again from the next measurement).
     pub fn reset(&mut self) {
         self.state = None;

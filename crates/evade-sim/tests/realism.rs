@@ -801,3 +801,54 @@ fn envelope_finds_the_smallest_avoiding_range() {
     assert_eq!(min_detection_range(&f, Geometry::HeadOn, 10.0), None);
     assert!(min_detection_range(&f, Geometry::HeadOn, 20.0).is_some());
 }
+
+/// Track confirmation: with `confirm_velocity_std` the law waits until the
+/// track's velocity estimate has settled, so it acts later (never earlier)
+/// than on the raw track, and still avoids.
+#[test]
+fn confirmation_delays_the_law_until_the_track_has_settled() {
+    let raw = simulate(&noisy_encounter(3)).unwrap();
+    let mut s = noisy_encounter(3);
+    if let Some(sensor) = s.vehicles[0].sensor.as_mut() {
+        sensor.confirm_velocity_std = 1.0;
+    }
+    let gated = simulate(&s).unwrap();
+    let t_raw = raw.pairs[0].activation_time.unwrap();
+    let t_gated = gated.pairs[0].activation_time.unwrap();
+    assert!(t_gated > t_raw, "{t_gated} vs {t_raw}");
+    assert!(!gated.pairs[0].hit);
+    // The gate is a named, validated option.
+    if let Some(sensor) = s.vehicles[0].sensor.as_mut() {
+        sensor.confirm_velocity_std = 0.0;
+    }
+    assert!(simulate(&s).is_err());
+}
+
+#[test]
+fn track_velocity_uncertainty_shrinks_with_measurements() {
+    use evade_sim::tracker::{Measurement, Tracker, TrackerConfig};
+    let mut t = Tracker::new(TrackerConfig {
+        range_std: 0.5,
+        bearing_std: 0.01,
+        elevation_std: 0.01,
+        process_noise: 1.0,
+        initial_velocity_std: 30.0,
+    });
+    assert_eq!(t.velocity_std(), None);
+    let mut last = f64::INFINITY;
+    for k in 0..20 {
+        let time = k as f64 * 0.05;
+        t.update(&Measurement {
+            t: time,
+            range: 100.0 - 10.0 * time,
+            bearing: 0.0,
+            elevation: 0.0,
+            own_position: DVec3::ZERO,
+            own_velocity: DVec3::ZERO,
+        });
+        let s = t.velocity_std().unwrap();
+        assert!(s <= last + 1e-12, "step {k}: {s} > {last}");
+        last = s;
+    }
+    assert!(last < 5.0, "{last}");
+}
