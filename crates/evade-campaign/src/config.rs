@@ -417,7 +417,7 @@ impl Default for RecordedSettings {
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CtsSettings {
-    /// Gain k_CA of each evading vehicle [32].
+    /// Gain k_CA of each evading vehicle \[32\].
     pub gain: f64,
     /// Evasion-zone radius D_zone, m; 0 means the SPEC default 2R. Capped at
     /// the sensor's range.

@@ -52,7 +52,7 @@ pub struct CampaignArgs {
     #[arg(long, value_name = "M")]
     pub protected_radius: Option<f64>,
     /// Sensing: `onboard` (the sensor and tracker of the campaign's
-    /// [sensor] table) or `ideal` (the true state within its range).
+    /// `[sensor]` table) or `ideal` (the true state within its range).
     #[arg(long, value_name = "MODEL")]
     pub sensor: Option<String>,
 }

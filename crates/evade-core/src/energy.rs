@@ -1,8 +1,8 @@
-//! Threat energy and stability, SPEC §7 [36]–[70].
+//! Threat energy and stability, SPEC §7 \[36\]–\[70\].
 //!
-//! State variables q_rad = 1/d [42], q_ang = 1/ψ − 1/ψ_miss [43] (with
-//! dψ_miss/dψ taken as 0 [49]); potential and kinetic threat energies and their
-//! rates; the sufficient stability conditions and the gain bound [60].
+//! State variables q_rad = 1/d \[42\], q_ang = 1/ψ − 1/ψ_miss \[43\] (with
+//! dψ_miss/dψ taken as 0 \[49\]); potential and kinetic threat energies and their
+//! rates; the sufficient stability conditions and the gain bound \[60\].
 //! Terms singular at ψ = 0 (an exact head-on) are `None`, never a silent number.
 
 use crate::math::{norm, DVec3, Real};
@@ -10,13 +10,13 @@ use crate::math::{norm, DVec3, Real};
 /// Weights of the energy terms; all 1 by default.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EnergyGains {
-    /// k_EPr of the radial potential [53].
+    /// k_EPr of the radial potential \[53\].
     pub potential_radial: Real,
-    /// k_EPa of the angular potential [54].
+    /// k_EPa of the angular potential \[54\].
     pub potential_angular: Real,
-    /// k_EKr of the radial kinetic energy [61].
+    /// k_EKr of the radial kinetic energy \[61\].
     pub kinetic_radial: Real,
-    /// k_EKa of the angular kinetic energy [62].
+    /// k_EKa of the angular kinetic energy \[62\].
     pub kinetic_angular: Real,
 }
 
@@ -50,29 +50,29 @@ pub struct EncounterRates {
     pub miss_angle: Real,
 }
 
-/// The threat energy terms and their rates [53]–[64]; `None` marks a term
+/// The threat energy terms and their rates \[53\]–\[64\]; `None` marks a term
 /// that is singular (ψ = 0) or whose inputs are unknown.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ThreatEnergy {
-    /// q_rad = 1/d [42], 1/units.
+    /// q_rad = 1/d \[42\], 1/units.
     pub q_radial: Real,
-    /// q_ang = 1/ψ − 1/ψ_miss [43], 1/rad.
+    /// q_ang = 1/ψ − 1/ψ_miss \[43\], 1/rad.
     pub q_angular: Option<Real>,
-    /// EP_rad = k_EPr·q_rad [53].
+    /// EP_rad = k_EPr·q_rad \[53\].
     pub potential_radial: Real,
-    /// EP_ang = k_EPa·q_ang [54].
+    /// EP_ang = k_EPa·q_ang \[54\].
     pub potential_angular: Option<Real>,
-    /// EK_rad = ½·k_EKr·(dd/dt)²/d⁴ [61].
+    /// EK_rad = ½·k_EKr·(dd/dt)²/d⁴ \[61\].
     pub kinetic_radial: Real,
-    /// EK_ang = ½·k_EKa·(dψ/dt)²/ψ⁴ [62].
+    /// EK_ang = ½·k_EKa·(dψ/dt)²/ψ⁴ \[62\].
     pub kinetic_angular: Option<Real>,
-    /// dEP_rad/dt = −k_EPr·(dd/dt)/d² [55].
+    /// dEP_rad/dt = −k_EPr·(dd/dt)/d² \[55\].
     pub potential_radial_rate: Real,
-    /// dEP_ang/dt = −k_EPa·(dψ/dt)/ψ² [56].
+    /// dEP_ang/dt = −k_EPa·(dψ/dt)/ψ² \[56\].
     pub potential_angular_rate: Option<Real>,
-    /// dEK_rad/dt = k_EKr/d⁴·(dd/dt)·(d²d/dt² − (2/d)(dd/dt)²) [63].
+    /// dEK_rad/dt = k_EKr/d⁴·(dd/dt)·(d²d/dt² − (2/d)(dd/dt)²) \[63\].
     pub kinetic_radial_rate: Real,
-    /// dEK_ang/dt = k_EKa/ψ⁴·(dψ/dt)·(d²ψ/dt² − (2/ψ)(dψ/dt)²) [64].
+    /// dEK_ang/dt = k_EKa/ψ⁴·(dψ/dt)·(d²ψ/dt² − (2/ψ)(dψ/dt)²) \[64\].
     pub kinetic_angular_rate: Option<Real>,
 }
 
@@ -108,7 +108,7 @@ impl ThreatEnergy {
         }
     }
 
-    /// E = EP + EK [36]–[38]; `None` when a term is singular.
+    /// E = EP + EK \[36\]–\[38\]; `None` when a term is singular.
     pub fn total(&self) -> Option<Real> {
         Some(
             self.potential_radial
@@ -128,24 +128,24 @@ impl ThreatEnergy {
         )
     }
 
-    /// Lyapunov stability at this instant, dE/dt ≤ 0 [69]; `None` when unknown.
+    /// Lyapunov stability at this instant, dE/dt ≤ 0 \[69\]; `None` when unknown.
     pub fn is_stable(&self) -> Option<bool> {
         self.total_rate().map(|r| r <= 0.0)
     }
 }
 
-/// Sufficient condition [58]: k_CA ≥ 0.
+/// Sufficient condition \[58\]: k_CA ≥ 0.
 pub fn gain_condition(gain: Real) -> bool {
     gain >= 0.0
 }
 
-/// Sufficient condition [65]: d²d/dt² ≥ −(2/d)(dd/dt)².
+/// Sufficient condition \[65\]: d²d/dt² ≥ −(2/d)(dd/dt)².
 pub fn radial_condition(state: &EncounterRates) -> bool {
     let dd = state.distance_rate;
     state.distance_accel >= -(2.0 / state.distance) * dd * dd
 }
 
-/// Sufficient condition [67]: dk_CA/dt ≤ −(k_CA/ξ)·dξ/dt, with the threat state
+/// Sufficient condition \[67\]: dk_CA/dt ≤ −(k_CA/ξ)·dξ/dt, with the threat state
 /// `threat_state` (> 0) and its rate. `None` when ξ ≤ 0 (no threat: the
 /// condition is void).
 pub fn gain_rate_condition(
@@ -157,7 +157,7 @@ pub fn gain_rate_condition(
     (threat_state > 0.0).then(|| gain_rate <= -(gain / threat_state) * threat_state_rate)
 }
 
-/// Lower bound on the gain for dEP/dt ≤ 0 [60]:
+/// Lower bound on the gain for dEP/dt ≤ 0 \[60\]:
 /// k_CA ≥ −(k_EPr/k_EPa)·(dd/dt)·ETC·ψ²·cos ψ / (d²·(sin ψ_miss − sin ψ)),
 /// with ETC in s. `None` where the denominator vanishes (ψ = ψ_miss: no
 /// threat) or ETC is not finite (not closing).

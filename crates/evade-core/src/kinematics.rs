@@ -1,5 +1,5 @@
-//! Relative kinematics of a pair of bodies, SPEC §2–3, equations [3], [7],
-//! [13]–[21].
+//! Relative kinematics of a pair of bodies, SPEC §2–3, equations \[3\], \[7\],
+//! \[13\]–\[21\].
 
 use crate::math::{is_finite, norm, DVec3, Real, MIN_DISTANCE};
 
@@ -36,26 +36,26 @@ impl Body {
 }
 
 /// The relative state of a pair (A, B) seen from A, with its radial and
-/// tangential decomposition [13]–[21].
+/// tangential decomposition \[13\]–\[21\].
 ///
 /// All fields are finite when built from finite inputs. When the positions
 /// coincide (`distance` below [`MIN_DISTANCE`]) the unit vectors are zero; when
 /// the tangential speed vanishes the tangential unit vector is zero.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Relative {
-    /// Relative position r = p_A − p_B [3], units.
+    /// Relative position r = p_A − p_B \[3\], units.
     pub position: DVec3,
-    /// Relative velocity v = v_A − v_B [7], units/s.
+    /// Relative velocity v = v_A − v_B \[7\], units/s.
     pub velocity: DVec3,
     /// Distance d = |r|, units.
     pub distance: Real,
     /// Relative speed |v|, units/s.
     pub speed: Real,
-    /// Radial speed v_r = r·v/d [16], units/s; negative while closing [1].
+    /// Radial speed v_r = r·v/d \[16\], units/s; negative while closing \[1\].
     pub radial_speed: Real,
-    /// Tangential speed v_t = |r × v|/d [19], units/s; never negative.
+    /// Tangential speed v_t = |r × v|/d \[19\], units/s; never negative.
     pub tangential_speed: Real,
-    /// Radial unit vector î_r = r/d [15].
+    /// Radial unit vector î_r = r/d \[15\].
     pub radial_unit: DVec3,
 }
 
@@ -101,7 +101,7 @@ impl Relative {
         }
     }
 
-    /// Tangential unit vector î_t, the unit of v − v_r·î_r [20][21]; zero
+    /// Tangential unit vector î_t, the unit of v − v_r·î_r \[20\]\[21\]; zero
     /// when v is radial or the positions coincide. (|v − v_r·î_r| = v_t, so
     /// no square root is needed.)
     pub fn tangential_unit(&self) -> DVec3 {
@@ -112,13 +112,13 @@ impl Relative {
         }
     }
 
-    /// True while the pair closes, v_r < 0 [1].
+    /// True while the pair closes, v_r < 0 \[1\].
     pub fn is_closing(&self) -> bool {
         self.radial_speed < 0.0
     }
 
     /// Estimated time to collide with the sphere of radius `protected_radius`,
-    /// ETC = (d − R)/(−v_r) [13], in s. `+∞` when the pair is not closing
+    /// ETC = (d − R)/(−v_r) \[13\], in s. `+∞` when the pair is not closing
     /// (v_r ≥ 0); zero when already inside the sphere and closing.
     pub fn time_to_collide(&self, protected_radius: Real) -> Real {
         if !self.is_closing() {
@@ -134,7 +134,7 @@ impl Relative {
 
     /// Rates of the distance and the encounter angle under a relative
     /// acceleration `acceleration` (units/s²) applied to v:
-    /// ḋ = v_r [16], d̈ = (v_t² + r·a)/d, ψ̇ (see [`crate::energy`]).
+    /// ḋ = v_r \[16\], d̈ = (v_t² + r·a)/d, ψ̇ (see [`crate::energy`]).
     pub fn distance_rates(&self, acceleration: DVec3) -> (Real, Real) {
         if self.distance < MIN_DISTANCE {
             return (0.0, 0.0);

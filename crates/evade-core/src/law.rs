@@ -1,5 +1,5 @@
-//! The avoidance law, SPEC §6 [30]–[35]: gating, command u = k_CA·ξ [32],
-//! angular rate ω = u·n [31] and the acceleration that realises it [30][34][35].
+//! The avoidance law, SPEC §6 \[30\]–\[35\]: gating, command u = k_CA·ξ \[32\],
+//! angular rate ω = u·n \[31\] and the acceleration that realises it \[30\]\[34\]\[35\].
 
 use crate::kinematics::Body;
 use crate::math::{norm, DVec3, Real, DEGENERATE_PLANE_EPSILON};
@@ -10,12 +10,12 @@ use crate::threat::{screen, Assessment, InvalidInput, Screen, ThreatStatus};
 /// "Actuation").
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum Actuation {
-    /// dv_A/dt = ω_A × v_AB [30]: the vehicle applies its share of the rotation
+    /// dv_A/dt = ω_A × v_AB \[30\]: the vehicle applies its share of the rotation
     /// of the relative velocity. |v_AB| is kept; the vehicle's own speed may
     /// change. SPEC default; how the paper's simulations behave.
     #[default]
     Relative,
-    /// dv_A/dt = ω_A × v_A [34][35]: the vehicle only rotates its own velocity
+    /// dv_A/dt = ω_A × v_A \[34\]\[35\]: the vehicle only rotates its own velocity
     /// (speed-preserving). The relative velocity then turns at a rate that
     /// depends on geometry (half the command for A alone against an equal-speed
     /// head-on intruder); [`Command::delivered_rate`] says how much.
@@ -64,11 +64,11 @@ impl EvasionZone {
 /// Options of the avoidance law for one vehicle. Defaults are the SPEC's.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LawOptions {
-    /// Controller gain k_CA ≥ 0 of this vehicle [32]; 0 means it does not evade
-    /// (non-cooperative intruder). Paper: 1, 10, 50. [28] asks the pair's total
+    /// Controller gain k_CA ≥ 0 of this vehicle \[32\]; 0 means it does not evade
+    /// (non-cooperative intruder). Paper: 1, 10, 50. \[28\] asks the pair's total
     /// gain to exceed 1.
     pub gain: Real,
-    /// Clearance r_clear ≥ 0 added to the two radii, units [13]. Paper: 5.
+    /// Clearance r_clear ≥ 0 added to the two radii, units \[13\]. Paper: 5.
     pub clearance: Real,
     /// Evasion-zone radius; default 2R.
     pub zone: EvasionZone,
@@ -82,8 +82,8 @@ pub struct LawOptions {
     /// Largest commanded rate u, rad/s (> 0, finite). Default 100 rad/s, far
     /// above what the paper's cases ask; set it to the vehicle's limit.
     pub max_turn_rate: Real,
-    /// Regularisation of the pole of ξ at d = R [29], units (> 0): the
-    /// command uses ξ = |v|·(R − y)/(d·max(d − R, δ)), identical to [29]
+    /// Regularisation of the pole of ξ at d = R \[29\], units (> 0): the
+    /// command uses ξ = |v|·(R − y)/(d·max(d − R, δ)), identical to \[29\]
     /// wherever d − R ≥ δ, continuous across d = R, and still turning away
     /// (R − y > 0) when integration error or sensing puts the vehicle inside
     /// R while closing. At a controlled graze R − y → 0 with d − R, so the
@@ -186,14 +186,14 @@ pub enum CommandStatus {
 pub struct Command {
     /// What the command is.
     pub status: CommandStatus,
-    /// Commanded rate of ψ, u = k_CA·ξ [32], rad/s; never negative, capped at
+    /// Commanded rate of ψ, u = k_CA·ξ \[32\], rad/s; never negative, capped at
     /// `max_turn_rate`.
     pub rate: Real,
     /// True when k_CA·ξ exceeded `max_turn_rate` and was capped.
     pub saturated: bool,
     /// Unit axis n of the evasion plane; zero when no plane was needed.
     pub axis: DVec3,
-    /// Angular rate ω = u·n [31], rad/s.
+    /// Angular rate ω = u·n \[31\], rad/s.
     pub angular_rate: DVec3,
     /// Acceleration to add to this vehicle's velocity, units/s² (world frame).
     pub acceleration: DVec3,
@@ -311,7 +311,7 @@ pub fn command_from(own: &Body, threat: &Screen, options: &LawOptions) -> Comman
     }
 }
 
-/// ξ = |v|·(R − y)/(d·max(d − R, δ)): [29] with its pole regularised
+/// ξ = |v|·(R − y)/(d·max(d − R, δ)): \[29\] with its pole regularised
 /// (see [`LawOptions::pole_margin`]); equal to the screen's ξ wherever
 /// d − R ≥ δ. Never negative.
 pub fn regularised_threat_state(threat: &Screen, pole_margin: Real) -> Real {
@@ -331,7 +331,7 @@ pub fn regularised_threat_state(threat: &Screen, pole_margin: Real) -> Real {
 }
 
 /// The acceleration realising rate `rate` about `plane.axis` with `mode`
-/// [30][34][35]; the flag says whether speed-preserving actuation was limited.
+/// \[30\]\[34\]\[35\]; the flag says whether speed-preserving actuation was limited.
 #[inline(always)]
 fn actuate(
     own_velocity: DVec3,

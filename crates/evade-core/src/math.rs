@@ -23,7 +23,7 @@ pub const MIN_RELATIVE_SPEED: Real = 1e-12;
 /// are reported as coincident.
 pub const MIN_DISTANCE: Real = 1e-12;
 
-/// |cos ψ| below which [29] in its original form is not evaluated (it divides by
+/// |cos ψ| below which \[29\] in its original form is not evaluated (it divides by
 /// cos ψ); the singularity-free form of SPEC §5 is used everywhere instead.
 pub const SMALL_COS: Real = 1e-6;
 

@@ -1,4 +1,4 @@
-//! The evasion plane and its axis, SPEC §6 [30]–[31].
+//! The evasion plane and its axis, SPEC §6 \[30\]–\[31\].
 
 use crate::math::{norm, DVec3, Real, DEGENERATE_PLANE_EPSILON, UP};
 
@@ -75,7 +75,7 @@ pub fn evasion_plane_with(
 }
 
 /// [`evasion_plane_with`] with d = |r|, |v| and |v × r| already known (the
-/// relative kinematics have them: |v × r| = v_t·d [19]).
+/// relative kinematics have them: |v × r| = v_t·d \[19\]).
 #[inline(always)]
 pub fn evasion_plane_of(
     r: DVec3,

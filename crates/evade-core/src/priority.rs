@@ -1,5 +1,5 @@
 //! Several intruders: the paper's priority rule (SPEC §6 "Multiple intruders"),
-//! respond to the intruder with the greatest threat state ξ [29].
+//! respond to the intruder with the greatest threat state ξ \[29\].
 
 use crate::kinematics::Body;
 use crate::law::{command, Command, LawOptions};

@@ -1,5 +1,5 @@
 //! Angles of the encounter, threat detection and the threat state: SPEC §4–5,
-//! equations [22]–[29].
+//! equations \[22\]–\[29\].
 
 use crate::kinematics::{Body, Relative};
 use crate::math::{asin, atan2, is_finite, DVec3, Real, MIN_DISTANCE, MIN_RELATIVE_SPEED};
@@ -44,19 +44,19 @@ pub enum ThreatStatus {
     /// d ≤ R: already inside the protected sphere (or the positions coincide).
     /// Distances, speeds and ETC (0 when closing) are valid; the angles are
     /// valid when d > 0 (ψ_miss = π/2); `threat_state` is +∞ when closing
-    /// (the pole of [29] has been crossed) and 0 otherwise.
+    /// (the pole of \[29\] has been crossed) and 0 otherwise.
     InsideProtectedSphere,
     /// |v| ≈ 0: the geometry does not change, no collision ahead. ψ is
     /// undefined (reported as 0), ETC is +∞, ξ = 0.
     NoRelativeMotion,
-    /// v_r ≥ 0: not closing, no collision ahead [1]. All fields valid; ETC +∞,
+    /// v_r ≥ 0: not closing, no collision ahead \[1\]. All fields valid; ETC +∞,
     /// ξ = 0.
     Diverging,
     /// Closing, but the miss distance is at least R (ψ ≥ ψ_miss): the straight
     /// line misses the protected sphere. All fields valid; ξ = 0.
     Clear,
-    /// Closing and ψ < ψ_miss (y < R): a collision course [1][22][23]. All
-    /// fields valid; ξ > 0 [29].
+    /// Closing and ψ < ψ_miss (y < R): a collision course \[1\]\[22\]\[23\]. All
+    /// fields valid; ξ > 0 \[29\].
     Threat,
 }
 
@@ -69,17 +69,17 @@ pub enum ThreatStatus {
 pub struct Screen {
     /// What the geometry says; tells which fields below can be trusted.
     pub status: ThreatStatus,
-    /// The relative kinematics [13]–[21].
+    /// The relative kinematics \[13\]–\[21\].
     pub relative: Relative,
     /// Distance at which the bodies touch, r_A + r_B, units.
     pub hit_radius: Real,
-    /// Protected radius R = r_A + r_B + r_clear [13], units. Paper: 25.
+    /// Protected radius R = r_A + r_B + r_clear \[13\], units. Paper: 25.
     pub protected_radius: Real,
-    /// Estimated time to collide (d − R)/(−v_r) [13], s; +∞ when not closing.
+    /// Estimated time to collide (d − R)/(−v_r) \[13\], s; +∞ when not closing.
     pub time_to_collide_s: Real,
-    /// Miss distance y = d·sin ψ [24]: distance from B to the line of v, units.
+    /// Miss distance y = d·sin ψ \[24\]: distance from B to the line of v, units.
     pub miss_distance: Real,
-    /// Threat state ξ [29] in the singularity-free form of SPEC §5, rad/s;
+    /// Threat state ξ \[29\] in the singularity-free form of SPEC §5, rad/s;
     /// positive under threat, 0 when there is none.
     pub threat_state: Real,
 }
@@ -170,13 +170,13 @@ impl Screen {
 pub struct Assessment {
     /// What the geometry says; tells which fields below can be trusted.
     pub status: ThreatStatus,
-    /// The relative kinematics [13]–[21].
+    /// The relative kinematics \[13\]–\[21\].
     pub relative: Relative,
     /// Distance at which the bodies touch, r_A + r_B, units.
     pub hit_radius: Real,
-    /// Protected radius R = r_A + r_B + r_clear [13], units. Paper: 25.
+    /// Protected radius R = r_A + r_B + r_clear \[13\], units. Paper: 25.
     pub protected_radius: Real,
-    /// Estimated time to collide (d − R)/(−v_r) [13], s; +∞ when not closing.
+    /// Estimated time to collide (d − R)/(−v_r) \[13\], s; +∞ when not closing.
     pub time_to_collide_s: Real,
     /// Encounter angle ψ ∈ [0, π] between the line of sight −r and v, rad
     /// (SPEC §4 convention; 0 = flying straight at B).
@@ -185,9 +185,9 @@ pub struct Assessment {
     pub miss_angle: Real,
     /// To-evade angle ψ_eva = ψ_miss − ψ, rad; positive under threat.
     pub to_evade_angle: Real,
-    /// Miss distance y = d·sin ψ [24]: distance from B to the line of v, units.
+    /// Miss distance y = d·sin ψ \[24\]: distance from B to the line of v, units.
     pub miss_distance: Real,
-    /// Threat state ξ [29] in the singularity-free form of SPEC §5, rad/s;
+    /// Threat state ξ \[29\] in the singularity-free form of SPEC §5, rad/s;
     /// positive under threat, 0 when there is none.
     pub threat_state: Real,
 }
@@ -298,7 +298,7 @@ pub fn screen_relative(relative: Relative, hit_radius: Real, protected_radius: R
     a
 }
 
-/// Threat state ξ = |v|·(R − y)/(d·(d − R)) [29], SPEC §5's singularity-free
+/// Threat state ξ = |v|·(R − y)/(d·(d − R)) \[29\], SPEC §5's singularity-free
 /// form, rad/s. Valid for d > R; positive when y < R.
 #[inline]
 pub fn threat_state(
@@ -311,7 +311,7 @@ pub fn threat_state(
 }
 
 /// Threat state in the paper's original form
-/// ξ = (−v_r)/(d − R)·(sin ψ_miss − sin ψ)/cos ψ [29], rad/s. Divides by
+/// ξ = (−v_r)/(d − R)·(sin ψ_miss − sin ψ)/cos ψ \[29\], rad/s. Divides by
 /// cos ψ: only for checking [`threat_state`] where cos ψ is not small.
 pub fn threat_state_eq29(
     radial_speed: Real,

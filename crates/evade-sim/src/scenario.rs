@@ -61,7 +61,7 @@ pub enum ControllerTiming {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum MultiIntruderRule {
     /// The paper's rule: respond to the intruder with the greatest threat
-    /// state ξ [29] (default).
+    /// state ξ \[29\] (default).
     #[default]
     GreatestThreat,
 }
