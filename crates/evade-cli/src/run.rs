@@ -142,6 +142,23 @@ pub fn write_run(dir: &Path, case: Option<usize>, run: &Run) -> Result<()> {
         )?;
     }
     write_text(&dir.join("scenario.toml"), &run.scenario.to_toml())?;
+    // The run as a DAIDALUS encounter file (the first vehicle is the ownship),
+    // for the field's tools; the scenario's units are read as m and m/s.
+    let tracks: Vec<evade_daa::Track> = names
+        .iter()
+        .zip(&run.vehicle_series)
+        .map(|(name, series)| evade_daa::Track {
+            name: name.clone(),
+            states: series
+                .iter()
+                .map(|s| evade_daa::State::new(s.t, s.position, s.velocity))
+                .collect(),
+        })
+        .collect();
+    match evade_daa::to_daa_string(&tracks) {
+        Ok(text) => write_text(&dir.join("run.daa"), &text)?,
+        Err(e) => eprintln!("note: no run.daa written: {e}"),
+    }
     let mut s = summary(case, run);
     s["description"] = json!(run.scenario.description);
     s["steps"] = json!(run.steps);

@@ -107,3 +107,52 @@ fn malformed_files_fail_with_a_line_number() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("line 3"), "{err}");
 }
+
+#[test]
+fn a_run_is_written_as_a_daa_file_that_replays_to_the_same_threat_state() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_evade"))
+        .args([
+            "run",
+            "--case",
+            "7",
+            "--dt",
+            "0.01",
+            "--out",
+            d,
+            "--no-figures",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let daa = dir.path().join("run.daa");
+    let out = Command::new(env!("CARGO_BIN_EXE_evade"))
+        .args([
+            "replay",
+            daa.to_str().unwrap(),
+            "--protected-radius",
+            "25",
+            "--csv",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let first: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    // Case 7 at t = 0, by hand (evade-core's unit test): xi = 0.0319069...
+    let xi: f64 = first[col("threat_state")].parse().unwrap();
+    assert!((xi - 0.031_906_929_822_62).abs() < 1e-12, "{xi}");
+    assert_eq!(first[col("intruder")], "B");
+}
