@@ -117,31 +117,33 @@ impl LawOptions {
     }
 
     /// Checks every option's domain.
+    #[inline]
     pub fn validate(&self) -> Result<(), InvalidInput> {
-        let zone_ok = match self.zone {
-            EvasionZone::ProtectedMultiple(k) => k.is_finite() && k >= 0.0,
-            EvasionZone::Radius(r) => r.is_finite() && r >= 0.0,
+        // Evaluated on every command: written without short circuits, so it
+        // compiles to a few branch-free comparisons. `x < INF` is false for
+        // +∞ and NaN; `x >= 0` is false for NaN and negatives.
+        let finite_non_negative = |x: Real| (x >= 0.0) & (x < Real::INFINITY);
+        let finite_positive = |x: Real| (x > 0.0) & (x < Real::INFINITY);
+        if !finite_non_negative(self.clearance) {
+            return Err(InvalidInput::BadClearance);
+        }
+        let zone = match self.zone {
+            EvasionZone::ProtectedMultiple(k) => k,
+            EvasionZone::Radius(r) => r,
         };
-        let act_ok = match self.actuation {
+        let efficiency_ok = match self.actuation {
             Actuation::SpeedPreserving { min_efficiency } => {
-                min_efficiency.is_finite() && min_efficiency > 0.0 && min_efficiency <= 1.0
+                (min_efficiency > 0.0) & (min_efficiency <= 1.0)
             }
             _ => true,
         };
-        if !(self.clearance.is_finite() && self.clearance >= 0.0) {
-            return Err(InvalidInput::BadClearance);
-        }
-        if self.gain.is_finite()
-            && self.gain >= 0.0
-            && zone_ok
-            && act_ok
-            && self.plane_epsilon.is_finite()
-            && self.plane_epsilon >= 0.0
-            && self.max_turn_rate.is_finite()
-            && self.max_turn_rate > 0.0
-            && self.pole_margin.is_finite()
-            && self.pole_margin > 0.0
-        {
+        let ok = finite_non_negative(self.gain)
+            & finite_non_negative(zone)
+            & efficiency_ok
+            & finite_non_negative(self.plane_epsilon)
+            & finite_positive(self.max_turn_rate)
+            & finite_positive(self.pole_margin);
+        if ok {
             Ok(())
         } else {
             Err(InvalidInput::BadOption)
@@ -247,6 +249,16 @@ pub fn command_from(own: &Body, threat: &Screen, options: &LawOptions) -> Comman
         return Command::idle(CommandStatus::InvalidInput(e), *threat);
     }
     if let Err(e) = options.validate() {
+        return Command::idle(CommandStatus::InvalidInput(e), *threat);
+    }
+    command_validated(own, threat, options)
+}
+
+/// [`command_from`] for options already validated (callers that command many
+/// intruders with one set of options validate once).
+#[inline(always)]
+pub(crate) fn command_validated(own: &Body, threat: &Screen, options: &LawOptions) -> Command {
+    if let ThreatStatus::InvalidInput(e) = threat.status {
         return Command::idle(CommandStatus::InvalidInput(e), *threat);
     }
     let rel = &threat.relative;

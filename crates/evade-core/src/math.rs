@@ -72,7 +72,9 @@ pub fn norm(v: DVec3) -> Real {
 /// True when every component of `v` is finite.
 #[inline]
 pub fn is_finite(v: DVec3) -> bool {
-    v.x.is_finite() && v.y.is_finite() && v.z.is_finite()
+    // Branch-free: `x - x` is 0 for finite x and NaN for ±∞ and NaN.
+    let z = (v.x - v.x) + (v.y - v.y) + (v.z - v.z);
+    z == 0.0
 }
 
 /// Angle between two non-zero vectors in [0, π], computed with `atan2` of the

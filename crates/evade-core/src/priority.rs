@@ -2,8 +2,9 @@
 //! respond to the intruder with the greatest threat state ξ \[29\].
 
 use crate::kinematics::Body;
-use crate::law::{command, Command, LawOptions};
+use crate::law::{command_validated, Command, LawOptions};
 use crate::math::Real;
+use crate::threat::screen;
 
 /// The intruder chosen by the priority rule and the command against it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,9 +29,11 @@ pub fn select_priority<'a, I>(own: &Body, intruders: I, options: &LawOptions) ->
 where
     I: IntoIterator<Item = &'a Body>,
 {
+    // Invalid options make every command idle: validate them once.
+    options.validate().ok()?;
     let mut best: Option<Priority> = None;
     for (index, intruder) in intruders.into_iter().enumerate() {
-        let c = command(own, intruder, options);
+        let c = command_validated(own, &screen(own, intruder, options.clearance), options);
         if !c.is_active() {
             continue;
         }

@@ -218,17 +218,14 @@ pub fn assess(own: &Body, intruder: &Body, clearance: Real) -> Assessment {
 #[inline(always)]
 pub fn screen(own: &Body, intruder: &Body, clearance: Real) -> Screen {
     if !(is_finite(own.position)
-        && is_finite(own.velocity)
-        && is_finite(intruder.position)
-        && is_finite(intruder.velocity))
+        & is_finite(own.velocity)
+        & is_finite(intruder.position)
+        & is_finite(intruder.velocity))
     {
         return Screen::invalid(InvalidInput::NonFiniteState);
     }
-    if !(own.radius.is_finite()
-        && own.radius > 0.0
-        && intruder.radius.is_finite()
-        && intruder.radius > 0.0)
-    {
+    let radius_ok = |r: Real| (r > 0.0) & (r < Real::INFINITY);
+    if !(radius_ok(own.radius) & radius_ok(intruder.radius)) {
         return Screen::invalid(InvalidInput::BadRadius);
     }
     if !(clearance.is_finite() && clearance >= 0.0) {
