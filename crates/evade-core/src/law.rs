@@ -122,7 +122,7 @@ impl LawOptions {
         // Evaluated on every command: written without short circuits, so it
         // compiles to a few branch-free comparisons. `x < INF` is false for
         // +∞ and NaN; `x >= 0` is false for NaN and negatives.
-        let finite_non_negative = |x: Real| (x >= 0.0) & (x < Real::INFINITY);
+        let finite_non_negative = |x: Real| (0.0..Real::INFINITY).contains(&x);
         let finite_positive = |x: Real| (x > 0.0) & (x < Real::INFINITY);
         if !finite_non_negative(self.clearance) {
             return Err(InvalidInput::BadClearance);

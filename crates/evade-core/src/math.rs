@@ -71,6 +71,7 @@ pub fn norm(v: DVec3) -> Real {
 
 /// True when every component of `v` is finite.
 #[inline]
+#[allow(clippy::eq_op)] // x − x is the point: 0 when finite, NaN otherwise
 pub fn is_finite(v: DVec3) -> bool {
     // Branch-free: `x - x` is 0 for finite x and NaN for ±∞ and NaN.
     let z = (v.x - v.x) + (v.y - v.y) + (v.z - v.z);
