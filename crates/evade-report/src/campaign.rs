@@ -527,25 +527,11 @@ fn write_html(dir: &Path, figures: &[FigureFile]) -> Result<(), ReportError> {
     let mut html = String::new();
     let _ = write!(
         html,
-        r#"<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>{t}</title>
-<style>
-body {{ font-family: "DejaVu Sans", Helvetica, Arial, sans-serif; margin: 2em auto; max-width: 1500px; color: #222; padding: 0 1em; }}
-h1 {{ font-size: 1.7em; }} h2 {{ margin-top: 2em; border-bottom: 1px solid #ccc; }}
-table {{ border-collapse: collapse; margin: 1em 0; font-size: 0.9em; }}
-th, td {{ border: 1px solid #ccc; padding: 0.25em 0.6em; text-align: right; }}
-th {{ background: #f3f3f3; }} td:first-child, th:first-child {{ text-align: left; }}
-figure {{ margin: 1.5em 0; }} figure img {{ width: 100%; height: auto; border: 1px solid #ddd; }}
-figcaption {{ color: #555; margin-top: 0.3em; }}
-</style></head>
-<body data-figures="{n}">
-<h1>{t}</h1>
-<p>From <code>{summary}</code>, <code>{grid}</code> and <code>{defl}</code> in this directory.
+        r#"{head}<p>From <code>{summary}</code>, <code>{grid}</code> and <code>{defl}</code> in this directory.
 Probabilities are weighted by the encounters' importance weights.</p>
 <h2>Summary</h2>
 "#,
-        t = esc(&title),
-        n = figures.len(),
+        head = crate::html::page_head(&title, figures.len()),
         summary = SUMMARY_CSV,
         grid = OUTCOME_GRID_CSV,
         defl = DEFLECTIONS_CSV,
@@ -594,17 +580,7 @@ Probabilities are weighted by the encounters' importance weights.</p>
         );
     }
     html.push_str("</body></html>\n");
-    let path = dir.join(CAMPAIGN_HTML);
-    let tmp = dir.join(format!(".{CAMPAIGN_HTML}.tmp{}", std::process::id()));
-    let io = |e| ReportError::Io {
-        path: path.display().to_string(),
-        source: e,
-    };
-    std::fs::write(&tmp, html.as_bytes()).map_err(io)?;
-    std::fs::rename(&tmp, &path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })
+    crate::html::write_page(dir, CAMPAIGN_HTML, &html)
 }
 
 /// The outcome figure's size: every heat map gets the same panel size.

@@ -140,30 +140,14 @@ pub fn write_report(
     let mut html = String::new();
     let _ = write!(
         html,
-        r#"<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>{t}</title>
-<style>
-body {{ font-family: "DejaVu Sans", Helvetica, Arial, sans-serif; margin: 2em auto; max-width: 1500px; color: #222; padding: 0 1em; }}
-h1 {{ font-size: 1.7em; }} h2 {{ margin-top: 2em; border-bottom: 1px solid #ccc; }}
-table {{ border-collapse: collapse; margin: 1em 0; font-size: 0.9em; }}
-th, td {{ border: 1px solid #ccc; padding: 0.25em 0.6em; text-align: right; }}
-th {{ background: #f3f3f3; }} td:first-child, th:first-child {{ text-align: left; }}
-td.good {{ color: #1a7f37; }} td.bad {{ color: #c62828; font-weight: bold; }}
-figure {{ margin: 1.5em 0; }} figure img {{ width: 100%; height: auto; border: 1px solid #ddd; }}
-figcaption {{ color: #555; margin-top: 0.3em; }}
-details {{ margin: 0.5em 0; }} summary {{ cursor: pointer; font-weight: bold; }}
-</style></head>
-<body data-figures="{n}">
-<h1>{t}</h1>
-<p>Metrics from the separation at every integration step: <code>min_separation</code>, its time,
+        r#"{head}<p>Metrics from the separation at every integration step: <code>min_separation</code>, its time,
 <code>activation_time</code> (first u ≠ 0), <code>hit</code> (d &lt; r_A + r_B),
 <code>clearance_violation</code> (d &lt; R). Per vehicle: <code>deflection_deg</code> (final vs initial velocity),
 <code>ke_change</code> = ½(|v_end|² − |v_start|²), <code>control_cost</code> = ∫u² dt,
 <code>accel_cost</code> = ∫|dv/dt|² dt.</p>
 <h2>Summary</h2>
 "#,
-        t = esc(title),
-        n = sections.iter().map(|(_, f)| f.len()).sum::<usize>()
+        head = page_head(title, sections.iter().map(|(_, f)| f.len()).sum::<usize>())
     );
     summary_table(&mut html, runs);
     html.push_str("<h2>Scenarios</h2>");
@@ -195,8 +179,39 @@ window.addEventListener("load", function () {
 </body></html>
 "#,
     );
-    let path = dir.join("report.html");
-    let tmp = dir.join(format!(".report.html.tmp{}", std::process::id()));
+    write_page(dir, "report.html", &html)
+}
+
+/// The start of a page: doctype, the shared style, `<body>` with the count of
+/// figures it shows (the browser check compares it with those that loaded)
+/// and the title as `<h1>`.
+pub(crate) fn page_head(title: &str, figures: usize) -> String {
+    format!(
+        r#"<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{t}</title>
+<style>
+body {{ font-family: "DejaVu Sans", Helvetica, Arial, sans-serif; margin: 2em auto; max-width: 1500px; color: #222; padding: 0 1em; }}
+h1 {{ font-size: 1.7em; }} h2 {{ margin-top: 2em; border-bottom: 1px solid #ccc; }}
+table {{ border-collapse: collapse; margin: 1em 0; font-size: 0.9em; }}
+th, td {{ border: 1px solid #ccc; padding: 0.25em 0.6em; text-align: right; }}
+th {{ background: #f3f3f3; }} td:first-child, th:first-child {{ text-align: left; }}
+td.good {{ color: #1a7f37; }} td.bad {{ color: #c62828; font-weight: bold; }}
+figure {{ margin: 1.5em 0; }} figure img {{ width: 100%; height: auto; border: 1px solid #ddd; }}
+figcaption {{ color: #555; margin-top: 0.3em; }}
+details {{ margin: 0.5em 0; }} summary {{ cursor: pointer; font-weight: bold; }}
+</style></head>
+<body data-figures="{figures}">
+<h1>{t}</h1>
+"#,
+        t = esc(title)
+    )
+}
+
+/// Writes the page `name` into `dir` whole or not at all (a temporary file
+/// renamed into place).
+pub(crate) fn write_page(dir: &Path, name: &str, html: &str) -> Result<(), ReportError> {
+    let path = dir.join(name);
+    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
     let io = |e| ReportError::Io {
         path: path.display().to_string(),
         source: e,

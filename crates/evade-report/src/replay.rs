@@ -2,7 +2,7 @@
 //! quantities beside our threat assessment, over time, per intruder; and the
 //! separation flown under the law against the recorded one.
 
-use crate::figures::FigureFile;
+use crate::figures::{write, FigureFile};
 use crate::ReportError;
 use evade_daa::{ClosedLoop, ReplayRow};
 use evade_plot::{palette, Figure, RefLine, Series, TimeSeriesChart};
@@ -115,23 +115,11 @@ pub fn draw_replay(
         .include_zero();
         fig.push(flown);
     }
-    std::fs::create_dir_all(dir).map_err(|e| ReportError::Io {
-        path: dir.display().to_string(),
-        source: e,
-    })?;
-    let size = (1800, 1350);
-    let err = |e| ReportError::Plot {
-        name: "replay".into(),
-        source: e,
-    };
-    fig.write_png(dir.join("replay.png"), size.0, size.1)
-        .map_err(err)?;
-    fig.write_svg(dir.join("replay.svg"), size.0, size.1)
-        .map_err(err)?;
-    Ok(FigureFile {
-        caption: format!("{title}: replay"),
-        png: "replay.png".into(),
-        svg: "replay.svg".into(),
-        size,
-    })
+    write(
+        dir,
+        "replay",
+        format!("{title}: replay"),
+        &fig,
+        (1800, 1350),
+    )
 }

@@ -1,7 +1,7 @@
 //! The figure of a many-vehicle run: trajectories in 3D and the separation
 //! over time, for one or several methods on the same scene.
 
-use crate::figures::FigureFile;
+use crate::figures::{write, FigureFile};
 use crate::ReportError;
 use evade_plot::{
     palette, Figure, RefLine, Rgb, Series, Series3, Sphere, Style, TimeSeriesChart, View3d,
@@ -106,23 +106,12 @@ pub fn draw_swarm(
     fig.push(sep.include_zero())
         .push(overlap.include_zero())
         .push(avoid.include_zero());
-    std::fs::create_dir_all(dir).map_err(|e| ReportError::Io {
-        path: dir.display().to_string(),
-        source: e,
-    })?;
     let size = (900 * (results.len() as u32 + 1), 1500);
-    let err = |e| ReportError::Plot {
-        name: "swarm".into(),
-        source: e,
-    };
-    fig.write_png(dir.join("swarm.png"), size.0, size.1)
-        .map_err(err)?;
-    fig.write_svg(dir.join("swarm.svg"), size.0, size.1)
-        .map_err(err)?;
-    Ok(FigureFile {
-        caption: "Trajectories and separation of the many-vehicle run".into(),
-        png: "swarm.png".into(),
-        svg: "swarm.svg".into(),
+    write(
+        dir,
+        "swarm",
+        "Trajectories and separation of the many-vehicle run".into(),
+        &fig,
         size,
-    })
+    )
 }
