@@ -4,7 +4,10 @@ use crate::output::write_atomic;
 use anyhow::{Context, Result};
 use clap::Args;
 use evade_core::LawOptions;
-use evade_daa::{closed_loop, read_daa_file, replay, ReplayOptions, ReplayRow};
+use evade_daa::{
+    closed_loop, read_daa_file, replay_with, ReplayOptions, ReplayRow, StepOptions, Wind,
+    WindSetting,
+};
 use evade_sim::record::{csv_number, status_name};
 use std::io::Write;
 use std::path::PathBuf;
@@ -26,8 +29,14 @@ pub struct ReplayArgs {
     #[arg(long)]
     pub zone_radius: Option<f64>,
     /// Print the per-step CSV to stdout instead of the table.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "json")]
     pub csv: bool,
+    /// Print exactly one JSON object: the file, the threat steps and, with
+    /// --closed-loop, the separations, the activation and the deviation from
+    /// the recording (lateral, vertical, heading, speed, extra path and
+    /// time, the settling of the recovery).
+    #[arg(long)]
+    pub json: bool,
     /// Replace the --out directory even if it is not an earlier output of
     /// evade.
     #[arg(long)]
@@ -47,14 +56,89 @@ pub struct ReplayArgs {
     /// none).
     #[arg(long, default_value = "cts", value_name = "M")]
     pub method: String,
-    /// Closed loop: time constant with which the ownship returns to its
-    /// recorded velocity while the law is idle, s (0: keep the velocity).
-    #[arg(long, default_value_t = 5.0)]
+    /// Closed loop: time within which the ownship, once the method is idle,
+    /// is back on its recorded course and track (a critically damped
+    /// return; 0: keep the velocity the avoidance left), s.
+    #[arg(long, default_value_t = 30.0)]
     pub recovery_time: f64,
+    /// The wind, overriding the file's (which DAIDALUS derives from the
+    /// ownship's `heading` and `airspeed` columns): `FROM_DEG,SPEED` — the
+    /// direction it blows from, degrees clockwise from true north, as in a
+    /// weather report and DAIDALUS's `setWindVelocityFrom` — and its speed in
+    /// knots, or with a unit (`270,20`, `270,10m/s`); `calm` for none.
+    #[arg(long, value_name = "FROM_DEG,SPEED")]
+    pub wind: Option<String>,
+}
+
+/// Parses `--wind FROM_DEG,SPEED[unit]` or `calm`.
+pub fn parse_wind(text: &str) -> Result<WindSetting> {
+    let t = text.trim();
+    if t.eq_ignore_ascii_case("calm") || t.eq_ignore_ascii_case("none") {
+        return Ok(WindSetting::Calm);
+    }
+    let bad = |why: &str| {
+        anyhow::anyhow!(
+            "--wind {text:?}: {why}; expected FROM_DEG,SPEED (e.g. 270,20 for 20 kn from the west, 270,10m/s) or calm"
+        )
+    };
+    let (from, speed) = t.split_once(',').ok_or_else(|| bad("no comma"))?;
+    let from_deg: f64 = from
+        .trim()
+        .parse()
+        .map_err(|_| bad("the direction is not a number"))?;
+    let speed = speed.trim();
+    let split = speed
+        .find(|c: char| c.is_ascii_alphabetic() || c == '[')
+        .unwrap_or(speed.len());
+    let (number, unit) = speed.split_at(split);
+    let value: f64 = number
+        .trim()
+        .parse()
+        .map_err(|_| bad("the speed is not a number"))?;
+    let unit = if unit.trim().is_empty() {
+        evade_daa::units::KNOT
+    } else {
+        evade_daa::units::parse_unit(unit)
+            .filter(|u| u.dimension == evade_daa::units::Dimension::Speed)
+            .ok_or_else(|| bad(&format!("`{}` is not a unit of speed", unit.trim())))?
+    };
+    let speed_mps = unit.to_si(value);
+    if !(from_deg.is_finite() && from_deg.abs() <= 360.0) {
+        return Err(bad("the direction must be within ±360°"));
+    }
+    if !(speed_mps.is_finite() && (0.0..=evade_daa::limits::MAX_ABS_SPEED_MPS).contains(&speed_mps))
+    {
+        return Err(bad("the speed must be between 0 and 10,000 m/s"));
+    }
+    if speed_mps == 0.0 {
+        return Ok(WindSetting::Calm);
+    }
+    Ok(WindSetting::Fixed(Wind::from_direction(
+        from_deg.to_radians(),
+        speed_mps,
+    )))
 }
 
 /// Columns of the replay CSV.
-pub const REPLAY_COLUMNS: &str = "time_s,ownship,intruder,horizontal_separation_m,vertical_separation_m,horizontal_closure_rate_mps,vertical_closure_rate_mps,tcpa_s,dcpa_m,distance_m,etc_s,encounter_angle_deg,miss_angle_deg,miss_distance_m,threat_state,threat,status,command_rate_rad_s,command_ax,command_ay,command_az";
+pub const REPLAY_COLUMNS: &str = "time_s,ownship,intruder,horizontal_separation_m,vertical_separation_m,horizontal_closure_rate_mps,vertical_closure_rate_mps,tcpa_s,dcpa_m,distance_m,etc_s,encounter_angle_deg,miss_angle_deg,miss_distance_m,threat_state,threat,status,command_rate_rad_s,command_ax,command_ay,command_az,own_air_vx_mps,own_air_vy_mps,own_air_vz_mps,own_ground_vx_mps,own_ground_vy_mps,own_ground_vz_mps,intruder_air_vx_mps,intruder_air_vy_mps,intruder_air_vz_mps,intruder_ground_vx_mps,intruder_ground_vy_mps,intruder_ground_vz_mps,wind_east_mps,wind_north_mps";
+
+/// The air and ground velocities of both aircraft and the wind, as CSV
+/// fields.
+fn velocity_columns(r: &ReplayRow) -> String {
+    let (o, i) = (&r.ownship_state, &r.intruder_state);
+    [
+        o.velocity_mps,
+        o.ground_velocity_mps,
+        i.velocity_mps,
+        i.ground_velocity_mps,
+    ]
+    .iter()
+    .flat_map(|v| [v.x, v.y, v.z])
+    .chain([r.wind.to_enu_mps.x, r.wind.to_enu_mps.y])
+    .map(csv_number)
+    .collect::<Vec<_>>()
+    .join(",")
+}
 
 fn write_csv(w: &mut dyn Write, rows: &[ReplayRow]) -> std::io::Result<()> {
     writeln!(w, "{REPLAY_COLUMNS}")?;
@@ -64,7 +148,7 @@ fn write_csv(w: &mut dyn Write, rows: &[ReplayRow]) -> std::io::Result<()> {
         let c = &r.command;
         writeln!(
             w,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             csv_number(r.time_s),
             r.ownship,
             r.intruder,
@@ -86,6 +170,7 @@ fn write_csv(w: &mut dyn Write, rows: &[ReplayRow]) -> std::io::Result<()> {
             csv_number(c.acceleration.x),
             csv_number(c.acceleration.y),
             csv_number(c.acceleration.z),
+            velocity_columns(r),
         )?;
     }
     Ok(())
@@ -95,7 +180,56 @@ pub fn run(args: ReplayArgs) -> Result<()> {
     if !(args.protected_radius.is_finite() && args.protected_radius > 0.0) {
         anyhow::bail!("--protected-radius must be a positive number of metres");
     }
+    if !(args.dt.is_finite() && args.dt > 0.0) {
+        anyhow::bail!(
+            "--dt must be a positive, finite number of seconds (got {})",
+            args.dt
+        );
+    }
+    let wind = match &args.wind {
+        Some(w) => parse_wind(w)?,
+        None => WindSetting::FromFile,
+    };
+    let steps = StepOptions {
+        wind,
+        ..StepOptions::default()
+    };
     let encounter = read_daa_file(&args.file)?;
+    encounter.check_pairs(&steps)?;
+    for c in encounter.unused_columns(&steps) {
+        eprintln!(
+            "warning: column `{}` is present but unused: {}",
+            c.name, c.reason
+        );
+    }
+    if let Some(w) = encounter
+        .steps_with(&steps)
+        .iter()
+        .map(|s| s.wind)
+        .find(|w| !w.is_calm())
+    {
+        eprintln!(
+            "wind: from {:.1}° at {:.2} kn ({:.3} m/s); velocities are relative to the air, as in DAIDALUS",
+            w.from_rad().to_degrees(),
+            w.speed_mps() / evade_daa::units::KNOT.to_si(1.0),
+            w.speed_mps()
+        );
+    }
+    for t in &encounter.aircraft {
+        if let Some(d) = t.velocity_disagreement() {
+            if d.max_heading_deg > 0.5 || d.max_speed_fraction.abs() > 0.005 {
+                eprintln!(
+                    "note: `{}`: recorded velocities disagree with its positions by up to {:.2}° in heading (t = {} s) and {:+.2} % in speed (t = {} s); mean speed ratio {:.4}",
+                    t.name,
+                    d.max_heading_deg,
+                    d.max_heading_time_s,
+                    d.max_speed_fraction * 100.0,
+                    d.max_speed_time_s,
+                    d.mean_speed_ratio
+                );
+            }
+        }
+    }
     crate::output::check_option("--gain", args.gain, 0.0, false)?;
     if let Some(z) = args.zone_radius {
         crate::output::check_option("--zone-radius", z, 0.0, true)?;
@@ -119,8 +253,9 @@ pub fn run(args: ReplayArgs) -> Result<()> {
         law,
         recovery_time_s: (args.recovery_time > 0.0).then_some(args.recovery_time),
         method,
+        ..ReplayOptions::default()
     };
-    let rows = replay(&encounter, &options);
+    let rows = replay_with(&encounter, &options, &steps);
     let flown = if args.closed_loop {
         Some(closed_loop(&encounter, &options, args.dt)?)
     } else {
@@ -161,6 +296,32 @@ pub fn run(args: ReplayArgs) -> Result<()> {
         );
         evade_report::viewer::write_viewer(dir, &title, &[scene])?;
         out.commit()?;
+    }
+    if args.json {
+        let threat_steps = rows.iter().filter(|r| r.assessment.needs_action()).count();
+        let closed = flown.as_ref().map(|f| {
+            serde_json::json!({
+                "method": args.method,
+                "dt_s": args.dt,
+                "recovery_time_s": args.recovery_time,
+                "min_separation_m": f.min_separation_m,
+                "recorded_min_separation_m": f.recorded_min_separation_m,
+                "deflection_deg": f.deflection_deg,
+                "activation_time_s": f.activation_time_s,
+                "deviation": f.deviation,
+            })
+        });
+        crate::outln!(
+            "{}",
+            serde_json::json!({
+                "file": args.file.display().to_string(),
+                "protected_radius_m": args.protected_radius,
+                "rows": rows.len(),
+                "threat_rows": threat_steps,
+                "closed_loop": closed,
+            })
+        )?;
+        return Ok(());
     }
     if args.csv {
         let stdout = std::io::stdout();

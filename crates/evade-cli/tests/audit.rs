@@ -101,16 +101,16 @@ fn finding_3_closed_loop_needs_an_intruder_at_common_times() {
     );
     fails_with(
         &evade(&["replay", &one, "--closed-loop"]),
-        &["only one aircraft"],
+        &["one aircraft only"],
     );
     let apart = file(
         t.path(),
         "apart.daa",
-        "NAME sx sy sz vx vy vz time\nA 0 0 0 1 0 0 0\nA 1 0 0 1 0 0 1\nB 5 0 0 -1 0 0 5\nB 4 0 0 -1 0 0 6\n",
+        "NAME sx sy sz vx vy vz time\nA 0 0 0 1 0 0 0\nA 1 0 0 1 0 0 1\nB 5 0 0 -1 0 0 50\nB 4 0 0 -1 0 0 60\n",
     );
     fails_with(
         &evade(&["replay", &apart, "--closed-loop"]),
-        &["no intruder is recorded while"],
+        &["no intruder has a state"],
     );
 }
 

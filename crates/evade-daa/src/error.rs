@@ -106,6 +106,62 @@ pub enum DaaError {
         /// Line of the row.
         line: usize,
     },
+    /// A data row has more fields than the header has columns (the extra
+    /// fields would otherwise be silently dropped, or shift a column).
+    #[error("line {line}: long row: {found} fields where the header names {expected} columns")]
+    LongRow {
+        /// Line of the row.
+        line: usize,
+        /// Fields found.
+        found: usize,
+        /// Columns expected.
+        expected: usize,
+    },
+    /// The header names one column twice (case-insensitively, or under two
+    /// spellings of one quantity such as `sx` and `east`).
+    #[error("line {line}: column `{column}` is given twice (fields {first} and {second})")]
+    DuplicateColumn {
+        /// Line of the header.
+        line: usize,
+        /// The column as first written.
+        column: String,
+        /// 1-based field number of its first occurrence.
+        first: usize,
+        /// 1-based field number of the second.
+        second: usize,
+    },
+    /// The header gives one quantity in two incompatible forms (geodetic and
+    /// Euclidean positions, Cartesian and polar velocities, `sz` and `alt`).
+    #[error("line {line}: conflicting columns: {what}")]
+    ConflictingColumns {
+        /// Line of the header.
+        line: usize,
+        /// Which columns conflict and why.
+        what: String,
+    },
+    /// A finite number outside the physical-sanity bounds of its column (see
+    /// [`crate::limits`]).
+    #[error("line {line}, field {field} (`{column}`): `{text}` is out of range: {bound}")]
+    OutOfRange {
+        /// Line of the row.
+        line: usize,
+        /// Column of the field.
+        column: String,
+        /// 1-based field number.
+        field: usize,
+        /// The field as written.
+        text: String,
+        /// The bound it breaks, in words.
+        bound: String,
+    },
+    /// The bytes are not UTF-8 text.
+    #[error("line {line}, byte {byte}: invalid UTF-8 (the file must be UTF-8 or ASCII text)")]
+    InvalidUtf8 {
+        /// Line of the first invalid byte.
+        line: usize,
+        /// 1-based byte offset of it within its line.
+        byte: usize,
+    },
     /// An aircraft has two rows at the same time.
     #[error("line {line}: aircraft `{aircraft}` already has a state at time {time_s} s")]
     DuplicateTime {
@@ -133,7 +189,12 @@ impl DaaError {
             | DaaError::UnknownAircraft { line }
             | DaaError::NothingToRepeat { line, .. }
             | DaaError::EmptyName { line }
-            | DaaError::DuplicateTime { line, .. } => *line,
+            | DaaError::DuplicateTime { line, .. }
+            | DaaError::LongRow { line, .. }
+            | DaaError::DuplicateColumn { line, .. }
+            | DaaError::ConflictingColumns { line, .. }
+            | DaaError::OutOfRange { line, .. }
+            | DaaError::InvalidUtf8 { line, .. } => *line,
         }
     }
 }
@@ -157,5 +218,29 @@ pub enum ReadError {
         path: String,
         /// What is wrong, with its line.
         source: DaaError,
+    },
+}
+
+/// Why an encounter cannot be replayed as an ownship against intruders.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum EncounterError {
+    /// The file names one aircraft only.
+    #[error("the file has one aircraft only (`{ownship}`): a replay needs an ownship and at least one intruder")]
+    NoIntruder {
+        /// The ownship's name.
+        ownship: String,
+    },
+    /// No intruder state can be paired with any ownship state (no common
+    /// time, or none within the intruder timing's age limit).
+    #[error("no intruder has a state at any of the ownship's times ({ownship}: {first_s} s to {last_s} s){hint}")]
+    NoCommonTime {
+        /// The ownship's name.
+        ownship: String,
+        /// The ownship's first time, s.
+        first_s: f64,
+        /// The ownship's last time, s.
+        last_s: f64,
+        /// A hint at the option that would pair them, or empty.
+        hint: String,
     },
 }

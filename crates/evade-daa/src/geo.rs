@@ -83,6 +83,26 @@ pub fn great_circle_destination(start: LatLonAlt, track_rad: f64, distance_m: f6
     LatLonAlt::new(lat, wrap_pi(start.lon_rad + dlon), start.alt_m)
 }
 
+/// The position reached from `start` after `time_s` seconds at the constant
+/// velocity `velocity_enu_mps` (east, north, up at `start`): along the great
+/// circle whose initial course is the velocity's track, the ground speed times
+/// the time, and the vertical speed times the time in altitude. A negative
+/// time moves backwards along the same great circle. This is DAIDALUS's
+/// `Position.linear` for a geodetic position (`GreatCircle.linear_initial`),
+/// with which `Daidalus.addTrafficState(id, pos, vel, time)` projects a
+/// traffic state to the ownship's time.
+pub fn linear_initial(start: LatLonAlt, velocity_enu_mps: DVec3, time_s: f64) -> LatLonAlt {
+    let v = velocity_enu_mps;
+    if time_s == 0.0 || v == DVec3::ZERO {
+        return start;
+    }
+    let track = atan2(v.x, v.y);
+    let ground_speed = sqrt(v.x * v.x + v.y * v.y);
+    let mut later = great_circle_destination(start, track, ground_speed * time_s);
+    later.alt_m = start.alt_m + v.z * time_s;
+    later
+}
+
 /// `angle` wrapped into (−π, π].
 fn wrap_pi(angle: f64) -> f64 {
     use core::f64::consts::{PI, TAU};

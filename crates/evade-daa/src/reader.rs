@@ -8,11 +8,12 @@ use evade_core::DVec3;
 
 use crate::error::{DaaError, ReadError};
 use crate::geo::{EnuProjection, LatLonAlt};
+use crate::limits;
 use crate::model::{
-    time_key, Encounter, ExtraColumn, ExtraValue, Geodetic, PositionForm, State, Track,
+    time_key, AirData, Encounter, ExtraColumn, ExtraValue, Geodetic, PositionForm, State, Track,
     VelocityForm,
 };
-use crate::units::{self, parse_unit, Unit};
+use crate::units::{self, parse_unit, Dimension, Unit};
 
 /// Splits one line into fields the way `.daa` files are separated: a comma
 /// with optional white space around it, or a run of white space, separates
@@ -135,6 +136,52 @@ impl Role {
     }
 }
 
+impl Role {
+    /// The physical-sanity bounds of the column in SI, and the bound in
+    /// words (see [`crate::limits`]).
+    fn bounds(self) -> (f64, f64, &'static str) {
+        use limits::*;
+        match self {
+            Role::Name => (f64::NEG_INFINITY, f64::INFINITY, ""),
+            Role::Lat => (
+                -MAX_ABS_LATITUDE_RAD,
+                MAX_ABS_LATITUDE_RAD,
+                "a latitude is within ±90°",
+            ),
+            Role::Lon => (
+                -MAX_ABS_LONGITUDE_RAD,
+                MAX_ABS_LONGITUDE_RAD,
+                "a longitude is within ±360°",
+            ),
+            Role::Alt | Role::Sz => (
+                MIN_ALTITUDE_M,
+                MAX_ALTITUDE_M,
+                "an altitude is between -11,000 m and 1,000,000 m (the centre of the Earth is 6,367 km down)",
+            ),
+            Role::Sx | Role::Sy => (
+                -MAX_ABS_HORIZONTAL_M,
+                MAX_ABS_HORIZONTAL_M,
+                "a horizontal coordinate is within ±20,015 km (half the Earth's circumference)",
+            ),
+            Role::Vx | Role::Vy | Role::Vz | Role::Gs | Role::Vs => (
+                -MAX_ABS_SPEED_MPS,
+                MAX_ABS_SPEED_MPS,
+                "a speed is within ±10,000 m/s",
+            ),
+            Role::Trk => (
+                -MAX_ABS_ANGLE_RAD,
+                MAX_ABS_ANGLE_RAD,
+                "an angle is within ±720°",
+            ),
+            Role::Time => (
+                -MAX_ABS_TIME_S,
+                MAX_ABS_TIME_S,
+                "a time is within ±1e10 s",
+            ),
+        }
+    }
+}
+
 /// A column the reader interprets: where it is and its unit.
 #[derive(Clone, Copy, Debug)]
 struct Col {
@@ -182,15 +229,57 @@ struct Layout {
     time: Option<Col>,
     /// Indices of the columns kept as extras.
     extras: Vec<usize>,
+    /// The ownship's air velocity columns DAIDALUS reads (`heading`,
+    /// `airspeed`; kept among the extras too), with their units once the
+    /// units line is read.
+    air: Option<[Col; 2]>,
 }
 
 impl Layout {
     fn from_header(fields: &[&str], line: usize) -> Result<Self, DaaError> {
         let mut first: HashMap<Role, usize> = HashMap::new();
+        let mut names: HashMap<String, usize> = HashMap::new();
         for (i, f) in fields.iter().enumerate() {
-            if let Some(role) = Role::from_header(f) {
-                first.entry(role).or_insert(i);
+            let twice = |j: usize| DaaError::DuplicateColumn {
+                line,
+                column: fields[j].to_string(),
+                first: j + 1,
+                second: i + 1,
+            };
+            if !f.is_empty() {
+                if let Some(&j) = names.get(&f.to_ascii_lowercase()) {
+                    return Err(twice(j));
+                }
+                names.insert(f.to_ascii_lowercase(), i);
             }
+            if let Some(role) = Role::from_header(f) {
+                if let Some(&j) = first.get(&role) {
+                    return Err(twice(j));
+                }
+                first.insert(role, i);
+            }
+        }
+        let has = |roles: &[Role]| roles.iter().any(|r| first.contains_key(r));
+        let conflict = |what: &str| DaaError::ConflictingColumns {
+            line,
+            what: what.to_string(),
+        };
+        if has(&[Role::Lat, Role::Lon]) && has(&[Role::Sx, Role::Sy, Role::Sz]) {
+            return Err(conflict(
+                "geodetic positions (`lat lon alt`) and Euclidean ones (`sx sy sz`, `east north`) \
+                 are both given; keep one form",
+            ));
+        }
+        if has(&[Role::Sz]) && has(&[Role::Alt]) {
+            return Err(conflict(
+                "both `sz` and `alt` give the vertical position; keep one",
+            ));
+        }
+        if has(&[Role::Vx, Role::Vy, Role::Vz]) && has(&[Role::Trk, Role::Gs, Role::Vs]) {
+            return Err(conflict(
+                "Cartesian velocities (`vx vy vz`) and polar ones (`trk gs vs`) are both given; \
+                 keep one form",
+            ));
         }
         let missing = |what: &str| DaaError::MissingColumn {
             line,
@@ -275,6 +364,23 @@ impl Layout {
         let extras = (0..fields.len())
             .filter(|i| !used_idx.contains(i))
             .collect();
+        // DaidalusFileWalker.readExtraColumns: `heading` and `airspeed` (both)
+        // give the ownship's air velocity. Without a unit DAIDALUS's
+        // ParameterData takes a value in internal units (rad, m/s).
+        let find = |name: &str| fields.iter().position(|f| f.eq_ignore_ascii_case(name));
+        let air = match (find("heading"), find("airspeed")) {
+            (Some(h), Some(a)) => Some([
+                Col {
+                    index: h,
+                    unit: units::RADIAN,
+                },
+                Col {
+                    index: a,
+                    unit: units::METRE_PER_SECOND,
+                },
+            ]),
+            _ => None,
+        };
         Ok(Layout {
             columns: fields.iter().map(|s| s.to_string()).collect(),
             header_line: line,
@@ -287,6 +393,7 @@ impl Layout {
             vel_roles: roles,
             time,
             extras,
+            air,
         })
     }
 
@@ -311,6 +418,41 @@ impl Layout {
             .chain(self.vel.iter_mut())
             .chain(self.time.iter_mut())
             .find(|c| c.index == index)
+    }
+
+    /// Sets the unit of an air velocity column (`heading`: an angle,
+    /// `airspeed`: a speed) from the units line.
+    fn air_unit(
+        &mut self,
+        index: usize,
+        raw: &str,
+        inner: &str,
+        line: usize,
+    ) -> Result<(), DaaError> {
+        let Some(air) = self.air.as_mut() else {
+            return Ok(());
+        };
+        for (slot, expected) in air.iter_mut().zip([Dimension::Angle, Dimension::Speed]) {
+            if slot.index != index {
+                continue;
+            }
+            let unit = parse_unit(inner).ok_or_else(|| DaaError::UnknownUnit {
+                line,
+                column: self.columns[index].clone(),
+                unit: raw.to_string(),
+            })?;
+            if unit.dimension != expected {
+                return Err(DaaError::WrongUnitKind {
+                    line,
+                    column: self.columns[index].clone(),
+                    unit: raw.to_string(),
+                    found: unit.dimension,
+                    expected,
+                });
+            }
+            slot.unit = unit;
+        }
+        Ok(())
     }
 
     /// Applies a units line.
@@ -340,6 +482,7 @@ impl Layout {
             let Some(&(role, _)) = roles.iter().find(|(_, idx)| *idx == i) else {
                 if !is_unitless_word(inner) && !inner.is_empty() {
                     extra_units[i] = Some(inner.to_string());
+                    self.air_unit(i, raw, inner, line)?;
                 }
                 continue;
             };
@@ -377,6 +520,7 @@ struct Row {
     time_s: f64,
     pos: [f64; 3],
     vel_enu: DVec3,
+    air: Option<AirData>,
     extras: Vec<ExtraValue>,
 }
 
@@ -440,6 +584,13 @@ pub fn parse_daa(text: &str) -> Result<Encounter, DaaError> {
                 expected: ncols,
             });
         }
+        if raw.len() > ncols {
+            return Err(DaaError::LongRow {
+                line,
+                found: raw.len(),
+                expected: ncols,
+            });
+        }
         let mut fields: Vec<&str> = Vec::with_capacity(ncols);
         for (c, f) in raw.iter().take(ncols).enumerate() {
             if *f == "\"" {
@@ -462,7 +613,7 @@ pub fn parse_daa(text: &str) -> Result<Encounter, DaaError> {
         if name.is_empty() {
             return Err(DaaError::EmptyName { line });
         }
-        let number = |c: Col| -> Result<f64, DaaError> {
+        let number = |c: Col, (lo, hi, bound): (f64, f64, &str)| -> Result<f64, DaaError> {
             let text = fields[c.index];
             let bad = || DaaError::BadNumber {
                 line,
@@ -471,22 +622,44 @@ pub fn parse_daa(text: &str) -> Result<Encounter, DaaError> {
             };
             let v: f64 = text.parse().map_err(|_| bad())?;
             let si = c.unit.to_si(v);
-            if v.is_finite() && si.is_finite() {
-                Ok(si)
-            } else {
-                Err(bad())
+            if !(v.is_finite() && si.is_finite()) {
+                return Err(bad());
             }
+            // A relative margin so that a bound written in another unit
+            // (90 deg, 360 deg) is not refused for its rounding.
+            let margin = 1e-12 * lo.abs().max(hi.abs());
+            if si < lo - margin || si > hi + margin {
+                return Err(DaaError::OutOfRange {
+                    line,
+                    column: layout.columns[c.index].clone(),
+                    field: c.index + 1,
+                    text: text.to_string(),
+                    bound: bound.to_string(),
+                });
+            }
+            Ok(si)
         };
         let pos = [
-            number(layout.pos[0])?,
-            number(layout.pos[1])?,
-            number(layout.pos[2])?,
+            number(layout.pos[0], layout.pos_roles[0].bounds())?,
+            number(layout.pos[1], layout.pos_roles[1].bounds())?,
+            number(layout.pos[2], layout.pos_roles[2].bounds())?,
         ];
         let v = [
-            number(layout.vel[0])?,
-            number(layout.vel[1])?,
-            number(layout.vel[2])?,
+            number(layout.vel[0], layout.vel_roles[0].bounds())?,
+            number(layout.vel[1], layout.vel_roles[1].bounds())?,
+            number(layout.vel[2], layout.vel_roles[2].bounds())?,
         ];
+        // The air velocity of the row, when both fields hold a value (an
+        // empty field leaves it unknown, as DAIDALUS's columnHasValue).
+        let air = match layout.air {
+            Some([h, a]) if !fields[h.index].is_empty() && !fields[a.index].is_empty() => {
+                Some(AirData {
+                    heading_rad: number(h, Role::Trk.bounds())?,
+                    airspeed_mps: number(a, Role::Gs.bounds())?,
+                })
+            }
+            _ => None,
+        };
         let vel_enu = match layout.velocity_form {
             VelocityForm::Cartesian => DVec3::new(v[0], v[1], v[2]),
             VelocityForm::TrackGroundSpeed => DVec3::new(v[1] * sin(v[0]), v[1] * cos(v[0]), v[2]),
@@ -503,7 +676,7 @@ pub fn parse_daa(text: &str) -> Result<Encounter, DaaError> {
             }
         };
         let time_s = match layout.time {
-            Some(c) => number(c)?,
+            Some(c) => number(c, Role::Time.bounds())?,
             None => counts[aircraft] as f64,
         };
         counts[aircraft] += 1;
@@ -528,6 +701,7 @@ pub fn parse_daa(text: &str) -> Result<Encounter, DaaError> {
             time_s,
             pos,
             vel_enu,
+            air,
             extras,
         });
         prev = Some(fields);
@@ -576,9 +750,16 @@ pub fn parse_daa(text: &str) -> Result<Encounter, DaaError> {
             position_m,
             velocity_mps,
             geodetic,
+            air: row.air,
             extras: row.extras,
             line: row.line,
         });
+    }
+    // Rows may come in any order (DAIDALUS's SequenceReader keys its states
+    // by time): each aircraft's states are sorted by time, stably (no two
+    // share a time). The order in which aircraft are first named is kept.
+    for track in &mut aircraft {
+        track.states.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
     }
 
     let extra_columns = layout
@@ -608,11 +789,34 @@ pub fn read_daa_file(path: impl AsRef<Path>) -> Result<Encounter, ReadError> {
         path: shown.clone(),
         source,
     })?;
-    let text = String::from_utf8_lossy(&bytes);
-    parse_daa(&text).map_err(|source| ReadError::Parse {
+    parse_daa_bytes(&bytes).map_err(|source| ReadError::Parse {
         path: shown,
         source,
     })
+}
+
+/// Reads a `.daa` file's bytes (see [`parse_daa`]): bytes that are not UTF-8
+/// are refused with [`DaaError::InvalidUtf8`], naming the line and byte of
+/// the first bad one (never replaced silently).
+///
+/// ```
+/// use evade_daa::{parse_daa_bytes, DaaError};
+/// let bytes = b"NAME sx sy sz vx vy vz\nown 0 0 0 1 0 0\nin\xff 1 1 1 0 0 0\n";
+/// assert_eq!(parse_daa_bytes(bytes).unwrap_err(), DaaError::InvalidUtf8 { line: 3, byte: 3 });
+/// ```
+pub fn parse_daa_bytes(bytes: &[u8]) -> Result<Encounter, DaaError> {
+    match std::str::from_utf8(bytes) {
+        Ok(text) => parse_daa(text),
+        Err(e) => {
+            let good = &bytes[..e.valid_up_to()];
+            let line = good.iter().filter(|&&b| b == b'\n').count() + 1;
+            let start = good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+            Err(DaaError::InvalidUtf8 {
+                line,
+                byte: good.len() - start + 1,
+            })
+        }
+    }
 }
 
 impl core::str::FromStr for Encounter {

@@ -3,7 +3,9 @@
 //! beside DAIDALUS-comparable quantities) and closed loop (the ownship flies
 //! the law while the intruders follow their recorded tracks).
 
-use crate::model::{Encounter, PairMetrics, Track};
+use crate::consistency::VelocityFit;
+use crate::model::{Encounter, LocalState, PairMetrics, StepOptions, Track, Wind};
+use evade_core::math::angle_between;
 use evade_core::{assess, command, Assessment, Command, DVec3, Law, LawOptions};
 use evade_sim::guidance::{Guidance, RecordedTrack, Route, WhenIdle};
 use evade_sim::methods::{
@@ -34,6 +36,17 @@ pub struct ReplayOptions {
     /// ORCA, VO and the potential field with their aircraft-scale
     /// parameters: 60 s horizons, influence radius 4R).
     pub method: MethodChoice,
+    /// Closed loop only: the largest acceleration of the ownship's
+    /// manoeuvres and recovery, m/s² (`f64::INFINITY`: unlimited, the
+    /// default).
+    pub max_acceleration_mps2: f64,
+    /// Closed loop only: fly against the recording's positions with
+    /// velocities consistent with them (a local fit of ±2 s,
+    /// [`crate::consistency::VelocityFit`]) instead of the recorded velocity
+    /// columns, which some recordings quantise or update only once a second
+    /// (MIT LL's tables disagree with their positions by up to 3.8°).
+    /// Default true.
+    pub position_consistent: bool,
 }
 
 impl Default for ReplayOptions {
@@ -42,11 +55,16 @@ impl Default for ReplayOptions {
         Self {
             protected_radius_m: 1219.2,
             law: LawOptions::with_gain(1.0, 0.0),
-            recovery_time_s: Some(5.0),
+            recovery_time_s: Some(30.0),
             method: MethodChoice::Cts,
+            max_acceleration_mps2: f64::INFINITY,
+            position_consistent: true,
         }
     }
 }
+
+/// Standard gravity, m/s².
+pub const G_MPS2: f64 = 9.806_65;
 
 impl ReplayOptions {
     /// Radius of each body for protected radius R.
@@ -77,28 +95,55 @@ pub struct ReplayRow {
     pub assessment: Assessment,
     /// The command our law would give the ownship against this intruder.
     pub command: Command,
+    /// The ownship in the step's local frame: position, air velocity (what
+    /// DAIDALUS and the model use) and ground velocity.
+    pub ownship_state: LocalState,
+    /// The intruder in the same frame.
+    pub intruder_state: LocalState,
+    /// The wind applied at this step.
+    pub wind: Wind,
 }
 
-/// The open-loop replay of every step and intruder of `encounter`.
+/// The open-loop replay of every step and intruder of `encounter`, with the
+/// default [`StepOptions`] (the file's wind, intruder states up to 10 s old
+/// extrapolated).
 pub fn replay(encounter: &Encounter, options: &ReplayOptions) -> Vec<ReplayRow> {
+    replay_with(encounter, options, &StepOptions::default())
+}
+
+/// The open-loop replay of every step and intruder of `encounter`, the steps
+/// built with `steps` ([`Encounter::steps_with`]): with wind, the model sees
+/// the air velocities DAIDALUS computes with (their difference is the
+/// relative velocity over the ground up to the projection).
+pub fn replay_with(
+    encounter: &Encounter,
+    options: &ReplayOptions,
+    steps: &StepOptions,
+) -> Vec<ReplayRow> {
     let r = options.body_radius();
     let law = options.law();
     encounter
-        .daidalus_rows()
+        .daidalus_rows_with(steps)
         .into_iter()
-        .zip(encounter.steps().iter().flat_map(|s| {
+        .zip(encounter.steps_with(steps).iter().flat_map(|s| {
             s.intruders
                 .iter()
-                .map(move |i| (s.ownship.to_body(r), i.to_body(r)))
+                .map(move |i| (s.ownship, *i, s.wind))
                 .collect::<Vec<_>>()
         }))
-        .map(|(row, (own, intruder))| ReplayRow {
-            assessment: assess(&own, &intruder, 0.0),
-            command: command(&own, &intruder, &law),
-            time_s: row.time_s,
-            ownship: row.ownship,
-            intruder: row.intruder,
-            metrics: row.metrics,
+        .map(|(row, (own_state, intruder_state, wind))| {
+            let (own, intruder) = (own_state.to_body(r), intruder_state.to_body(r));
+            ReplayRow {
+                assessment: assess(&own, &intruder, 0.0),
+                command: command(&own, &intruder, &law),
+                ownship_state: own_state,
+                intruder_state,
+                wind,
+                time_s: row.time_s,
+                ownship: row.ownship,
+                intruder: row.intruder,
+                metrics: row.metrics,
+            }
         })
         .collect()
 }
@@ -165,6 +210,40 @@ pub struct ClosedLoop {
     pub deflection_deg: f64,
     /// First time the ownship's method acted, s.
     pub activation_time_s: Option<f64>,
+    /// The flight measured against the reference (the recording), not the
+    /// recording's own turns.
+    pub deviation: Deviation,
+}
+
+/// How far the flown ownship departed from its reference (its recording,
+/// with position-consistent velocities) over a closed loop.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Deviation {
+    /// Largest horizontal distance across the reference track, m.
+    pub max_lateral_m: f64,
+    /// Largest vertical distance from the reference, m.
+    pub max_vertical_m: f64,
+    /// Largest angle between the flown and the reference horizontal
+    /// velocity, deg.
+    pub max_heading_deg: f64,
+    /// Largest difference of speed from the reference, m/s.
+    pub max_speed_mps: f64,
+    /// Path flown less the reference's path, over the same time, m.
+    pub extra_path_m: f64,
+    /// Time the ownship is behind its reference at the end (the along-track
+    /// distance over the reference speed), s.
+    pub extra_time_s: f64,
+    /// Heading difference at the end, deg.
+    pub final_heading_deg: f64,
+    /// Distance from the reference track at the end, m.
+    pub final_offset_m: f64,
+    /// Largest acceleration flown after the method first acted, m/s².
+    pub max_acceleration_mps2: f64,
+    /// Last time the method acted, s.
+    pub last_action_s: Option<f64>,
+    /// Time from the last action until the heading stays within 2° of the
+    /// reference to the end, s; `None` when it never does.
+    pub heading_settled_after_s: Option<f64>,
 }
 
 /// Why a closed-loop replay cannot be flown.
@@ -199,8 +278,8 @@ pub enum ClosedLoopError {
     },
 }
 
-/// Largest number of closed-loop steps accepted (about a minute of work).
-pub const MAX_CLOSED_LOOP_STEPS: f64 = 5.0e7;
+/// Largest number of closed-loop steps accepted (seconds of work).
+pub const MAX_CLOSED_LOOP_STEPS: f64 = 1.0e7;
 
 /// Records the closed-loop samples at the recorded ownship times.
 struct Sampler<'a> {
@@ -212,7 +291,14 @@ struct Sampler<'a> {
     min_sep: f64,
     rec_min: f64,
     activation: Option<f64>,
+    deviation: Deviation,
+    last_t: Option<f64>,
+    /// Since when the heading has been within 2° (after the last action).
+    within_since: Option<f64>,
 }
+
+/// Heading tolerance of a settled recovery, deg.
+const SETTLED_HEADING_DEG: f64 = 2.0;
 
 impl Sampler<'_> {
     fn distance(&self, t: f64, p: DVec3) -> f64 {
@@ -223,6 +309,55 @@ impl Sampler<'_> {
             .fold(f64::INFINITY, f64::min)
     }
 
+    fn deviate(&mut self, e: &Engine<Method>, t: f64, p: DVec3, v: DVec3) {
+        let (q, w, _) = self.own.at(t);
+        let horizontal = |x: DVec3| DVec3::new(x.x, x.y, 0.0);
+        let d = p - q;
+        let wh = horizontal(w);
+        let across = match wh.try_normalize() {
+            Some(u) => horizontal(d) - u * horizontal(d).dot(u),
+            None => horizontal(d),
+        };
+        let heading = match (horizontal(v).try_normalize(), wh.try_normalize()) {
+            (Some(a), Some(b)) => angle_between(a, b).to_degrees(),
+            _ => 0.0,
+        };
+        let dev = &mut self.deviation;
+        dev.max_lateral_m = dev.max_lateral_m.max(across.length());
+        dev.max_vertical_m = dev.max_vertical_m.max(d.z.abs());
+        dev.max_heading_deg = dev.max_heading_deg.max(heading);
+        dev.max_speed_mps = dev.max_speed_mps.max((v.length() - w.length()).abs());
+        if let Some(t0) = self.last_t {
+            dev.extra_path_m += (v.length() - w.length()) * (t - t0);
+        }
+        self.last_t = Some(t);
+        dev.final_heading_deg = heading;
+        dev.final_offset_m = (across + DVec3::new(0.0, 0.0, d.z)).length();
+        dev.extra_time_s = match w.try_normalize() {
+            Some(u) if w.length() > 0.0 => -d.dot(u) / w.length(),
+            _ => 0.0,
+        };
+        if self.activation.is_some() {
+            dev.max_acceleration_mps2 = dev
+                .max_acceleration_mps2
+                .max(e.flown()[0].acceleration.length());
+        }
+        if e.decisions()[0].active {
+            dev.last_action_s = Some(t);
+            self.within_since = None;
+        } else if self.activation.is_some() {
+            if heading <= SETTLED_HEADING_DEG {
+                self.within_since.get_or_insert(t);
+            } else {
+                self.within_since = None;
+            }
+        }
+        dev.heading_settled_after_s = match (dev.last_action_s, self.within_since) {
+            (Some(a), Some(w)) => Some((w - a).max(0.0)),
+            _ => None,
+        };
+    }
+
     fn observe(&mut self, e: &Engine<Method>, last: bool) {
         let t = e.time();
         let own = e.bodies()[0];
@@ -230,6 +365,7 @@ impl Sampler<'_> {
         if e.decisions()[0].active && self.activation.is_none() {
             self.activation = Some(t);
         }
+        self.deviate(e, t, own.position, own.velocity);
         let d = self.distance(t, own.position);
         self.min_sep = self.min_sep.min(d);
         let recorded = self.own.at(t).0;
@@ -276,6 +412,13 @@ pub fn closed_loop(
     if !(dt_s > 0.0 && dt_s.is_finite()) {
         return Err(ClosedLoopError::BadStep(dt_s));
     }
+    let consistent;
+    let encounter = if options.position_consistent {
+        consistent = encounter.with_position_consistent_velocities(&VelocityFit::default());
+        &consistent
+    } else {
+        encounter
+    };
     let own_track = encounter.ownship().ok_or(ClosedLoopError::NoOwnship)?;
     let own = recorded_track(own_track)
         .ok_or_else(|| ClosedLoopError::BadTrack(own_track.name.clone()))?;
@@ -305,7 +448,12 @@ pub fn closed_loop(
     }
     let radius = options.body_radius();
     let r_protected = options.protected_radius_m;
-    let tracking = options.recovery_time_s.filter(|t| *t > 0.0).unwrap_or(1.0);
+    // A critically damped return settles (to a few per cent) in about six
+    // time constants: within the recovery time.
+    let tracking = options
+        .recovery_time_s
+        .filter(|t| *t > 0.0)
+        .map_or(1.0, |t| t / 6.0);
     let controller = match options.method {
         MethodChoice::Cts => match Law::new(options.law()) {
             Ok(l) => Method::Law(LawController::new(l)),
@@ -348,12 +496,19 @@ pub fn closed_loop(
         guidance: Guidance {
             route: Route::Recording(own.clone()),
             when_idle: if options.recovery_time_s.is_some_and(|t| t > 0.0) {
-                WhenIdle::Track
+                WhenIdle::Rejoin
             } else {
                 WhenIdle::Hold
             },
             manoeuvre: None,
         },
+        limits: options
+            .max_acceleration_mps2
+            .is_finite()
+            .then_some(evade_sim::VehicleLimits {
+                max_acceleration: options.max_acceleration_mps2,
+                ..evade_sim::VehicleLimits::UNLIMITED
+            }),
         tracking_time: tracking,
         ..VehicleSetup::new(&own_track.name, radius, p0, v0, controller)
     }];
@@ -390,6 +545,9 @@ pub fn closed_loop(
         min_sep: f64::INFINITY,
         rec_min: f64::INFINITY,
         activation: None,
+        deviation: Deviation::default(),
+        last_t: None,
+        within_since: None,
     };
     let total = steps as u64;
     while engine.steps() < total {
@@ -403,6 +561,7 @@ pub fn closed_loop(
         min_separation_m: sampler.min_sep,
         recorded_min_separation_m: sampler.rec_min,
         activation_time_s: sampler.activation,
+        deviation: sampler.deviation,
     })
 }
 

@@ -21,6 +21,24 @@ fn name_is_writable(name: &str) -> bool {
         && !name.chars().any(|c| c == ',' || c.is_whitespace())
 }
 
+/// The first quantity of `s` outside the reader's bounds
+/// ([`crate::limits`]), if any.
+fn out_of_range(s: &crate::model::State) -> Option<&'static str> {
+    use crate::limits::*;
+    let (p, v) = (s.position_m, s.velocity_mps);
+    if p.x.abs() > MAX_ABS_HORIZONTAL_M || p.y.abs() > MAX_ABS_HORIZONTAL_M {
+        Some("a horizontal position")
+    } else if !(MIN_ALTITUDE_M..=MAX_ALTITUDE_M).contains(&p.z) {
+        Some("an altitude")
+    } else if v.abs().max_element() > MAX_ABS_SPEED_MPS {
+        Some("a velocity")
+    } else if s.time_s.abs() > MAX_ABS_TIME_S {
+        Some("a time")
+    } else {
+        None
+    }
+}
+
 /// Writes `tracks` as a `.daa` file: columns `NAME sx sy sz vx vy vz time`
 /// with the units line `[none] [m] [m] [m] [m/s] [m/s] [m/s] [s]`, from each
 /// state's world-frame [`position_m`](crate::State::position_m),
@@ -37,7 +55,9 @@ fn name_is_writable(name: &str) -> bool {
 ///
 /// Fails with [`io::ErrorKind::InvalidInput`] (before writing anything) when
 /// a name would not read back as one field (empty, `"`, starting with `#` or
-/// `[`, or containing a comma or white space) or when a number is not finite.
+/// `[`, or containing a comma or white space), when a number is not finite,
+/// or when it is outside the reader's physical-sanity bounds
+/// ([`crate::limits`]).
 pub fn write_daa<W: Write>(tracks: &[Track], mut out: W) -> io::Result<()> {
     let mut rows: Vec<(usize, usize)> = Vec::new();
     for (k, t) in tracks.iter().enumerate() {
@@ -56,6 +76,12 @@ pub fn write_daa<W: Write>(tracks: &[Track], mut out: W) -> io::Result<()> {
             if !finite {
                 return Err(invalid(format!(
                     "aircraft {:?} state {j} has a non-finite number",
+                    t.name
+                )));
+            }
+            if let Some(what) = out_of_range(s) {
+                return Err(invalid(format!(
+                    "aircraft {:?} state {j}: {what} is out of range (the reader would refuse it)",
                     t.name
                 )));
             }

@@ -149,3 +149,23 @@ fn h1_first_step_by_the_numbers() {
     assert!((nmi.from_si(r.metrics.horizontal_separation_m) - 44.5547963).abs() < 1e-7);
     assert!((kn.from_si(r.metrics.horizontal_closure_rate_mps) - 799.951467).abs() < 1e-6);
 }
+
+/// Issue 13: the wind and intruder-timing options leave a file without wind
+/// columns, whose aircraft share every time, exactly as it was (so the
+/// agreement above holds for every option).
+#[test]
+fn h1_is_unchanged_by_the_wind_and_timing_options() {
+    use evade_daa::{IntruderTiming, StepOptions, WindSetting};
+    let text = common::data_text("daidalus/H1.daa");
+    let e = parse_daa(&text).unwrap();
+    let base = ours();
+    for wind in [WindSetting::FromFile, WindSetting::Calm] {
+        for intruder_timing in [IntruderTiming::Exact, IntruderTiming::default()] {
+            let o = StepOptions {
+                wind,
+                intruder_timing,
+            };
+            assert_eq!(e.daidalus_rows_with(&o), base, "{o:?}");
+        }
+    }
+}

@@ -143,11 +143,28 @@ proptest! {
     }
 }
 
+/// Issue 11, finding 2: finite but absurd values are refused, naming the
+/// line, field and column, instead of becoming infinite rows.
 #[test]
-fn extreme_but_finite_geodetic_values_do_not_panic() {
+fn extreme_but_finite_geodetic_values_are_refused_not_propagated() {
     let text = "NAME lat lon alt trk gs vs\n[none] [rad] [rad] [m] [rad] [m/s] [m/s]\n\
                 a 1e300 -1e300 1e300 1e300 1e300 1e300\n\
                 b 1.5707963267948966 3.14159 0 0 1e-300 0\n";
+    match parse_daa(text) {
+        Err(evade_daa::DaaError::OutOfRange {
+            line: 3,
+            field: 2,
+            ref column,
+            ..
+        }) if column == "lat" => {}
+        other => panic!("{other:?}"),
+    }
+    // The largest values inside the bounds still make finite rows.
+    let text = "NAME lat lon alt trk gs vs\n[none] [deg] [deg] [m] [deg] [m/s] [m/s]\n\
+                a 90 360 1000000 720 10000 10000\n\
+                b -90 -360 -11000 -720 -10000 -10000\n";
     let e = parse_daa(text).unwrap();
-    let _ = e.daidalus_rows();
+    for r in e.daidalus_rows() {
+        assert!(r.metrics.relative_position_m.is_finite(), "{r:?}");
+    }
 }

@@ -4,7 +4,7 @@ mod common;
 
 use evade_core::DVec3;
 use evade_daa::units::{FOOT_M, NAUTICAL_MILE_M};
-use evade_daa::{parse_daa, split_fields, Encounter, ExtraValue, PositionForm, VelocityForm};
+use evade_daa::{parse_daa, split_fields, Encounter, ExtraValue, PositionForm};
 
 const KNOT: f64 = NAUTICAL_MILE_M / 3600.0;
 const FPM: f64 = FOOT_M / 60.0;
@@ -112,17 +112,11 @@ fn east_north_alt_and_form_precedence() {
     assert!(!e.has_time);
     assert_eq!(s.time_s, 0.0);
 
-    // Both position forms and both velocity forms: geodetic and vx vy vz
-    // are used; the others are kept as extras.
-    let e = parse("NAME sx sy sz lat lon alt trk gs vs vx vy vz\nA 9 9 9 0 0 0 9 9 9 1 0 0\n");
-    assert_eq!(e.position_form, PositionForm::Geodetic);
-    assert_eq!(e.velocity_form, VelocityForm::Cartesian);
-    let extras: Vec<&str> = e.extra_columns.iter().map(|c| c.name.as_str()).collect();
-    assert_eq!(extras, ["sx", "sy", "sz", "trk", "gs", "vs"]);
-    // `east north sz`, and a Euclidean file with both sz and alt uses sz.
-    let e = parse("NAME east north sz alt vx vy vz\nA 0 0 1 2 0 0 0\n");
-    assert_eq!(e.aircraft[0].states[0].position_m.z, FOOT_M);
-    assert_eq!(e.extra_columns[0].name, "alt");
+    // Both position forms, both velocity forms, or both `sz` and `alt` are
+    // refused (issue 11, finding 5); see tests/errors.rs.
+    assert!(parse_daa("NAME sx sy sz lat lon alt vx vy vz\nA 9 9 9 0 0 0 1 0 0\n").is_err());
+    assert!(parse_daa("NAME sx sy sz trk gs vs vx vy vz\nA 9 9 9 9 9 9 1 0 0\n").is_err());
+    assert!(parse_daa("NAME east north sz alt vx vy vz\nA 0 0 1 2 0 0 0\n").is_err());
 }
 
 #[test]

@@ -126,13 +126,37 @@ fn unwritable_tracks_are_refused() {
     assert!(to_daa_string(&t).is_err());
 }
 
+/// A state the reader would refuse as out of range (issue 11, finding 2) is
+/// not written either: what is written always reads back.
+#[test]
+fn out_of_range_states_are_not_written() {
+    for (p, v, t) in [
+        (DVec3::new(1e200, 0.0, 0.0), DVec3::ZERO, 0.0),
+        (DVec3::new(0.0, 0.0, -7e6), DVec3::ZERO, 0.0),
+        (DVec3::ZERO, DVec3::new(0.0, 1e155, 0.0), 0.0),
+        (DVec3::ZERO, DVec3::ZERO, 1e300),
+    ] {
+        let tracks = [Track {
+            name: "A".into(),
+            states: vec![State::new(t, p, v)],
+        }];
+        let e = to_daa_string(&tracks).unwrap_err();
+        assert!(e.to_string().contains("out of range"), "{e}");
+    }
+}
+
+/// Finite numbers inside every bound of `evade_daa::limits` (a speed
+/// component within ±10 km/s, an altitude within −11 km … 1,000 km), with
+/// their full precision.
 fn finite() -> impl Strategy<Value = f64> {
     prop_oneof![
-        -1e7..1e7f64,
+        -1e4..1e4f64,
         -1.0..1.0f64,
         Just(0.0),
         Just(-0.0),
-        any::<f64>().prop_filter("finite", |x| x.is_finite()),
+        Just(1e4),
+        Just(-1e4),
+        any::<f64>().prop_filter("within the reader's bounds", |x| x.abs() <= 1e4),
     ]
 }
 

@@ -695,6 +695,21 @@ impl<C: Controller> Engine<C> {
             Demand::Idle => match v.guidance.when_idle {
                 WhenIdle::Hold => None,
                 WhenIdle::Track => Some(track(v.guidance.route.preferred(t, state.position).0)),
+                WhenIdle::Rejoin => {
+                    let (w, ff) = v.guidance.route.preferred(t, state.position);
+                    match v.guidance.route.reference_position(t) {
+                        Some(p_ref) => {
+                            let tau = v.tracking_time;
+                            let e = p_ref - state.position;
+                            let along = match w.try_normalize() {
+                                Some(u) => u * e.dot(u),
+                                None => DVec3::ZERO,
+                            };
+                            Some(ff + (w - vel) * (2.0 / tau) + (e - along) / (tau * tau))
+                        }
+                        None => Some(track(w)),
+                    }
+                }
             },
             Demand::Acceleration(a) => Some(a),
             Demand::Velocity(w) => Some(track(w)),
@@ -1161,7 +1176,9 @@ impl<C: Controller> Engine<C> {
         let new_v = match d.demand {
             Demand::Idle => match veh.guidance.when_idle {
                 WhenIdle::Hold => v,
-                WhenIdle::Track => track(veh.guidance.route.preferred(t, own.position).0),
+                WhenIdle::Track | WhenIdle::Rejoin => {
+                    track(veh.guidance.route.preferred(t, own.position).0)
+                }
             },
             Demand::Acceleration(a) => v + cap(finite_or_zero(a), a_max) * dt,
             Demand::Velocity(w) => track(finite_or_zero(w)),

@@ -107,6 +107,14 @@ pub enum Route {
 }
 
 impl Route {
+    /// The reference position at `t` (the recording's), if the route has one.
+    pub fn reference_position(&self, t: f64) -> Option<DVec3> {
+        match self {
+            Route::Recording(track) => Some(track.at(t).0),
+            _ => None,
+        }
+    }
+
     /// The preferred velocity at `t` from `position`, and the feed-forward
     /// acceleration (the recording's; zero otherwise).
     pub fn preferred(&self, t: f64, position: DVec3) -> (DVec3, DVec3) {
@@ -145,6 +153,13 @@ pub enum WhenIdle {
     /// Track the route's preferred velocity with the vehicle's tracking time
     /// constant (tracking – avoidance – tracking).
     Track,
+    /// Track the route's velocity and rejoin its path: a critically damped
+    /// return, a = a_ref + (2/τ)·(v_ref − v) + e⊥/τ², with e⊥ the part of the
+    /// position error p_ref − p across the reference velocity (the path is
+    /// rejoined, the lost along-track time is not made up) and τ the
+    /// vehicle's tracking time. For a route that is a recording; on other
+    /// routes it is [`WhenIdle::Track`].
+    Rejoin,
 }
 
 /// A scripted manoeuvre: from `start`, a turn at `turn_rate` about the
