@@ -5,7 +5,7 @@
 //! a file sets only what it changes. Unknown fields are rejected, and every
 //! error names the field and the line.
 
-pub use evade_sim::methods::{OrcaSettings, PotentialFieldSettings, VoSettings};
+pub use evade_sim::methods::{CbfSettings, OrcaSettings, PotentialFieldSettings, VoSettings};
 use evade_sim::{Preset, VehicleLimits};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -48,10 +48,15 @@ pub enum Method {
     /// No avoidance: both vehicles fly their encounter unchanged (the
     /// unequipped reference of the risk ratio).
     None,
-    /// The kinematic collision-threat law (MODEL §6), non-cooperative: the
-    /// ownship evades, the intruder flies its encounter.
+    /// The kinematic collision-threat law in its robust profile (MODEL §9:
+    /// margin from the track and the delay, time-based activation,
+    /// limit-aware plane, hysteresis), non-cooperative: the ownship evades,
+    /// the intruder flies its encounter.
     Cts,
-    /// The same law, cooperative: both vehicles evade with equal gains.
+    /// The paper's profile of the law (MODEL §6: the sphere of radius R,
+    /// the evasion zone, the unique plane), non-cooperative.
+    CtsPaper,
+    /// The robust law, cooperative: both vehicles evade with equal gains.
     CtsCoop,
     /// ORCA (optimal reciprocal collision avoidance) of the `dodgy_3d` crate,
     /// the ownship taking the whole responsibility.
@@ -62,17 +67,21 @@ pub enum Method {
     /// A repulsive potential within an influence radius plus attraction to the
     /// original velocity.
     PotentialField,
+    /// A control-barrier-function safety filter (`evade_sim::methods::Cbf`).
+    Cbf,
 }
 
 impl Method {
     /// Every method, in output order.
-    pub const ALL: [Method; 6] = [
+    pub const ALL: [Method; 8] = [
         Method::None,
         Method::Cts,
+        Method::CtsPaper,
         Method::CtsCoop,
         Method::Orca,
         Method::Vo,
         Method::PotentialField,
+        Method::Cbf,
     ];
 
     /// The method's name in outputs.
@@ -80,10 +89,12 @@ impl Method {
         match self {
             Method::None => "none",
             Method::Cts => "cts",
+            Method::CtsPaper => "cts-paper",
             Method::CtsCoop => "cts-coop",
             Method::Orca => "orca",
             Method::Vo => "vo",
             Method::PotentialField => "potential-field",
+            Method::Cbf => "cbf",
         }
     }
 
@@ -427,22 +438,86 @@ impl Default for RecordedSettings {
     }
 }
 
-/// Parameters of the kinematic law (`cts`, `cts-coop`).
+/// Parameters of the kinematic law (`cts`, `cts-paper`, `cts-coop`); the
+/// fields after `zone_radius` are the robust profile's pieces (MODEL §9,
+/// `evade_core::robust`), used by `cts` and `cts-coop`.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CtsSettings {
     /// Gain k_CA of each evading vehicle \[32\].
     pub gain: f64,
     /// Evasion-zone radius D_zone, m; 0 means the model's default 2R. Capped at
-    /// the sensor's range.
+    /// the sensor's range. With time-based activation, the largest distance
+    /// at which the law acts.
     pub zone_radius: f64,
+    /// Confidence multiple of the track's uncertainty of the miss in the
+    /// margin; 0 turns the term off. Default 2.
+    pub margin_sigmas: f64,
+    /// Add the drift of the geometry during the sensing delay to the margin.
+    /// Default true.
+    pub delay_margin: bool,
+    /// Fixed part of the margin, m. Default 0.
+    pub margin_floor: f64,
+    /// Largest margin as a multiple of R (> 0). Default 1.
+    pub margin_max_fraction: f64,
+    /// Turn in another plane containing v when the limits would remove the
+    /// paper's. Default true.
+    pub limit_aware_plane: bool,
+    /// Start when the time needed approaches the time left instead of at
+    /// the zone. Default true.
+    pub time_activation: bool,
+    /// Safety factor of the time-based activation (≥ 1). Default 2.
+    pub activation_factor: f64,
+    /// Hysteresis h: engaged, the law aims at (R + m)·(1 + h); 0 turns it
+    /// off. Default 0.1.
+    pub hysteresis: f64,
 }
 
 impl Default for CtsSettings {
     fn default() -> Self {
+        let r = evade_core::RobustOptions::new(evade_core::LawOptions::default());
         Self {
             gain: 2.0,
             zone_radius: 150.0,
+            margin_sigmas: r.margin.sigmas,
+            delay_margin: r.margin.delay,
+            margin_floor: r.margin.floor,
+            margin_max_fraction: r.margin.max_fraction,
+            limit_aware_plane: true,
+            time_activation: true,
+            activation_factor: 2.0,
+            hysteresis: r.hysteresis,
+        }
+    }
+}
+
+impl CtsSettings {
+    /// The robust options around the paper's `law`, with sensing delay
+    /// `delay_s`.
+    pub fn robust(&self, law: evade_core::LawOptions, delay_s: f64) -> evade_core::RobustOptions {
+        use evade_core::{Activation, MarginOptions, PlaneChoice, RobustOptions};
+        RobustOptions {
+            law,
+            margin: MarginOptions {
+                sigmas: self.margin_sigmas,
+                delay: self.delay_margin,
+                floor: self.margin_floor,
+                max_fraction: self.margin_max_fraction,
+            },
+            plane: if self.limit_aware_plane {
+                PlaneChoice::LimitAware { candidates: 12 }
+            } else {
+                PlaneChoice::Unique
+            },
+            activation: if self.time_activation {
+                Activation::Time {
+                    factor: self.activation_factor,
+                }
+            } else {
+                Activation::Zone
+            },
+            hysteresis: self.hysteresis,
+            delay_s,
         }
     }
 }
@@ -480,6 +555,8 @@ pub struct Campaign {
     pub vo: VoSettings,
     /// The potential field.
     pub potential_field: PotentialFieldSettings,
+    /// The control-barrier-function filter.
+    pub cbf: CbfSettings,
 }
 
 impl Default for Campaign {
@@ -499,6 +576,7 @@ impl Default for Campaign {
             orca: OrcaSettings::default(),
             vo: VoSettings::default(),
             potential_field: PotentialFieldSettings::default(),
+            cbf: CbfSettings::default(),
         }
     }
 }
@@ -743,6 +821,19 @@ impl Campaign {
         }
         non_negative("cts.gain", self.cts.gain)?;
         non_negative("cts.zone_radius", self.cts.zone_radius)?;
+        non_negative("cts.margin_sigmas", self.cts.margin_sigmas)?;
+        non_negative("cts.margin_floor", self.cts.margin_floor)?;
+        non_negative("cts.hysteresis", self.cts.hysteresis)?;
+        positive("cts.margin_max_fraction", self.cts.margin_max_fraction)?;
+        if !(self.cts.activation_factor >= 1.0 && self.cts.activation_factor.is_finite()) {
+            return Err(invalid(
+                "cts.activation_factor",
+                format!("must be a finite number ≥ 1, found {}", self.cts.activation_factor),
+            ));
+        }
+        positive("cbf.gamma", self.cbf.gamma)?;
+        non_negative("cbf.radius_margin", self.cbf.radius_margin)?;
+        positive("cbf.unlimited_acceleration", self.cbf.unlimited_acceleration)?;
         positive("orca.time_horizon", self.orca.time_horizon)?;
         non_negative("orca.radius_margin", self.orca.radius_margin)?;
         positive("vo.time_horizon", self.vo.time_horizon)?;

@@ -10,7 +10,10 @@ use crate::encounter::Encounter;
 use crate::recorded::RecordedEncounter;
 use evade_core::{Actuation, DVec3, EvasionZone, Law, LawOptions};
 use evade_sim::guidance::{Guidance, RecordedTrack, Route, WhenIdle};
-use evade_sim::methods::{LawController, Orca, PotentialField, VelocityObstacle};
+use evade_sim::methods::{
+    Cbf, LawController, Orca, PotentialField, RobustController, VelocityObstacle,
+};
+use evade_core::RobustLaw;
 use evade_sim::rng::{encounter_seed, mix64};
 use evade_sim::{
     Engine, EngineConfig, Integrator, SensorSpec, Timing, VehicleLimits, VehicleSetup,
@@ -164,9 +167,26 @@ impl Flyer {
             // Campaign validation refuses such options; fly nothing.
             Err(_) => evade_sim::Method::None,
         };
+        let robust = || {
+            // The delay between a measurement and the command acting on it:
+            // the sensor's latency plus its period (the age of the newest
+            // measurement); the campaign's law acts at every stage.
+            let delay = self.spec.latency_s + self.spec.period_s;
+            match RobustLaw::new(c.cts.robust(self.law, delay)) {
+                Ok(l) => evade_sim::Method::Robust(RobustController::new(l)),
+                Err(_) => evade_sim::Method::None,
+            }
+        };
         match method {
             Method::None => evade_sim::Method::None,
-            Method::Cts | Method::CtsCoop => law(),
+            Method::Cts | Method::CtsCoop => robust(),
+            Method::CtsPaper => law(),
+            Method::Cbf => evade_sim::Method::Cbf(Cbf {
+                gamma: c.cbf.gamma,
+                clearance: self.clearance,
+                radius_margin: c.cbf.radius_margin,
+                unlimited_acceleration: c.cbf.unlimited_acceleration,
+            }),
             Method::Orca => evade_sim::Method::Orca(Orca {
                 time_horizon: c.orca.time_horizon,
                 neighbour_distance: f64::INFINITY,

@@ -374,6 +374,9 @@ pub enum IdleReason {
     NoThreat,
     /// This vehicle's gain is zero: it does not evade.
     ZeroGain,
+    /// A threat, but not yet: the robust profile's time-based activation
+    /// ([`crate::robust::Activation::Time`]) says there is time left.
+    NotYet,
 }
 
 /// What the command is, and which of its fields can be trusted (all are finite
@@ -557,7 +560,7 @@ pub fn regularised_threat_state(threat: &Screen, pole_margin: Real) -> Real {
 /// The acceleration realising rate `rate` about `plane.axis` with `mode`
 /// \[30\]\[34\]\[35\]; the flag says whether speed-preserving actuation was limited.
 #[inline(always)]
-fn actuate(
+pub(crate) fn actuate(
     own_velocity: DVec3,
     relative_velocity: DVec3,
     plane: &EvasionPlane,

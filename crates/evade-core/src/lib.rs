@@ -13,6 +13,7 @@ pub mod law;
 pub mod math;
 pub mod plane;
 pub mod priority;
+pub mod robust;
 pub mod threat;
 
 pub use cpa::{closest_approach, horizontal_closest_approach, ClosestApproach};
@@ -24,6 +25,10 @@ pub use law::{
 pub use math::DVec3;
 pub use plane::{evasion_plane, DegenerateTurn, EvasionPlane, PlaneKind};
 pub use priority::{select_priority, Priority};
+pub use robust::{
+    Activation, Capability, Covariance, MarginOptions, Memory, PlaneChoice, RobustCommand, RobustLaw,
+    RobustOptions,
+};
 pub use threat::{
     assess, screen, screen_pair, screen_relative, Assessment, InvalidInput, Screen, ThreatStatus,
 };

@@ -6,7 +6,11 @@
 //! front ends fly (scenario files, campaigns, replays, swarms).
 
 use crate::control::{Controller, Decision, Demand, Perceived, Quiet, View};
-use evade_core::{screen, Body, DVec3, EvasionZone, Law, LawOptions, Screen};
+use crate::vehicle::VehicleLimits;
+use evade_core::{
+    screen, Body, Capability, Covariance, DVec3, EvasionZone, Law, LawOptions, Memory, RobustCommand,
+    RobustLaw, Screen,
+};
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
 
@@ -35,6 +39,31 @@ impl Default for OrcaSettings {
         Self {
             time_horizon: 10.0,
             radius_margin: 0.05,
+        }
+    }
+}
+
+/// Parameters of the control-barrier-function safety filter in files
+/// (`[cbf]`); see [`Cbf`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CbfSettings {
+    /// Gain γ of the linear class-K function α(h) = γ·h, 1/s. Default 1.
+    pub gamma: f64,
+    /// The protected radius is inflated by this fraction (as ORCA's and
+    /// VO's). Default 0.05.
+    pub radius_margin: f64,
+    /// Braking acceleration the barrier assumes, m/s², when the vehicle
+    /// has no acceleration limit. Default 5.
+    pub unlimited_acceleration: f64,
+}
+
+impl Default for CbfSettings {
+    fn default() -> Self {
+        Self {
+            gamma: 1.0,
+            radius_margin: 0.05,
+            unlimited_acceleration: 5.0,
         }
     }
 }
@@ -200,6 +229,137 @@ impl Controller for LawController {
         } else {
             Quiet::UntilPerceptionChanges
         }
+    }
+}
+
+// ----------------------------------------------------------- robust law
+
+/// The robust profile of the law on one vehicle (MODEL §9,
+/// [`evade_core::robust`]): margin from the track's uncertainty and the
+/// delay, time-based activation and limit-aware plane under the vehicle's
+/// limits, hysteresis. Responds to the intruder of greatest threat state
+/// among those it acts on; remembers the one it is engaged with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobustController {
+    /// The checked robust law.
+    pub law: RobustLaw,
+    /// The intruder engaged at the last accepted instant, and the memory
+    /// kept of it.
+    pub engaged: Option<(usize, Memory)>,
+}
+
+impl RobustController {
+    /// The controller with `law`, not engaged.
+    pub fn new(law: RobustLaw) -> Self {
+        Self { law, engaged: None }
+    }
+
+    /// The largest radius the law can aim at against `p` (margin at its
+    /// cap, hysteresis on): the screen that leaves out intruders that
+    /// cannot threaten.
+    fn reach(&self, own_radius: f64, p: &Perceived) -> f64 {
+        let o = self.law.options();
+        let r = own_radius + p.radius + o.law.clearance;
+        r * (1.0 + o.margin.max_fraction) * (1.0 + o.hysteresis)
+    }
+
+    fn memory_of(&self, id: usize) -> Memory {
+        match self.engaged {
+            Some((e, m)) if e == id => m,
+            _ => Memory::default(),
+        }
+    }
+}
+
+/// What the core's robust law needs of the simulator's limits.
+pub fn capability(limits: Option<&VehicleLimits>) -> Capability {
+    match limits {
+        None => Capability::UNLIMITED,
+        Some(l) => Capability {
+            max_acceleration: l.max_acceleration,
+            max_turn_rate: l.max_turn_rate,
+            min_speed: l.min_speed,
+            max_speed: l.max_speed,
+            max_climb_rate: l.max_climb_rate,
+            max_descent_rate: l.max_descent_rate,
+        },
+    }
+}
+
+impl Controller for RobustController {
+    fn decide(&self, view: &View<'_>) -> Decision {
+        if self.law.options().law.gain == 0.0 || view.intruders.is_empty() {
+            return Decision::IDLE;
+        }
+        let own = Body::new(view.position, view.velocity, view.radius);
+        let cap = capability(view.limits);
+        let mut best: Option<(usize, RobustCommand)> = None;
+        for p in view.intruders {
+            if !may_threaten(own.position - p.position, own.velocity - p.velocity, self.reach(view.radius, p)) {
+                continue;
+            }
+            let cov = p.uncertainty.map(|u| Covariance {
+                position: u.position,
+                velocity: u.velocity,
+            });
+            let c = self
+                .law
+                .command(&own, &body(p), cov.as_ref(), &cap, self.memory_of(p.id));
+            if !c.command.is_active() {
+                continue;
+            }
+            if best.is_none_or(|(_, b)| c.command.threat_state > b.command.threat_state) {
+                best = Some((p.id, c));
+            }
+        }
+        match best {
+            None => Decision::IDLE,
+            Some((id, c)) => Decision {
+                demand: Demand::Acceleration(c.command.acceleration),
+                active: true,
+                rate: c.command.rate,
+                target: Some(id),
+                status: Some(c.command.status),
+                margin: c.margin,
+                memo: u64::from(c.plane),
+            },
+        }
+    }
+
+    fn commit(&mut self, _view: &View<'_>, decision: &Decision) {
+        self.engaged = match (decision.active, decision.target) {
+            (true, Some(id)) => Some((
+                id,
+                Memory {
+                    engaged: true,
+                    plane: decision.memo as u32,
+                },
+            )),
+            _ => None,
+        };
+    }
+
+    fn quiet(&self, view: &View<'_>) -> Quiet {
+        if self.engaged.is_some() {
+            return Quiet::No;
+        }
+        let threat = self.law.options().law.gain > 0.0
+            && view.intruders.iter().any(|p| {
+                may_threaten(
+                    view.position - p.position,
+                    view.velocity - p.velocity,
+                    self.reach(view.radius, p),
+                )
+            });
+        if threat {
+            Quiet::No
+        } else {
+            Quiet::UntilPerceptionChanges
+        }
+    }
+
+    fn wants_uncertainty(&self) -> bool {
+        self.law.options().margin.sigmas > 0.0
     }
 }
 
@@ -911,6 +1071,142 @@ impl Controller for PotentialField {
     }
 }
 
+// ------------------------------------------------------------------ CBF
+
+/// A control-barrier-function safety filter: the preferred acceleration
+/// (tracking the preferred velocity with the vehicle's time constant),
+/// minimally changed so that the braking-distance barrier of Wang, Ames and
+/// Egerstedt ("Safety barrier certificates for collisions-free multirobot
+/// systems", IEEE T-RO 2017) stays non-negative for the intruder of
+/// smallest barrier:
+///
+/// h = √(2·a_max·(d − R)) + ḋ, with ḋ = r·v/d,
+///
+/// the own vehicle alone responsible (a non-cooperative intruder), a_max its
+/// acceleration limit: h ≥ 0 says it can still stop the closing before R.
+/// The condition ḣ ≥ −γ·h is linear in the own acceleration a:
+///
+/// (r/d)·a ≥ −γ·h − a_max·ḋ/√(2·a_max·(d − R)) − (|v|² − ḋ²)/d,
+///
+/// and the filter solves min |a − a_pref|² under it and |a| ≤ a_max in
+/// closed form (a projection on a half-space, then on its intersection with
+/// the ball). Inside R it brakes away at a_max. The vehicle's other limits
+/// act afterwards, as for every method.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cbf {
+    /// γ, 1/s.
+    pub gamma: f64,
+    /// Clearance added to the two radii, m.
+    pub clearance: f64,
+    /// Inflation of the protected radius.
+    pub radius_margin: f64,
+    /// a_max when the vehicle has no limit, m/s².
+    pub unlimited_acceleration: f64,
+}
+
+/// The closest point to `p` in {a : n·a ≥ b, |a| ≤ a_max}, n a unit vector;
+/// the largest push along n when the set is empty.
+pub fn project_half_space_ball(p: DVec3, n: DVec3, b: f64, a_max: f64) -> DVec3 {
+    if b > a_max {
+        return n * a_max;
+    }
+    let slack = n.dot(p) - b;
+    let q = if slack >= 0.0 { p } else { p - n * slack };
+    if q.length() <= a_max {
+        return q;
+    }
+    // On the sphere: the preferred direction, if it satisfies the constraint.
+    let on_sphere = if p.length() > 0.0 { p * (a_max / p.length()) } else { n * a_max };
+    if n.dot(on_sphere) >= b {
+        return on_sphere;
+    }
+    // Both active: the circle n·a = b on the sphere, nearest to p.
+    let centre = n * b;
+    let rho = (a_max * a_max - b * b).max(0.0).sqrt();
+    let across = p - n * n.dot(p);
+    let l = across.length();
+    let dir = if l > 0.0 { across / l } else { n.any_orthonormal_vector() };
+    centre + dir * rho
+}
+
+impl Cbf {
+    /// The barrier h and the bound b of the constraint (r/d)·a ≥ b against
+    /// an intruder at relative position `r` (own − intruder) and velocity
+    /// `v`, for protected radius `radius` and braking `a_max`; `None` inside
+    /// the protected sphere.
+    pub fn barrier(&self, r: DVec3, v: DVec3, radius: f64, a_max: f64) -> Option<(f64, f64)> {
+        let d = r.length();
+        let gap = d - radius;
+        if !(gap > 0.0) {
+            return None;
+        }
+        let ddot = r.dot(v) / d;
+        let root = (2.0 * a_max * gap).sqrt();
+        let h = root + ddot;
+        let b = -self.gamma * h - a_max * ddot / root - (v.length_squared() - ddot * ddot) / d;
+        Some((h, b))
+    }
+}
+
+impl Controller for Cbf {
+    fn decide(&self, view: &View<'_>) -> Decision {
+        let a_max = match view.limits {
+            Some(l) if l.max_acceleration.is_finite() => l.max_acceleration,
+            _ => self.unlimited_acceleration,
+        };
+        let preferred = (view.preferred - view.velocity) / view.tracking_time.max(1e-6);
+        let mut worst: Option<(usize, f64, DVec3, f64)> = None;
+        for p in view.intruders {
+            let r = view.position - p.position;
+            let v = view.velocity - p.velocity;
+            let radius = (view.radius + p.radius + self.clearance) * (1.0 + self.radius_margin);
+            let d = r.length();
+            if !(d > 0.0) {
+                continue;
+            }
+            let n = r / d;
+            match self.barrier(r, v, radius, a_max) {
+                None => {
+                    // Inside: brake away at full authority.
+                    worst = Some((p.id, f64::NEG_INFINITY, n, a_max));
+                    break;
+                }
+                Some((h, b)) => {
+                    if n.dot(preferred) < b && worst.is_none_or(|w| h < w.1) {
+                        worst = Some((p.id, h, n, b));
+                    }
+                }
+            }
+        }
+        match worst {
+            None => Decision::IDLE,
+            Some((id, _, n, b)) => {
+                let a = project_half_space_ball(preferred, n, b, a_max);
+                Decision {
+                    demand: Demand::Acceleration(a),
+                    active: true,
+                    target: Some(id),
+                    ..Decision::IDLE
+                }
+            }
+        }
+    }
+
+    fn quiet(&self, view: &View<'_>) -> Quiet {
+        // Diverging pairs stay diverging along straight lines, and the
+        // barrier's bound is negative for them.
+        let diverging = view
+            .intruders
+            .iter()
+            .all(|p| (view.position - p.position).dot(view.velocity - p.velocity) >= 0.0);
+        if diverging && view.preferred == view.velocity {
+            Quiet::UntilPerceptionChanges
+        } else {
+            Quiet::No
+        }
+    }
+}
+
 // ------------------------------------------------------------------ Method
 
 /// Every method a vehicle can fly (the closed set the front ends offer).
@@ -920,6 +1216,8 @@ pub enum Method {
     None,
     /// The kinematic law (MODEL §6), greatest-threat priority.
     Law(LawController),
+    /// The robust profile of the law (MODEL §9).
+    Robust(RobustController),
     /// The kinematic law for crowds, with avoid-and-recover.
     CrowdLaw(CrowdLaw),
     /// ORCA (`dodgy_3d`).
@@ -928,6 +1226,8 @@ pub enum Method {
     VelocityObstacle(VelocityObstacle),
     /// A potential field.
     PotentialField(PotentialField),
+    /// A control-barrier-function safety filter.
+    Cbf(Cbf),
 }
 
 impl Method {
@@ -936,10 +1236,12 @@ impl Method {
         match self {
             Method::None => "none",
             Method::Law(_) => "cts",
+            Method::Robust(_) => "cts",
             Method::CrowdLaw(_) => "cts",
             Method::Orca(_) => "orca",
             Method::VelocityObstacle(_) => "vo",
             Method::PotentialField(_) => "potential-field",
+            Method::Cbf(_) => "cbf",
         }
     }
 
@@ -957,16 +1259,20 @@ impl Controller for Method {
         match self {
             Method::None => Decision::IDLE,
             Method::Law(c) => c.decide(view),
+            Method::Robust(c) => c.decide(view),
             Method::CrowdLaw(c) => c.decide(view),
             Method::Orca(c) => c.decide(view),
             Method::VelocityObstacle(c) => c.decide(view),
             Method::PotentialField(c) => c.decide(view),
+            Method::Cbf(c) => c.decide(view),
         }
     }
 
     fn commit(&mut self, view: &View<'_>, decision: &Decision) {
-        if let Method::CrowdLaw(c) = self {
-            c.commit(view, decision);
+        match self {
+            Method::CrowdLaw(c) => c.commit(view, decision),
+            Method::Robust(c) => c.commit(view, decision),
+            _ => {}
         }
     }
 
@@ -974,10 +1280,19 @@ impl Controller for Method {
         match self {
             Method::None => Quiet::UntilPerceptionChanges,
             Method::Law(c) => c.quiet(view),
+            Method::Robust(c) => c.quiet(view),
             Method::CrowdLaw(c) => c.quiet(view),
             Method::Orca(c) => c.quiet(view),
             Method::VelocityObstacle(c) => c.quiet(view),
             Method::PotentialField(c) => c.quiet(view),
+            Method::Cbf(c) => c.quiet(view),
+        }
+    }
+
+    fn wants_uncertainty(&self) -> bool {
+        match self {
+            Method::Robust(c) => c.wants_uncertainty(),
+            _ => false,
         }
     }
 }

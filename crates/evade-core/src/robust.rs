@@ -1,0 +1,768 @@
+//! The robust profile of the law (MODEL §9): the paper's command u = k_CA·ξ
+//! \[32\] about the evasion plane \[31\], aimed at a sphere of radius R + m
+//! instead of R, started when the time the vehicle needs to open the miss
+//! approaches the time left, kept on with hysteresis, and turned to another
+//! plane containing v only when the vehicle's limits would remove the
+//! paper's one.
+//!
+//! Each piece is an option of [`RobustOptions`]; with every piece off the
+//! command is the paper's ([`Law::command`]) exactly.
+//!
+//! The pieces, and where they come from in the model:
+//!
+//! - **Margin** m ([`MarginOptions`]): R enters the threat test (y < R \[22\]),
+//!   ψ_miss and ξ \[29\] only through the protected radius, so replacing it by
+//!   R + m moves the graze the paper's law converges to (MODEL §9) from R to
+//!   R + m. m is the sum of (a) a confidence multiple of the tracker's
+//!   uncertainty of the miss at closest approach, σ_y² = λ_max(P_r⊥ +
+//!   t_cpa²·P_v⊥), the relative position and velocity covariance projected
+//!   on the plane across v (the miss vector's plane); (b) the distance the
+//!   line of sight turns during the delay τ between a measurement and the
+//!   command acting on it, v_t·τ (v_t the tangential speed \[19\]); (c) a
+//!   fixed floor. It is capped at a multiple of R, so that a track that has
+//!   not settled cannot make the law act on everything.
+//! - **Time-based activation** ([`Activation::Time`]): with the own
+//!   acceleration a applied across v for the time t_go left to closest
+//!   approach, the closest-approach point moves by D = ½·a·t_go² (less once
+//!   the vehicle reaches a boundary of its velocity envelope, see
+//!   [`Capability`]); the time needed T to move it from y to R + m is the
+//!   inverse. The law starts when `factor`·(T + τ) ≥ t_cpa, instead of at
+//!   a fixed D_zone, and once started commands at least the rate that opens
+//!   the miss in the time left, u ≥ 2·D/(|v|·t_go²).
+//! - **Limit-aware plane** ([`PlaneChoice::LimitAware`]): every plane
+//!   containing v turns v; the paper's plane (spanned by r and v) is the
+//!   one that turns the miss vector directly outward, so without limits it
+//!   opens the miss fastest and is the unique answer (MODEL §6). When the
+//!   vehicle's limits would remove part of its command (a climb at the
+//!   climb-rate limit, an acceleration along v at the maximum speed), the
+//!   planes obtained by rotating the paper's axis about v are compared by
+//!   the miss their *delivered* acceleration reaches at closest approach,
+//!   and the paper's plane is kept whenever it reaches R + m.
+//! - **Hysteresis** ([`RobustOptions::hysteresis`]): once engaged, the law
+//!   aims at (R + m)·(1 + h) and stays engaged until that sphere is cleared
+//!   or the pair diverges, so that a noisy estimate at the threshold does not
+//!   toggle the command.
+
+use crate::kinematics::{Body, Relative};
+use crate::law::{actuate, Actuation, Command, CommandStatus, IdleReason, Law, OptionError};
+use crate::math::{norm, rotate_about, sqrt, DVec3, Real};
+use crate::plane::{evasion_plane_of, EvasionPlane};
+use crate::threat::screen;
+
+/// What a vehicle can deliver: the limits a command is saturated to (the
+/// simulator's vehicle limits, in the core's terms). `Real::INFINITY`
+/// means no limit for the maxima.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Capability {
+    /// Largest acceleration, m/s².
+    pub max_acceleration: Real,
+    /// Largest turn rate of the own velocity, rad/s.
+    pub max_turn_rate: Real,
+    /// Smallest speed, m/s.
+    pub min_speed: Real,
+    /// Largest speed, m/s.
+    pub max_speed: Real,
+    /// Largest climb rate, m/s.
+    pub max_climb_rate: Real,
+    /// Largest descent rate (positive), m/s.
+    pub max_descent_rate: Real,
+}
+
+impl Capability {
+    /// No limit at all.
+    pub const UNLIMITED: Self = Self {
+        max_acceleration: Real::INFINITY,
+        max_turn_rate: Real::INFINITY,
+        min_speed: 0.0,
+        max_speed: Real::INFINITY,
+        max_climb_rate: Real::INFINITY,
+        max_descent_rate: Real::INFINITY,
+    };
+
+    /// The largest change of the own velocity `velocity` along unit `dir`
+    /// that stays inside the velocity envelope (vertical-rate slab, speed
+    /// shell), m/s; +∞ when nothing bounds it.
+    pub fn velocity_room(&self, velocity: DVec3, dir: DVec3) -> Real {
+        let mut room = Real::INFINITY;
+        if dir.z > 0.0 {
+            room = room.min(((self.max_climb_rate - velocity.z) / dir.z).max(0.0));
+        } else if dir.z < 0.0 {
+            room = room.min(((-self.max_descent_rate - velocity.z) / dir.z).max(0.0));
+        }
+        let b = velocity.dot(dir);
+        let v2 = velocity.length_squared();
+        if self.max_speed < Real::INFINITY {
+            // |v + s·dir| = max_speed, the positive root.
+            let disc = b * b - v2 + self.max_speed * self.max_speed;
+            let s = if disc > 0.0 { -b + sqrt(disc) } else { 0.0 };
+            room = room.min(s.max(0.0));
+        }
+        if self.min_speed > 0.0 {
+            // Entering the ball |v| < min_speed: the first root, if ahead.
+            let disc = b * b - v2 + self.min_speed * self.min_speed;
+            if disc > 0.0 {
+                let s = -b - sqrt(disc);
+                if s >= 0.0 {
+                    room = room.min(s);
+                }
+            }
+        }
+        room
+    }
+
+    /// The largest acceleration the vehicle flying `velocity` can apply
+    /// along unit `dir` (its magnitude limit, and its turn-rate limit for
+    /// the part across the velocity), m/s².
+    pub fn acceleration_along(&self, velocity: DVec3, dir: DVec3) -> Real {
+        let speed = norm(velocity);
+        let mut a = self.max_acceleration;
+        if speed > 0.0 && self.max_turn_rate < Real::INFINITY {
+            let across = norm(dir - velocity * (dir.dot(velocity) / (speed * speed)));
+            if across > 0.0 {
+                a = a.min(self.max_turn_rate * speed / across);
+            }
+        }
+        a
+    }
+}
+
+impl Default for Capability {
+    fn default() -> Self {
+        Self::UNLIMITED
+    }
+}
+
+/// The covariance of a tracked relative state (position and velocity of the
+/// intruder relative to the own vehicle; the sign does not matter), SI
+/// units, row-major 3×3.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Covariance {
+    /// Relative position covariance, m².
+    pub position: [[Real; 3]; 3],
+    /// Relative velocity covariance, (m/s)².
+    pub velocity: [[Real; 3]; 3],
+}
+
+/// Where the margin m comes from (each term can be turned off).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct MarginOptions {
+    /// Confidence multiple of σ_y, the tracker's uncertainty of the miss at
+    /// closest approach; 0 turns the term off. Default 2 (a one-sided 97.7 %
+    /// bound for a Gaussian error along the miss direction).
+    pub sigmas: Real,
+    /// Add v_t·τ, the drift of the geometry during the delay τ
+    /// ([`RobustOptions::delay_s`]). Default on.
+    pub delay: bool,
+    /// Fixed part of the margin, m (≥ 0). Default 0.
+    pub floor: Real,
+    /// Largest margin as a multiple of R (> 0). Default 1.
+    pub max_fraction: Real,
+}
+
+impl Default for MarginOptions {
+    fn default() -> Self {
+        Self {
+            sigmas: 2.0,
+            delay: true,
+            floor: 0.0,
+            max_fraction: 1.0,
+        }
+    }
+}
+
+impl MarginOptions {
+    /// No margin: the paper's sphere.
+    pub const NONE: Self = Self {
+        sigmas: 0.0,
+        delay: false,
+        floor: 0.0,
+        max_fraction: 1.0,
+    };
+}
+
+/// Which plane containing v the law turns in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum PlaneChoice {
+    /// The paper's plane spanned by r and v (or its degenerate convention).
+    Unique,
+    /// The paper's plane when the vehicle can deliver it, otherwise the
+    /// plane, among `candidates` rotations of its axis about v evenly
+    /// spaced, whose delivered acceleration opens the miss furthest.
+    LimitAware {
+        /// Number of planes compared (≥ 4); default 12 (every 30°).
+        candidates: u32,
+    },
+}
+
+/// When the law starts acting.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Activation {
+    /// Inside the law's evasion zone D_zone (the paper's rule).
+    Zone,
+    /// Inside the evasion zone and once `factor`·(T + τ) ≥ t_cpa (see the
+    /// module documentation); `factor` ≥ 1, default 2: the law starts
+    /// while half the time left would still be enough.
+    Time {
+        /// Safety factor on the time needed.
+        factor: Real,
+    },
+}
+
+/// Options of the robust profile.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct RobustOptions {
+    /// The paper's options: gain, clearance, zone (with time-based
+    /// activation, the largest distance at which the law acts), actuation,
+    /// conventions.
+    pub law: crate::law::LawOptions,
+    /// The margin m.
+    pub margin: MarginOptions,
+    /// The plane.
+    pub plane: PlaneChoice,
+    /// When to start.
+    pub activation: Activation,
+    /// Hysteresis h ≥ 0: once engaged the law aims at (R + m)·(1 + h).
+    /// Default 0.1; 0 turns it off.
+    pub hysteresis: Real,
+    /// Delay τ between the instant a state is measured and the instant the
+    /// command computed from it acts, s (≥ 0): the sensor's latency plus
+    /// its period (the age of the newest measurement is between 0 and one
+    /// period) plus the control loop's latency. Set by the vehicle.
+    pub delay_s: Real,
+}
+
+impl RobustOptions {
+    /// Every piece on, with its default, around the paper's `law` options.
+    pub fn new(law: crate::law::LawOptions) -> Self {
+        Self {
+            law,
+            margin: MarginOptions::default(),
+            plane: PlaneChoice::LimitAware { candidates: 12 },
+            activation: Activation::Time { factor: 2.0 },
+            hysteresis: 0.1,
+            delay_s: 0.0,
+        }
+    }
+
+    /// Every piece off: the paper's law exactly.
+    pub fn paper(law: crate::law::LawOptions) -> Self {
+        Self {
+            law,
+            margin: MarginOptions::NONE,
+            plane: PlaneChoice::Unique,
+            activation: Activation::Zone,
+            hysteresis: 0.0,
+            delay_s: 0.0,
+        }
+    }
+
+    /// Checks every option; the error names the first one out of its domain.
+    pub fn validate(&self) -> Result<(), OptionError> {
+        self.law.validate()?;
+        let check = |ok: bool, option: &'static str, requirement: &'static str| {
+            if ok {
+                Ok(())
+            } else {
+                Err(OptionError {
+                    option,
+                    requirement,
+                })
+            }
+        };
+        let fin_nn = |x: Real| (0.0..Real::INFINITY).contains(&x);
+        check(fin_nn(self.margin.sigmas), "margin_sigmas", "a finite number ≥ 0")?;
+        check(fin_nn(self.margin.floor), "margin_floor", "a finite number ≥ 0")?;
+        check(
+            self.margin.max_fraction > 0.0 && self.margin.max_fraction < Real::INFINITY,
+            "margin_max_fraction",
+            "a finite number > 0",
+        )?;
+        if let PlaneChoice::LimitAware { candidates } = self.plane {
+            check(
+                (4..=360).contains(&candidates),
+                "plane_candidates",
+                "an integer from 4 to 360",
+            )?;
+        }
+        if let Activation::Time { factor } = self.activation {
+            check(
+                (1.0..Real::INFINITY).contains(&factor),
+                "activation_factor",
+                "a finite number ≥ 1",
+            )?;
+        }
+        check(fin_nn(self.hysteresis), "hysteresis", "a finite number ≥ 0")?;
+        check(fin_nn(self.delay_s), "delay", "a finite number of seconds ≥ 0")?;
+        Ok(())
+    }
+}
+
+/// What the law remembers of the intruder it is engaged with (kept by the
+/// caller between evaluations: the core has no state).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Memory {
+    /// The law was acting against this intruder at the last accepted
+    /// instant.
+    pub engaged: bool,
+    /// The plane it turned in: the rotation of the paper's axis about v,
+    /// in candidates (0 the paper's plane).
+    pub plane: u32,
+}
+
+/// The robust command and what it was made from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct RobustCommand {
+    /// The command (as the paper's law gives it, about the chosen plane).
+    pub command: Command,
+    /// Margin m beyond R the law aimed at, m.
+    pub margin: Real,
+    /// Radius aimed at, (R + m)·(1 + h) when engaged, m.
+    pub aim_radius: Real,
+    /// Time to closest approach t_cpa = −r·v/|v|², s (+∞ when not closing).
+    pub time_to_cpa: Real,
+    /// Time the vehicle needs to open the miss to the aim radius under its
+    /// limits, s (+∞ when it cannot; 0 when it need not).
+    pub time_needed: Real,
+    /// The plane turned in (rotation of the paper's axis about v, in
+    /// candidates; 0 the paper's).
+    pub plane: u32,
+}
+
+impl RobustCommand {
+    /// The memory to keep after this command was accepted.
+    pub fn memory(&self) -> Memory {
+        Memory {
+            engaged: self.command.is_active(),
+            plane: self.plane,
+        }
+    }
+}
+
+/// The checked robust law.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobustLaw {
+    options: RobustOptions,
+    law: Law,
+}
+
+/// Largest eigenvalue of the symmetric 2×2 [[a, b], [b, c]].
+fn max_eigen2(a: Real, b: Real, c: Real) -> Real {
+    let h = 0.5 * (a + c);
+    let d = 0.5 * (a - c);
+    h + sqrt(d * d + b * b)
+}
+
+/// eᵀ·P·f for 3×3 P.
+fn quad(p: &[[Real; 3]; 3], e: DVec3, f: DVec3) -> Real {
+    let pe = DVec3::new(
+        p[0][0] * f.x + p[0][1] * f.y + p[0][2] * f.z,
+        p[1][0] * f.x + p[1][1] * f.y + p[1][2] * f.z,
+        p[2][0] * f.x + p[2][1] * f.y + p[2][2] * f.z,
+    );
+    e.dot(pe)
+}
+
+/// Displacement of the closest-approach point after accelerating at `a`
+/// along a direction for `t` seconds, when the velocity can change by at
+/// most `room` along it: ½·a·t², or room·(t − room/(2a)) once it saturates.
+fn displacement(a: Real, room: Real, t: Real) -> Real {
+    if !(a > 0.0) || !(t > 0.0) {
+        return 0.0;
+    }
+    if a * t <= room {
+        0.5 * a * t * t
+    } else {
+        room * (t - room / (2.0 * a))
+    }
+}
+
+/// Time needed to displace the closest-approach point by `need` (the
+/// inverse of [`displacement`]); +∞ when the room cannot give it.
+fn time_for(a: Real, room: Real, need: Real) -> Real {
+    if !(need > 0.0) {
+        return 0.0;
+    }
+    if !(a > 0.0) || !(room > 0.0) {
+        return Real::INFINITY;
+    }
+    if need <= room * room / (2.0 * a) {
+        sqrt(2.0 * need / a)
+    } else {
+        need / room + room / (2.0 * a)
+    }
+}
+
+/// Displacement along unit `s` (across v) that takes the miss vector `y`
+/// to length `aim`: the positive root of |y + s·D| = aim; 0 if already there.
+fn needed_shift(y: DVec3, s: DVec3, aim: Real) -> Real {
+    let b = y.dot(s);
+    let c = y.length_squared() - aim * aim;
+    if c >= 0.0 {
+        return 0.0;
+    }
+    -b + sqrt(b * b - c)
+}
+
+impl RobustLaw {
+    /// The robust law with `options`, checked once.
+    pub fn new(options: RobustOptions) -> Result<Self, OptionError> {
+        options.validate()?;
+        Ok(Self {
+            options,
+            law: Law::new(options.law)?,
+        })
+    }
+
+    /// Its options.
+    pub fn options(&self) -> &RobustOptions {
+        &self.options
+    }
+
+    /// The paper's law it is built on.
+    pub fn paper(&self) -> &Law {
+        &self.law
+    }
+
+    /// The margin m for relative state `rel` (MODEL §9), m, before the cap.
+    pub fn margin(&self, rel: &Relative, uncertainty: Option<&Covariance>) -> Real {
+        let m = &self.options.margin;
+        let mut margin = m.floor;
+        let v = rel.own_velocity_in_intruder;
+        if m.sigmas > 0.0 && rel.speed > 0.0 {
+            if let Some(cov) = uncertainty {
+                let t_cpa = (-rel.own_in_intruder.dot(v) / (rel.speed * rel.speed)).max(0.0);
+                // An orthonormal basis (e1, e2) of the plane across v.
+                let w = v / rel.speed;
+                let helper = if w.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
+                let e1 = w.cross(helper).normalize();
+                let e2 = w.cross(e1);
+                let t2 = t_cpa * t_cpa;
+                let p = |e: DVec3, f: DVec3| quad(&cov.position, e, f) + t2 * quad(&cov.velocity, e, f);
+                let var = max_eigen2(p(e1, e1), p(e1, e2), p(e2, e2));
+                if var > 0.0 && var.is_finite() {
+                    margin += m.sigmas * sqrt(var);
+                }
+            }
+        }
+        if m.delay {
+            margin += rel.tangential_speed.abs() * self.options.delay_s;
+        }
+        margin
+    }
+
+    /// The command of `own` against `intruder` (world frame; the intruder
+    /// as estimated), with the tracker's `uncertainty` of it, what the own
+    /// vehicle can deliver and what the law remembers of this intruder.
+    /// Never panics, never returns a non-finite number. With every piece
+    /// off ([`RobustOptions::paper`]) it returns [`Law::command`] exactly.
+    pub fn command(
+        &self,
+        own: &Body,
+        intruder: &Body,
+        uncertainty: Option<&Covariance>,
+        capability: &Capability,
+        memory: Memory,
+    ) -> RobustCommand {
+        let o = &self.options;
+        let base_clearance = o.law.clearance;
+        let rel = Relative::between(own, intruder);
+        let r_p = own.radius + intruder.radius + base_clearance;
+        let speed2 = rel.speed * rel.speed;
+        let closing_dot = rel.own_in_intruder.dot(rel.own_velocity_in_intruder);
+        let t_cpa = if closing_dot < 0.0 && speed2 > 0.0 {
+            -closing_dot / speed2
+        } else {
+            Real::INFINITY
+        };
+        let cap = o.margin.max_fraction * r_p;
+        let margin = {
+            let m = self.margin(&rel, uncertainty);
+            if m.is_finite() && r_p.is_finite() {
+                m.min(cap).max(0.0)
+            } else {
+                0.0
+            }
+        };
+        let engaged = memory.engaged && o.hysteresis > 0.0;
+        let aim = if engaged {
+            (r_p + margin) * (1.0 + o.hysteresis)
+        } else {
+            r_p + margin
+        };
+        let clearance = base_clearance + (aim - r_p);
+        let threat = screen(own, intruder, clearance);
+        let mut command = self.law.command_screen(own.velocity, &threat);
+        let mut out = RobustCommand {
+            command,
+            margin,
+            aim_radius: aim,
+            time_to_cpa: t_cpa,
+            time_needed: 0.0,
+            plane: 0,
+        };
+        if !command.is_active() {
+            return out;
+        }
+        let time_activation = matches!(o.activation, Activation::Time { .. });
+        let limit_aware = matches!(o.plane, PlaneChoice::LimitAware { .. });
+        if !time_activation && !limit_aware {
+            return out;
+        }
+        let v = rel.own_velocity_in_intruder;
+        let r = rel.own_in_intruder;
+        let w = v / rel.speed;
+        // The miss vector at closest approach (straight flight): r + v·t_cpa.
+        let y = if t_cpa.is_finite() { r + v * t_cpa } else { r - w * r.dot(w) };
+        let t_go = if t_cpa.is_finite() {
+            (t_cpa - o.delay_s).max(0.0)
+        } else {
+            0.0
+        };
+        let Some(paper_plane) = evasion_plane_of(
+            r,
+            v,
+            rel.distance,
+            rel.speed,
+            rel.tangential_speed * rel.distance,
+            o.law.degenerate_turn,
+            o.law.plane_epsilon,
+        ) else {
+            return out;
+        };
+        let candidates = match o.plane {
+            PlaneChoice::LimitAware { candidates } => candidates,
+            PlaneChoice::Unique => 1,
+        };
+        // Right of the own heading (ENU: v × up), the tie-break that makes
+        // two vehicles running this law pick complementary planes.
+        let right = DVec3::new(own.velocity.y, -own.velocity.x, 0.0);
+        // Per candidate plane: the direction of its acceleration, the
+        // displacement it delivers by closest approach, the miss reached.
+        let evaluate = |k: u32, rate: Real| {
+            let angle = 2.0 * core::f64::consts::PI * (k as Real) / (candidates as Real);
+            let axis = if k == 0 {
+                paper_plane.axis
+            } else {
+                rotate_about(paper_plane.axis, w, angle)
+            };
+            let plane = EvasionPlane {
+                axis,
+                kind: paper_plane.kind,
+            };
+            let (acc, _) = actuate(own.velocity, v, &plane, rate, o.law.actuation);
+            let a_norm = norm(acc);
+            if !(a_norm > 0.0) {
+                return (axis, acc, 0.0, Real::INFINITY, Real::NEG_INFINITY);
+            }
+            let dir = acc / a_norm;
+            let across = dir - w * dir.dot(w);
+            let across_len = norm(across);
+            if !(across_len > 0.0) {
+                return (axis, acc, 0.0, Real::INFINITY, Real::NEG_INFINITY);
+            }
+            let s = across / across_len;
+            let room = capability.velocity_room(own.velocity, dir) * across_len;
+            let a_max = capability.acceleration_along(own.velocity, dir) * across_len;
+            let a_cmd = a_norm.min(capability.acceleration_along(own.velocity, dir)) * across_len;
+            // Miss reached with the command as it is, and time needed at the
+            // vehicle's full authority in this plane.
+            let reached = norm(y + s * displacement(a_cmd, room, t_go));
+            let need = time_for(a_max, room, needed_shift(y, s, aim));
+            let tie = 1e-9 * aim * dir.dot(right) / (norm(right) + Real::MIN_POSITIVE);
+            (axis, acc, reached, need, reached + tie)
+        };
+        let rate = command.rate;
+        let (mut best_k, mut best) = (0u32, evaluate(0, rate));
+        if limit_aware && !(best.2 >= aim) {
+            // The paper's plane does not reach the aim: compare the others
+            // (the remembered one first among equals).
+            let remembered = if engaged { memory.plane % candidates } else { 0 };
+            let mut best_score = best.4;
+            for k in 1..candidates {
+                let e = evaluate(k, rate);
+                let bonus = if k == remembered { 0.02 * aim } else { 0.0 };
+                if e.4 + bonus > best_score {
+                    best_score = e.4 + bonus;
+                    best = e;
+                    best_k = k;
+                }
+            }
+        }
+        out.time_needed = best.3;
+        if let Activation::Time { factor } = o.activation {
+            if !engaged && factor * (best.3 + o.delay_s) < t_cpa {
+                out.command = Command {
+                    status: CommandStatus::Idle(IdleReason::NotYet),
+                    rate: 0.0,
+                    saturated: false,
+                    axis: DVec3::ZERO,
+                    acceleration: DVec3::ZERO,
+                    delivered_rate: 0.0,
+                    threat_state: command.threat_state,
+                };
+                return out;
+            }
+            // At least the rate that opens the miss in the time left.
+            if t_go > 0.0 {
+                let dir = best.1 / norm(best.1).max(Real::MIN_POSITIVE);
+                let across = norm(dir - w * dir.dot(w)).max(1e-3);
+                let s_need = {
+                    let s = (dir - w * dir.dot(w)) / across;
+                    needed_shift(y, s, aim)
+                };
+                let a_need = 2.0 * s_need / (t_go * t_go) / across;
+                let per_rate = norm(best.1) / rate.max(Real::MIN_POSITIVE);
+                if per_rate > 0.0 {
+                    let rate_need = a_need / per_rate;
+                    if rate_need > command.rate {
+                        let capped = rate_need.min(o.law.max_turn_rate);
+                        command.saturated |= rate_need > o.law.max_turn_rate;
+                        command.rate = capped;
+                        best.1 = best.1 * (capped / rate);
+                    }
+                }
+            }
+        }
+        let plane = EvasionPlane {
+            axis: best.0,
+            kind: paper_plane.kind,
+        };
+        if best_k != 0 || command.rate != rate {
+            let (acc, _) = actuate(own.velocity, v, &plane, command.rate, o.law.actuation);
+            command.axis = best.0;
+            command.acceleration = acc;
+            command.delivered_rate = match o.law.actuation {
+                Actuation::Relative => command.rate,
+                _ => acc.dot(best.0.cross(v)) / speed2,
+            };
+        }
+        out.command = command;
+        out.plane = best_k;
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::law::LawOptions;
+
+    fn law(o: RobustOptions) -> RobustLaw {
+        RobustLaw::new(o).unwrap()
+    }
+
+    #[test]
+    fn every_piece_off_is_the_paper_law() {
+        let a = Body::new(DVec3::new(0.0, -30.0, 0.0), DVec3::new(0.0, 6.0, 0.0), 10.0);
+        let b = Body::new(DVec3::new(-28.0, 0.0, 1.0), DVec3::new(6.0, 0.0, 0.0), 10.0);
+        let o = LawOptions::with_gain(1.0, 5.0);
+        let robust = law(RobustOptions::paper(o));
+        let c = robust.command(&a, &b, None, &Capability::UNLIMITED, Memory::default());
+        assert_eq!(c.command, Law::new(o).unwrap().command(&a, &b));
+        assert_eq!(c.margin, 0.0);
+        assert_eq!(c.aim_radius, 25.0);
+    }
+
+    #[test]
+    fn time_needed_inverts_displacement() {
+        for &(a, room, t) in &[(5.0, 100.0, 3.0), (5.0, 2.0, 3.0), (1.0, 0.5, 10.0)] {
+            let d = displacement(a, room, t);
+            assert!((time_for(a, room, d) - t).abs() < 1e-12, "{a} {room} {t}");
+        }
+        // ½·5·2² = 10 m within the room; beyond it, room·(t − room/2a).
+        assert_eq!(displacement(5.0, 100.0, 2.0), 10.0);
+        assert_eq!(displacement(5.0, 2.0, 3.0), 2.0 * (3.0 - 0.2));
+        assert_eq!(time_for(5.0, 0.0, 1.0), Real::INFINITY);
+    }
+
+    #[test]
+    fn velocity_room_of_the_envelope() {
+        let c = Capability {
+            max_climb_rate: 5.0,
+            max_descent_rate: 3.0,
+            max_speed: 15.0,
+            ..Capability::UNLIMITED
+        };
+        let v = DVec3::new(10.0, 0.0, -2.0);
+        assert_eq!(c.velocity_room(v, DVec3::Z), 7.0);
+        assert_eq!(c.velocity_room(v, -DVec3::Z), 1.0);
+        // Along +y: |(10, s, −2)| = 15 → s = √(225 − 104) = 11.
+        assert!((c.velocity_room(v, DVec3::Y) - 121.0_f64.sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_margin_is_reported_and_moves_the_aim() {
+        let a = Body::new(DVec3::new(0.0, -80.0, 0.0), DVec3::new(0.0, 10.0, 0.0), 0.5);
+        let b = Body::new(DVec3::new(5.0, 0.0, 0.0), DVec3::ZERO, 0.5);
+        let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 24.0));
+        o.activation = Activation::Zone;
+        o.law.zone = crate::law::EvasionZone::Radius(150.0);
+        o.delay_s = 0.1;
+        let i = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let cov = Covariance {
+            position: i,
+            velocity: [[0.0; 3]; 3],
+        };
+        let c = law(o).command(&a, &b, Some(&cov), &Capability::UNLIMITED, Memory::default());
+        // σ_y = 1 m → 2 m; v_t·τ = 10·sin ψ·0.1 with sin ψ = 5/√(6425).
+        let vt = 10.0 * 5.0 / (6425.0_f64).sqrt();
+        assert!((c.margin - (2.0 + vt * 0.1)).abs() < 1e-12, "{}", c.margin);
+        assert!((c.aim_radius - (25.0 + c.margin)).abs() < 1e-12);
+        assert!(c.command.is_active());
+    }
+
+    #[test]
+    fn time_activation_waits_then_acts() {
+        let b = Body::new(DVec3::ZERO, DVec3::ZERO, 0.5);
+        let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 24.0));
+        o.law.zone = crate::law::EvasionZone::Radius(150.0);
+        o.margin = MarginOptions::NONE;
+        let cap = Capability {
+            max_acceleration: 5.0,
+            ..Capability::UNLIMITED
+        };
+        let l = law(o);
+        // Head-on at 10 m/s: needs 25 m of shift, T = √(2·25/5) = √10 s.
+        let far = Body::new(DVec3::new(0.0, -140.0, 0.0), DVec3::new(0.0, 10.0, 0.0), 0.5);
+        let c = l.command(&far, &b, None, &cap, Memory::default());
+        assert_eq!(c.command.status, CommandStatus::Idle(IdleReason::NotYet));
+        assert!((c.time_needed - 10.0_f64.sqrt()).abs() < 1e-9, "{}", c.time_needed);
+        let near = Body::new(DVec3::new(0.0, -60.0, 0.0), DVec3::new(0.0, 10.0, 0.0), 0.5);
+        let c = l.command(&near, &b, None, &cap, Memory::default());
+        assert!(c.command.is_active());
+        // It asks at least for what opens the miss in the time left.
+        assert!(c.command.rate * 10.0 >= 2.0 * 25.0 / 36.0 - 1e-9);
+    }
+
+    #[test]
+    fn a_removed_climb_turns_the_plane() {
+        // The miss is vertical (B below the line of v), and the vehicle is at
+        // its descent... climb limit: the paper's plane asks for a climb.
+        let own = Body::new(DVec3::new(0.0, -60.0, 0.0), DVec3::new(0.0, 10.0, 0.0), 0.5);
+        let b = Body::new(DVec3::new(0.0, 0.0, -3.0), DVec3::ZERO, 0.5);
+        let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 24.0));
+        o.law.zone = crate::law::EvasionZone::Radius(150.0);
+        o.margin = MarginOptions::NONE;
+        o.activation = Activation::Zone;
+        let free = law(o).command(&own, &b, None, &Capability::UNLIMITED, Memory::default());
+        assert_eq!(free.plane, 0);
+        assert!(free.command.acceleration.z > 0.0);
+        let no_climb = Capability {
+            max_acceleration: 5.0,
+            max_climb_rate: 0.0,
+            ..Capability::UNLIMITED
+        };
+        let limited = law(o).command(&own, &b, None, &no_climb, Memory::default());
+        assert_ne!(limited.plane, 0);
+        assert!(limited.command.acceleration.z <= 1e-9, "{}", limited.command.acceleration);
+        assert!(limited.command.acceleration.length() > 0.0);
+    }
+}
