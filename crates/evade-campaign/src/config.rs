@@ -458,7 +458,7 @@ pub struct CtsSettings {
     pub delay_margin: bool,
     /// Fixed part of the margin, m. Default 0.
     pub margin_floor: f64,
-    /// Largest margin as a multiple of R (> 0). Default 1.
+    /// Largest margin as a multiple of R (> 0). Default 0.5.
     pub margin_max_fraction: f64,
     /// Turn in another plane containing v when the limits would remove the
     /// paper's. Default true.
@@ -466,7 +466,7 @@ pub struct CtsSettings {
     /// Start when the time needed approaches the time left instead of at
     /// the zone. Default true.
     pub time_activation: bool,
-    /// Safety factor of the time-based activation (≥ 1). Default 2.
+    /// Safety factor of the time-based activation (≥ 1). Default 1.5.
     pub activation_factor: f64,
     /// Hysteresis h: engaged, the law aims at (R + m)·(1 + h); 0 turns it
     /// off. Default 0.1.
@@ -485,7 +485,7 @@ impl Default for CtsSettings {
             margin_max_fraction: r.margin.max_fraction,
             limit_aware_plane: true,
             time_activation: true,
-            activation_factor: 2.0,
+            activation_factor: 1.5,
             hysteresis: r.hysteresis,
         }
     }

@@ -26,9 +26,11 @@
 //!   approach, the closest-approach point moves by D = ½·a·t_go² (less once
 //!   the vehicle reaches a boundary of its velocity envelope, see
 //!   [`Capability`]); the time needed T to move it from y to R + m is the
-//!   inverse. The law starts when `factor`·(T + τ) ≥ t_cpa, instead of at
-//!   a fixed D_zone, and once started commands at least the rate that opens
-//!   the miss in the time left, u ≥ 2·D/(|v|·t_go²).
+//!   inverse. The law starts when `factor`·(T + τ) ≥ t_c, the time to
+//!   collide with the sphere of radius R + m on the straight line (ETC
+//!   \[13\] of that sphere; t_cpa when the line misses it), instead of at a
+//!   fixed D_zone, and once started commands at least the rate that opens
+//!   the miss by then, u ≥ 2·D/(|v|·t_go²) with t_go = t_c − τ.
 //! - **Limit-aware plane** ([`PlaneChoice::LimitAware`]): every plane
 //!   containing v turns v; the paper's plane (spanned by r and v) is the
 //!   one that turns the miss vector directly outward, so without limits it
@@ -82,13 +84,18 @@ impl Capability {
 
     /// The largest change of the own velocity `velocity` along unit `dir`
     /// that stays inside the velocity envelope (vertical-rate slab, speed
-    /// shell), m/s; +∞ when nothing bounds it.
-    pub fn velocity_room(&self, velocity: DVec3, dir: DVec3) -> Real {
+    /// shell), m/s; +∞ when nothing bounds it. With `preserves_speed` (an
+    /// actuation that only turns the velocity) the speed shell is not a
+    /// bound: the velocity turns on it.
+    pub fn velocity_room(&self, velocity: DVec3, dir: DVec3, preserves_speed: bool) -> Real {
         let mut room = Real::INFINITY;
         if dir.z > 0.0 {
             room = room.min(((self.max_climb_rate - velocity.z) / dir.z).max(0.0));
         } else if dir.z < 0.0 {
             room = room.min(((-self.max_descent_rate - velocity.z) / dir.z).max(0.0));
+        }
+        if preserves_speed {
+            return room;
         }
         let b = velocity.dot(dir);
         let v2 = velocity.length_squared();
@@ -158,7 +165,10 @@ pub struct MarginOptions {
     pub delay: bool,
     /// Fixed part of the margin, m (≥ 0). Default 0.
     pub floor: Real,
-    /// Largest margin as a multiple of R (> 0). Default 1.
+    /// Largest margin as a multiple of R (> 0). Default ½: a track whose
+    /// uncertainty of the miss exceeds R/2 cannot tell a collision course
+    /// from a miss by 1.5·R, and a larger margin would make the law act on
+    /// most passes within the sensor's range.
     pub max_fraction: Real,
 }
 
@@ -168,7 +178,7 @@ impl Default for MarginOptions {
             sigmas: 2.0,
             delay: true,
             floor: 0.0,
-            max_fraction: 1.0,
+            max_fraction: 0.5,
         }
     }
 }
@@ -205,8 +215,8 @@ pub enum Activation {
     /// Inside the law's evasion zone D_zone (the paper's rule).
     Zone,
     /// Inside the evasion zone and once `factor`·(T + τ) ≥ t_cpa (see the
-    /// module documentation); `factor` ≥ 1, default 2: the law starts
-    /// while half the time left would still be enough.
+    /// module documentation); `factor` ≥ 1, default 1.5: the law starts
+    /// while two thirds of the time left would still be enough.
     Time {
         /// Safety factor on the time needed.
         factor: Real,
@@ -244,7 +254,7 @@ impl RobustOptions {
             law,
             margin: MarginOptions::default(),
             plane: PlaneChoice::LimitAware { candidates: 12 },
-            activation: Activation::Time { factor: 2.0 },
+            activation: Activation::Time { factor: 1.5 },
             hysteresis: 0.1,
             delay_s: 0.0,
         }
@@ -328,6 +338,9 @@ pub struct RobustCommand {
     pub aim_radius: Real,
     /// Time to closest approach t_cpa = −r·v/|v|², s (+∞ when not closing).
     pub time_to_cpa: Real,
+    /// Time to collide with the aim sphere on the straight line, s (+∞
+    /// when not closing; t_cpa when the line misses it).
+    pub time_to_collide: Real,
     /// Time the vehicle needs to open the miss to the aim radius under its
     /// limits, s (+∞ when it cannot; 0 when it need not).
     pub time_needed: Real,
@@ -505,6 +518,7 @@ impl RobustLaw {
             margin,
             aim_radius: aim,
             time_to_cpa: t_cpa,
+            time_to_collide: t_cpa,
             time_needed: 0.0,
             plane: 0,
         };
@@ -521,8 +535,17 @@ impl RobustLaw {
         let w = v / rel.speed;
         // The miss vector at closest approach (straight flight): r + v·t_cpa.
         let y = if t_cpa.is_finite() { r + v * t_cpa } else { r - w * r.dot(w) };
-        let t_go = if t_cpa.is_finite() {
-            (t_cpa - o.delay_s).max(0.0)
+        // Time to collide with the aim sphere on the straight line (its
+        // entry, \[13\] for the sphere of radius R + m): the miss must be
+        // open by then, not by closest approach.
+        let y_len = norm(y);
+        let t_collide = if t_cpa.is_finite() && y_len < aim {
+            (t_cpa - sqrt(aim * aim - y_len * y_len) / rel.speed).max(0.0)
+        } else {
+            t_cpa
+        };
+        let t_go = if t_collide.is_finite() {
+            (t_collide - o.delay_s).max(0.0)
         } else {
             0.0
         };
@@ -544,6 +567,7 @@ impl RobustLaw {
         // Right of the own heading (ENU: v × up), the tie-break that makes
         // two vehicles running this law pick complementary planes.
         let right = DVec3::new(own.velocity.y, -own.velocity.x, 0.0);
+        let preserves_speed = !matches!(o.law.actuation, Actuation::Relative);
         // Per candidate plane: the direction of its acceleration, the
         // displacement it delivers by closest approach, the miss reached.
         let evaluate = |k: u32, rate: Real| {
@@ -569,7 +593,7 @@ impl RobustLaw {
                 return (axis, acc, 0.0, Real::INFINITY, Real::NEG_INFINITY);
             }
             let s = across / across_len;
-            let room = capability.velocity_room(own.velocity, dir) * across_len;
+            let room = capability.velocity_room(own.velocity, dir, preserves_speed) * across_len;
             let a_max = capability.acceleration_along(own.velocity, dir) * across_len;
             let a_cmd = a_norm.min(capability.acceleration_along(own.velocity, dir)) * across_len;
             // Miss reached with the command as it is, and time needed at the
@@ -584,8 +608,10 @@ impl RobustLaw {
         if limit_aware && !(best.2 >= aim) {
             // The paper's plane does not reach the aim: compare the others
             // (the remembered one first among equals).
+            // Another plane must open the miss clearly further (1 % of the
+            // aim) to replace the paper's.
             let remembered = if engaged { memory.plane % candidates } else { 0 };
-            let mut best_score = best.4;
+            let mut best_score = best.4 + 0.01 * aim;
             for k in 1..candidates {
                 let e = evaluate(k, rate);
                 let bonus = if k == remembered { 0.02 * aim } else { 0.0 };
@@ -597,8 +623,9 @@ impl RobustLaw {
             }
         }
         out.time_needed = best.3;
+        out.time_to_collide = t_collide;
         if let Activation::Time { factor } = o.activation {
-            if !engaged && factor * (best.3 + o.delay_s) < t_cpa {
+            if !engaged && factor * (best.3 + o.delay_s) < t_collide {
                 out.command = Command {
                     status: CommandStatus::Idle(IdleReason::NotYet),
                     rate: 0.0,
@@ -692,10 +719,12 @@ mod tests {
             ..Capability::UNLIMITED
         };
         let v = DVec3::new(10.0, 0.0, -2.0);
-        assert_eq!(c.velocity_room(v, DVec3::Z), 7.0);
-        assert_eq!(c.velocity_room(v, -DVec3::Z), 1.0);
+        assert_eq!(c.velocity_room(v, DVec3::Z, false), 7.0);
+        assert_eq!(c.velocity_room(v, -DVec3::Z, false), 1.0);
         // Along +y: |(10, s, −2)| = 15 → s = √(225 − 104) = 11.
-        assert!((c.velocity_room(v, DVec3::Y) - 121.0_f64.sqrt()).abs() < 1e-12);
+        assert!((c.velocity_room(v, DVec3::Y, false) - 121.0_f64.sqrt()).abs() < 1e-12);
+        // Turning on the speed shell, only the vertical slab bounds it.
+        assert_eq!(c.velocity_room(v, DVec3::Y, true), Real::INFINITY);
     }
 
     #[test]
