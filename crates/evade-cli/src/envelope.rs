@@ -18,6 +18,9 @@ pub struct EnvelopeArgs {
     /// The own vehicle's gain k_CA.
     #[arg(long)]
     pub gain: Option<f64>,
+    /// The law's profile: `robust` (MODEL §9) or `paper`.
+    #[arg(long, default_value = "robust")]
+    pub profile: String,
     /// Control period, s (0: the law at every RK4 stage).
     #[arg(long)]
     pub control_period: Option<f64>,
@@ -83,6 +86,9 @@ pub fn envelope(args: EnvelopeArgs) -> Result<()> {
         );
     };
     let mut config = EnvelopeConfig::for_preset(preset);
+    config.profile = evade_sim::Profile::from_name(&args.profile).ok_or_else(|| {
+        anyhow::anyhow!("--profile: unknown profile {:?}: use robust or paper", args.profile)
+    })?;
     if let Some(k) = args.gain {
         if !(k.is_finite() && k > 0.0) {
             bail!("--gain must be positive, found {k}");

@@ -214,7 +214,7 @@ pub enum PlaneChoice {
 pub enum Activation {
     /// Inside the law's evasion zone D_zone (the paper's rule).
     Zone,
-    /// Inside the evasion zone and once `factor`·(T + τ) ≥ t_cpa (see the
+    /// Inside the evasion zone and once `factor`·(T + τ) ≥ t_c (see the
     /// module documentation); `factor` ≥ 1, default 1.5: the law starts
     /// while two thirds of the time left would still be enough.
     Time {

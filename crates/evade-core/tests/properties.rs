@@ -198,3 +198,36 @@ fn coincident_and_motionless_pairs() {
     assert_eq!(assess(&a, &b, 5.0).status(), ThreatStatus::NoRelativeMotion);
     assert_eq!(c.rate, 0.0);
 }
+
+mod robust_profile {
+    use super::*;
+    use evade_core::{Capability, Memory, RobustLaw, RobustOptions};
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        /// With every piece off the robust profile is the paper's law, bit
+        /// for bit (the paper's cases depend on it).
+        #[test]
+        fn every_piece_off_is_the_paper_law((a, b) in threat_pair(), gain in 0.0..50.0f64, act in actuation()) {
+            let o = LawOptions { actuation: act, ..LawOptions::with_gain(gain, 5.0) };
+            let robust = RobustLaw::new(RobustOptions::paper(o)).unwrap();
+            let c = robust.command(&a, &b, None, &Capability::UNLIMITED, Memory::default());
+            prop_assert_eq!(c.command, command(&a, &b, &o));
+        }
+
+        /// The robust command is always finite, and never asks for more
+        /// than the law's rate cap.
+        #[test]
+        fn robust_commands_are_finite((a, b) in threat_pair(), engaged in any::<bool>(), plane in 0u32..12) {
+            let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 5.0));
+            o.delay_s = 0.1;
+            let cap = Capability { max_acceleration: 5.0, max_climb_rate: 1.0, max_descent_rate: 1.0, max_speed: 15.0, ..Capability::UNLIMITED };
+            let c = RobustLaw::new(o).unwrap().command(&a, &b, None, &cap, Memory { engaged, plane });
+            prop_assert!(finite3(c.command.acceleration));
+            prop_assert!(c.command.rate.is_finite() && c.command.rate >= 0.0);
+            prop_assert!(c.command.rate <= o.law.max_turn_rate);
+            prop_assert!(c.margin >= 0.0 && c.margin <= 0.5 * (a.radius + b.radius + 5.0) + 1e-9);
+        }
+    }
+}

@@ -89,13 +89,15 @@ pub struct EnvelopeConfig {
     pub max_range_m: f64,
     /// Seed of the sensor noise (irrelevant for an ideal sensor).
     pub seed: u64,
+    /// The law's profile; default robust.
+    pub profile: crate::scenario::Profile,
 }
 
 impl EnvelopeConfig {
     /// The defaults for `preset`: its limits, actuation and radius, an
     /// intruder of the same radius, clearance 5 m, gain 10, a 50 Hz controller
     /// with 50 ms of latency, an ideal all-round sensor, dt = 2 ms, no-hit
-    /// criterion, tolerance 0.5 m, ranges up to 5 km.
+    /// criterion, tolerance 0.5 m, ranges up to 5 km, the robust profile.
     pub fn for_preset(preset: Preset) -> Self {
         Self {
             limits: preset.limits(),
@@ -114,6 +116,7 @@ impl EnvelopeConfig {
             tolerance_m: 0.5,
             max_range_m: 5000.0,
             seed: 0,
+            profile: crate::scenario::Profile::Robust,
         }
     }
 }
@@ -191,6 +194,7 @@ pub fn encounter(
         law: LawConfig {
             clearance: config.clearance,
             zone: EvasionZone::Radius(range),
+            profile: config.profile,
             ..LawConfig::default()
         },
         sim: SimConfig {

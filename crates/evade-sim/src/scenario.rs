@@ -7,12 +7,15 @@
 use crate::files;
 use crate::guidance::WhenIdle;
 use crate::methods::{
+    RobustController,
     LawController, Method, Orca, OrcaSettings, PotentialField, PotentialFieldSettings,
     VelocityObstacle, VoSettings,
 };
 use crate::sensor::SensorSpec;
 use crate::vehicle::{ControlLoop, Preset, VehicleLimits};
-use evade_core::{Actuation, DVec3, DegenerateTurn, EvasionZone, Law, LawOptions};
+use evade_core::{
+    Actuation, DVec3, DegenerateTurn, EvasionZone, Law, LawOptions, RobustLaw, RobustOptions,
+};
 use serde::{Deserialize, Deserializer, Serialize};
 use thiserror::Error;
 
@@ -189,6 +192,39 @@ pub struct LawConfig {
     pub pole_margin: f64,
     /// Multi-intruder composition; default greatest threat state.
     pub multi_intruder: MultiIntruderRule,
+    /// The law's profile for `method = "cts"`: the paper's (default in
+    /// scenario files, so that the paper's cases are what the paper flew)
+    /// or the robust one (MODEL §9), with its default pieces and the delay
+    /// of the vehicle's sensor and control loop.
+    pub profile: Profile,
+}
+
+/// The profile of the law (`[law] profile` in scenario files).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Profile {
+    /// The paper's law (MODEL §6), bit for bit.
+    #[default]
+    Paper,
+    /// The robust profile (MODEL §9, `evade_core::robust`).
+    Robust,
+}
+
+impl Profile {
+    /// Its name in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Profile::Paper => "paper",
+            Profile::Robust => "robust",
+        }
+    }
+
+    /// The profile of `name`, if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Profile::Paper, Profile::Robust]
+            .into_iter()
+            .find(|p| p.name() == name)
+    }
 }
 
 impl Default for LawConfig {
@@ -201,6 +237,7 @@ impl Default for LawConfig {
             max_turn_rate: d.max_turn_rate,
             pole_margin: d.pole_margin,
             multi_intruder: MultiIntruderRule::default(),
+            profile: Profile::default(),
         }
     }
 }
@@ -348,7 +385,29 @@ impl Scenario {
                     };
                     ScenarioError::invalid(field, format!("must be {}", e.requirement))
                 })?;
-                Method::Law(LawController::new(law))
+                match self.law.profile {
+                    Profile::Paper => Method::Law(LawController::new(law)),
+                    Profile::Robust => {
+                        // The delay between a measurement and the command
+                        // acting on it: the sensor's latency and period, the
+                        // control loop's latency and period.
+                        let sensing = v.sensor.map_or(0.0, |s| s.latency_s + s.period_s);
+                        let control = v.control.map_or(0.0, |c| c.latency_s + c.period_s);
+                        let options = RobustOptions {
+                            delay_s: sensing + control,
+                            ..RobustOptions::new(*law.options())
+                        };
+                        match RobustLaw::new(options) {
+                            Ok(l) => Method::Robust(RobustController::new(l)),
+                            Err(e) => {
+                                return Err(ScenarioError::invalid(
+                                    format!("law.{}", e.option),
+                                    format!("must be {}", e.requirement),
+                                ))
+                            }
+                        }
+                    }
+                }
             }
             MethodChoice::Orca => Method::Orca(Orca {
                 time_horizon: self.orca.time_horizon,
@@ -756,6 +815,8 @@ struct LawFile {
     pole_margin: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     multi_intruder: Option<MultiFile>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    profile: Option<Profile>,
 }
 
 #[derive(Deserialize, Serialize, Clone, Copy)]
@@ -1088,6 +1149,7 @@ impl ScenarioFile {
                 max_turn_rate: Some(s.law.max_turn_rate),
                 pole_margin: Some(s.law.pole_margin),
                 multi_intruder: Some(MultiFile::GreatestThreat),
+                profile: (s.law.profile != Profile::Paper).then_some(s.law.profile),
             },
             orca: uses(MethodChoice::Orca).then_some(s.orca),
             vo: uses(MethodChoice::Vo).then_some(s.vo),
@@ -1170,6 +1232,7 @@ impl ScenarioFile {
             multi_intruder: match self.law.multi_intruder {
                 None | Some(MultiFile::GreatestThreat) => MultiIntruderRule::GreatestThreat,
             },
+            profile: self.law.profile.unwrap_or_default(),
         };
         let mut vehicles = Vec::new();
         for (i, v) in self.vehicles.into_iter().enumerate() {
