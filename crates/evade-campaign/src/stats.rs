@@ -154,6 +154,16 @@ pub fn risk_ratios(
             }
         }
     }
+    // With no event the bootstrap has nothing to resample: the upper bound
+    // is then the exact one-sided 95 % bound of a probability seen zero times
+    // in n trials, 1 − 0.05^(1/n) (≈ 3/n, the rule of three), times the
+    // largest importance weight, over the reference's estimate.
+    let w_max = weights.iter().copied().fold(0.0f64, f64::max);
+    let zero_event_high = if ref_total > 0.0 && n > 0 {
+        w_max * (1.0 - 0.05f64.powf(1.0 / n as f64)) * n as f64 / ref_total
+    } else {
+        f64::NAN
+    };
     estimates
         .into_iter()
         .zip(samples)
@@ -163,6 +173,13 @@ pub fn risk_ratios(
                     estimate,
                     low: f64::NAN,
                     high: f64::NAN,
+                };
+            }
+            if estimate == 0.0 {
+                return Ratio {
+                    estimate,
+                    low: 0.0,
+                    high: zero_event_high,
                 };
             }
             s.sort_by(f64::total_cmp);
@@ -215,6 +232,18 @@ pub fn weighted_quantile(x: &[f64], w: &[f64], q: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn zero_events_have_the_rule_of_three_upper_bound() {
+        // 1,000 equal-weight encounters, the reference has 100 events, the
+        // method none: 0.05^(1/1000) = 0.997009; bound 0.002991·1000/100.
+        let reference: Vec<bool> = (0..1000).map(|i| i % 10 == 0).collect();
+        let events = vec![vec![false; 1000]];
+        let r = risk_ratios(&events, &reference, &vec![1.0; 1000], 200, 1);
+        assert_eq!(r[0].estimate, 0.0);
+        assert!((r[0].high - (1.0 - 0.05f64.powf(1e-3)) * 10.0).abs() < 1e-12, "{:?}", r[0]);
+        assert!((r[0].high - 0.02991).abs() < 1e-5);
+    }
 
     #[test]
     fn wilson_known_value() {

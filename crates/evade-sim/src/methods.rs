@@ -260,7 +260,10 @@ impl RobustController {
     fn reach(&self, own_radius: f64, p: &Perceived) -> f64 {
         let o = self.law.options();
         let r = own_radius + p.radius + o.law.clearance;
-        r * (1.0 + o.margin.max_fraction) * (1.0 + o.hysteresis)
+        let m = &o.margin;
+        let can_have_margin = m.sigmas > 0.0 || m.delay || m.floor > 0.0;
+        let margin = if can_have_margin { m.max_fraction } else { 0.0 };
+        r * (1.0 + margin) * (1.0 + o.hysteresis)
     }
 
     fn memory_of(&self, id: usize) -> Memory {
