@@ -298,28 +298,20 @@ pub fn run(args: ReplayArgs) -> Result<()> {
         out.commit()?;
     }
     if args.json {
-        let threat_steps = rows.iter().filter(|r| r.assessment.needs_action()).count();
-        let closed = flown.as_ref().map(|f| {
-            serde_json::json!({
-                "method": args.method,
-                "dt_s": args.dt,
-                "recovery_time_s": args.recovery_time,
-                "min_separation_m": f.min_separation_m,
-                "recorded_min_separation_m": f.recorded_min_separation_m,
-                "deflection_deg": f.deflection_deg,
-                "activation_time_s": f.activation_time_s,
-                "deviation": f.deviation,
-            })
+        let closed = flown.as_ref().map(|f| evade_daa::ClosedLoopRun {
+            flown: f,
+            method: &args.method,
+            dt_s: args.dt,
+            recovery_time_s: args.recovery_time,
         });
         crate::outln!(
             "{}",
-            serde_json::json!({
-                "file": args.file.display().to_string(),
-                "protected_radius_m": args.protected_radius,
-                "rows": rows.len(),
-                "threat_rows": threat_steps,
-                "closed_loop": closed,
-            })
+            evade_daa::replay_json(
+                &args.file.display().to_string(),
+                args.protected_radius,
+                &rows,
+                closed,
+            )
         )?;
         return Ok(());
     }

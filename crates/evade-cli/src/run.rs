@@ -132,12 +132,7 @@ fn load(args: &RunArgs) -> Result<(Option<usize>, Scenario)> {
 
 /// The metrics of a run as the JSON object of `evade run --json`.
 pub fn summary(case: Option<usize>, run: &Run) -> Value {
-    json!({
-        "case": case,
-        "name": run.scenario.name,
-        "vehicles": run.vehicles,
-        "pairs": run.pairs,
-    })
+    run.summary_json(case)
 }
 
 /// Writes a run's time series, scenario and summary into `dir`.

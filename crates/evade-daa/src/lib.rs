@@ -22,7 +22,8 @@ pub use model::{
 };
 pub use reader::{parse_daa, parse_daa_bytes, read_daa_file, split_fields};
 pub use replay::{
-    closed_loop, replay, replay_with, ClosedLoop, ClosedLoopError, ReplayOptions, ReplayRow,
+    closed_loop, replay, replay_json, replay_with, ClosedLoop, ClosedLoopError, ClosedLoopRun,
+    ReplayOptions, ReplayRow,
 };
 pub use wind::{AirData, Wind, WindSetting};
 pub use writer::{to_daa_string, write_daa};

@@ -585,3 +585,47 @@ mod tests {
         assert!(track_state(&track, 3.5).is_none());
     }
 }
+
+/// How a closed loop was flown, for [`replay_json`].
+#[derive(Clone, Copy, Debug)]
+pub struct ClosedLoopRun<'a> {
+    /// The flight.
+    pub flown: &'a ClosedLoop,
+    /// The ownship's method by name (`cts`, `orca`, …).
+    pub method: &'a str,
+    /// RK4 step, s.
+    pub dt_s: f64,
+    /// Recovery time, s (0: none).
+    pub recovery_time_s: f64,
+}
+
+/// A replay as the one JSON object `evade replay --json` prints: the file,
+/// R, the number of rows and of rows under threat, and the closed loop
+/// (null without one).
+pub fn replay_json(
+    file: &str,
+    protected_radius_m: f64,
+    rows: &[ReplayRow],
+    closed: Option<ClosedLoopRun<'_>>,
+) -> serde_json::Value {
+    let threat_rows = rows.iter().filter(|r| r.assessment.needs_action()).count();
+    let closed = closed.map(|c| {
+        serde_json::json!({
+            "method": c.method,
+            "dt_s": c.dt_s,
+            "recovery_time_s": c.recovery_time_s,
+            "min_separation_m": c.flown.min_separation_m,
+            "recorded_min_separation_m": c.flown.recorded_min_separation_m,
+            "deflection_deg": c.flown.deflection_deg,
+            "activation_time_s": c.flown.activation_time_s,
+            "deviation": c.flown.deviation,
+        })
+    });
+    serde_json::json!({
+        "file": file,
+        "protected_radius_m": protected_radius_m,
+        "rows": rows.len(),
+        "threat_rows": threat_rows,
+        "closed_loop": closed,
+    })
+}

@@ -153,6 +153,18 @@ pub struct Run {
 }
 
 impl Run {
+    /// The run's metrics as the one JSON object `evade run --json` prints:
+    /// `{"case", "name", "vehicles", "pairs"}` (`case` null for a scenario
+    /// file).
+    pub fn summary_json(&self, case: Option<usize>) -> serde_json::Value {
+        serde_json::json!({
+            "case": case,
+            "name": self.scenario.name,
+            "vehicles": self.vehicles,
+            "pairs": self.pairs,
+        })
+    }
+
     /// Time series of the ordered pair (`from`, `to`) by vehicle index.
     pub fn pair(&self, from: usize, to: usize) -> Option<&[PairSample]> {
         self.pair_series

@@ -1,0 +1,567 @@
+//! The model on many pairs at once: N relative states in, one column per
+//! quantity out, each element exactly what the core's per-pair functions give
+//! (MODEL §3–6, \[13\]–\[35\]). No allocation per pair; the columns are
+//! allocated once.
+
+use evade_core::math::is_finite;
+use evade_core::threat::assess_relative;
+use evade_core::{
+    screen_pair, Actuation, Assessment, Command, CommandStatus, DVec3, DegenerateTurn,
+    EvasionZone, IdleReason, InvalidInput, Law, LawOptions, OptionError, Relative, Screen,
+    ThreatStatus,
+};
+
+/// Names of the threat status codes of [`AssessColumns::status`], by code.
+pub const THREAT_STATUS_NAMES: [&str; 6] = [
+    "invalid-input",
+    "inside-protected-sphere",
+    "no-relative-motion",
+    "diverging",
+    "clear",
+    "threat",
+];
+
+/// Names of the command status codes of [`CommandColumns::status`], by code.
+pub const COMMAND_STATUS_NAMES: [&str; 8] = [
+    "invalid-input",
+    "idle-outside-zone",
+    "idle-no-threat",
+    "idle-zero-gain",
+    "evading",
+    "evading-degenerate-plane",
+    "inside-protected-sphere",
+    "geometry-limited",
+];
+
+/// Code of a threat status in [`THREAT_STATUS_NAMES`].
+pub fn threat_status_code(s: ThreatStatus) -> u8 {
+    match s {
+        ThreatStatus::InvalidInput(_) => 0,
+        ThreatStatus::InsideProtectedSphere => 1,
+        ThreatStatus::NoRelativeMotion => 2,
+        ThreatStatus::Diverging => 3,
+        ThreatStatus::Clear => 4,
+        ThreatStatus::Threat => 5,
+    }
+}
+
+/// Code of a command status in [`COMMAND_STATUS_NAMES`].
+pub fn command_status_code(s: CommandStatus) -> u8 {
+    match s {
+        CommandStatus::InvalidInput(_) => 0,
+        CommandStatus::Idle(IdleReason::OutsideZone) => 1,
+        CommandStatus::Idle(IdleReason::NoThreat) => 2,
+        CommandStatus::Idle(IdleReason::ZeroGain) => 3,
+        CommandStatus::Evading => 4,
+        CommandStatus::EvadingDegeneratePlane => 5,
+        CommandStatus::InsideProtectedSphere => 6,
+        CommandStatus::GeometryLimited => 7,
+    }
+}
+
+/// The screen of one relative state: r = p_A − p_B \[3\], v = v_A − v_B
+/// \[7\], the hit radius r_A + r_B and the protected radius R \[13\] given
+/// directly (R ≥ hit radius > 0). Checks its input in the core's order
+/// (state, radius, clearance) and refuses it with the core's
+/// [`ThreatStatus::InvalidInput`]; otherwise it is
+/// [`evade_core::threat::screen_relative`] of [`Relative::from_vectors`],
+/// which is what [`evade_core::screen`] computes for two bodies.
+#[inline(always)]
+pub fn screen_one(r: DVec3, v: DVec3, hit_radius: f64, protected_radius: f64) -> Screen {
+    let state_ok = is_finite(r) & is_finite(v);
+    let hit_ok = (hit_radius > 0.0) & (hit_radius < f64::INFINITY);
+    let protected_ok = protected_radius.is_finite() & (protected_radius >= hit_radius);
+    if !(state_ok & hit_ok & protected_ok) {
+        // The core builds the refusal (with its reason); a clearance it
+        // refuses stands for R < r_A + r_B.
+        let clearance = if protected_ok {
+            protected_radius - hit_radius
+        } else {
+            -1.0
+        };
+        return screen_pair(r, v, hit_radius, clearance);
+    }
+    evade_core::threat::screen_relative(Relative::from_vectors(r, v), hit_radius, protected_radius)
+}
+
+/// The assessment of one relative state (see [`screen_one`]), with its
+/// angles \[22\]\[23\].
+#[inline(always)]
+pub fn assess_one(r: DVec3, v: DVec3, hit_radius: f64, protected_radius: f64) -> Assessment {
+    let s = screen_one(r, v, hit_radius, protected_radius);
+    if let ThreatStatus::InvalidInput(_) = s.status {
+        return s.assessment();
+    }
+    assess_relative(s.relative, hit_radius, protected_radius)
+}
+
+/// The command of one relative state under `law` (see [`screen_one`]);
+/// `own_velocity` is the own vehicle's velocity in the world frame, used
+/// by gyroscopic and speed-preserving actuation. A non-finite own velocity
+/// is refused as [`Law::command_relative`] refuses it.
+#[inline(always)]
+pub fn command_one(
+    law: &Law,
+    r: DVec3,
+    v: DVec3,
+    own_velocity: DVec3,
+    hit_radius: f64,
+    protected_radius: f64,
+) -> Command {
+    let s = screen_one(r, v, hit_radius, protected_radius);
+    if !is_finite(own_velocity) {
+        return Command {
+            status: CommandStatus::InvalidInput(InvalidInput::NonFiniteState),
+            rate: 0.0,
+            saturated: false,
+            axis: DVec3::ZERO,
+            acceleration: DVec3::ZERO,
+            delivered_rate: 0.0,
+            threat_state: s.threat_state,
+        };
+    }
+    law.command_screen(own_velocity, &s)
+}
+
+/// A radius given once for every pair, or one per pair.
+#[derive(Clone, Copy, Debug)]
+pub enum Radii<'a> {
+    /// The same radius for every pair.
+    One(f64),
+    /// One radius per pair (as many as pairs).
+    Each(&'a [f64]),
+}
+
+impl Radii<'_> {
+    #[inline(always)]
+    fn at(&self, i: usize) -> f64 {
+        match self {
+            Radii::One(x) => *x,
+            Radii::Each(xs) => xs[i],
+        }
+    }
+
+    fn len_ok(&self, n: usize) -> bool {
+        match self {
+            Radii::One(_) => true,
+            Radii::Each(xs) => xs.len() == n,
+        }
+    }
+}
+
+/// Input of a batch that does not fit: which argument and why.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ShapeError(pub String);
+
+impl std::fmt::Display for ShapeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for ShapeError {}
+
+fn check_shapes(
+    r: &[f64],
+    v: &[f64],
+    radii: &[(&str, Radii<'_>)],
+    extra: Option<(&str, &[f64])>,
+) -> Result<usize, ShapeError> {
+    if r.len() % 3 != 0 {
+        return Err(ShapeError("r must have shape (N, 3)".into()));
+    }
+    let n = r.len() / 3;
+    if v.len() != r.len() {
+        return Err(ShapeError(format!(
+            "v must have the shape of r, ({n}, 3); found {} numbers",
+            v.len()
+        )));
+    }
+    if let Some((name, x)) = extra {
+        if x.len() != r.len() {
+            return Err(ShapeError(format!(
+                "{name} must have the shape of r, ({n}, 3); found {} numbers",
+                x.len()
+            )));
+        }
+    }
+    for (name, x) in radii {
+        if !x.len_ok(n) {
+            return Err(ShapeError(format!(
+                "{name} must be a number or an array of N = {n} numbers"
+            )));
+        }
+    }
+    Ok(n)
+}
+
+#[inline(always)]
+fn vec_at(x: &[f64], i: usize) -> DVec3 {
+    DVec3::new(x[3 * i], x[3 * i + 1], x[3 * i + 2])
+}
+
+/// The assessments of N pairs, one column per quantity (row-major (N, 3)
+/// inputs flattened).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct AssessColumns {
+    /// Threat status code ([`THREAT_STATUS_NAMES`]).
+    pub status: Vec<u8>,
+    /// A collision threat, or inside R and closing: the law must act.
+    pub threat: Vec<bool>,
+    /// Distance d = |r|, units.
+    pub distance: Vec<f64>,
+    /// Relative speed |v|, units/s.
+    pub speed: Vec<f64>,
+    /// Radial speed v_r = r·v/d \[16\], units/s.
+    pub radial_speed: Vec<f64>,
+    /// Tangential speed v_t = |r × v|/d \[19\], units/s.
+    pub tangential_speed: Vec<f64>,
+    /// Time to collide (d − R)/(−v_r) \[13\], s.
+    pub time_to_collide: Vec<f64>,
+    /// Encounter angle ψ \[22\], rad.
+    pub encounter_angle: Vec<f64>,
+    /// Miss angle ψ_miss \[23\], rad.
+    pub miss_angle: Vec<f64>,
+    /// To-evade angle ψ_miss − ψ, rad.
+    pub to_evade_angle: Vec<f64>,
+    /// Miss distance y = d·sin ψ \[24\], units.
+    pub miss_distance: Vec<f64>,
+    /// Threat state ξ \[29\], rad/s.
+    pub threat_state: Vec<f64>,
+}
+
+impl AssessColumns {
+    fn with_capacity(n: usize) -> Self {
+        let f = || Vec::with_capacity(n);
+        Self {
+            status: Vec::with_capacity(n),
+            threat: Vec::with_capacity(n),
+            distance: f(),
+            speed: f(),
+            radial_speed: f(),
+            tangential_speed: f(),
+            time_to_collide: f(),
+            encounter_angle: f(),
+            miss_angle: f(),
+            to_evade_angle: f(),
+            miss_distance: f(),
+            threat_state: f(),
+        }
+    }
+
+    /// Appends one assessment.
+    #[inline(always)]
+    pub fn push(&mut self, a: &Assessment) {
+        let s = &a.screen;
+        self.status.push(threat_status_code(s.status));
+        self.threat.push(s.needs_action());
+        self.distance.push(s.relative.distance);
+        self.speed.push(s.relative.speed);
+        self.radial_speed.push(s.relative.radial_speed);
+        self.tangential_speed.push(s.relative.tangential_speed);
+        self.time_to_collide.push(s.time_to_collide_s);
+        self.encounter_angle.push(a.encounter_angle);
+        self.miss_angle.push(a.miss_angle);
+        self.to_evade_angle.push(a.to_evade_angle);
+        self.miss_distance.push(s.miss_distance);
+        self.threat_state.push(s.threat_state);
+    }
+}
+
+/// Assesses N pairs: `r` and `v` are (N, 3) row-major, the radii one or N
+/// numbers (`hit_radius` None: the protected radius, i.e. no clearance).
+/// Element i is [`assess_one`] of pair i.
+pub fn assess_batch(
+    r: &[f64],
+    v: &[f64],
+    protected_radius: Radii<'_>,
+    hit_radius: Option<Radii<'_>>,
+) -> Result<AssessColumns, ShapeError> {
+    let hit = hit_radius.unwrap_or(protected_radius);
+    let n = check_shapes(
+        r,
+        v,
+        &[("protected_radius", protected_radius), ("hit_radius", hit)],
+        None,
+    )?;
+    let mut out = AssessColumns::with_capacity(n);
+    for i in 0..n {
+        out.push(&assess_one(
+            vec_at(r, i),
+            vec_at(v, i),
+            hit.at(i),
+            protected_radius.at(i),
+        ));
+    }
+    Ok(out)
+}
+
+/// The commands of N pairs, one column per quantity.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CommandColumns {
+    /// Command status code ([`COMMAND_STATUS_NAMES`]).
+    pub status: Vec<u8>,
+    /// Commanded rate u = k_CA·ξ \[32\], rad/s, capped at `max_turn_rate`.
+    pub rate: Vec<f64>,
+    /// k_CA·ξ exceeded `max_turn_rate`.
+    pub saturated: Vec<bool>,
+    /// Unit axis n of the evasion plane \[31\], (N, 3) row-major.
+    pub axis: Vec<f64>,
+    /// Acceleration to add to the own velocity \[30\]\[34\]\[35\], units/s²,
+    /// (N, 3) row-major.
+    pub acceleration: Vec<f64>,
+    /// Rate at which the acceleration turns the relative velocity, rad/s.
+    pub delivered_rate: Vec<f64>,
+    /// Threat state ξ \[29\] of the screen, rad/s.
+    pub threat_state: Vec<f64>,
+}
+
+impl CommandColumns {
+    fn with_capacity(n: usize) -> Self {
+        Self {
+            status: Vec::with_capacity(n),
+            rate: Vec::with_capacity(n),
+            saturated: Vec::with_capacity(n),
+            axis: Vec::with_capacity(3 * n),
+            acceleration: Vec::with_capacity(3 * n),
+            delivered_rate: Vec::with_capacity(n),
+            threat_state: Vec::with_capacity(n),
+        }
+    }
+
+    /// Appends one command.
+    #[inline(always)]
+    pub fn push(&mut self, c: &Command) {
+        self.status.push(command_status_code(c.status));
+        self.rate.push(c.rate);
+        self.saturated.push(c.saturated);
+        self.axis.extend([c.axis.x, c.axis.y, c.axis.z]);
+        self.acceleration
+            .extend([c.acceleration.x, c.acceleration.y, c.acceleration.z]);
+        self.delivered_rate.push(c.delivered_rate);
+        self.threat_state.push(c.threat_state);
+    }
+}
+
+/// Commands for N pairs under `law`; `own_velocity` (N, 3) or None (then
+/// v, which relative actuation does not use). Element i is
+/// [`command_one`] of pair i.
+pub fn command_batch(
+    law: &Law,
+    r: &[f64],
+    v: &[f64],
+    own_velocity: Option<&[f64]>,
+    protected_radius: Radii<'_>,
+    hit_radius: Option<Radii<'_>>,
+) -> Result<CommandColumns, ShapeError> {
+    let hit = hit_radius.unwrap_or(protected_radius);
+    let n = check_shapes(
+        r,
+        v,
+        &[("protected_radius", protected_radius), ("hit_radius", hit)],
+        own_velocity.map(|o| ("own_velocity", o)),
+    )?;
+    let own = own_velocity.unwrap_or(v);
+    let mut out = CommandColumns::with_capacity(n);
+    for i in 0..n {
+        out.push(&command_one(
+            law,
+            vec_at(r, i),
+            vec_at(v, i),
+            vec_at(own, i),
+            hit.at(i),
+            protected_radius.at(i),
+        ));
+    }
+    Ok(out)
+}
+
+/// The law's options from their names as scenario files spell them
+/// (`actuation`: relative, gyroscopic, speed-preserving;
+/// `degenerate_turn`: right, left, climb, descend), checked: the error names
+/// the option.
+#[allow(clippy::too_many_arguments)]
+pub fn law_from(
+    gain: f64,
+    zone_factor: f64,
+    zone_radius: Option<f64>,
+    actuation: &str,
+    min_efficiency: f64,
+    degenerate_turn: &str,
+    max_turn_rate: f64,
+    pole_margin: f64,
+) -> Result<Law, String> {
+    let actuation = match actuation {
+        "relative" => Actuation::Relative,
+        "gyroscopic" => Actuation::Gyroscopic,
+        "speed-preserving" => Actuation::SpeedPreserving { min_efficiency },
+        other => {
+            return Err(format!(
+                "actuation: expected relative, gyroscopic or speed-preserving, found {other:?}"
+            ))
+        }
+    };
+    let degenerate_turn = match degenerate_turn {
+        "right" => DegenerateTurn::Right,
+        "left" => DegenerateTurn::Left,
+        "climb" => DegenerateTurn::Climb,
+        "descend" => DegenerateTurn::Descend,
+        other => {
+            return Err(format!(
+                "degenerate_turn: expected right, left, climb or descend, found {other:?}"
+            ))
+        }
+    };
+    let options = LawOptions {
+        gain,
+        zone: match zone_radius {
+            Some(r) => EvasionZone::Radius(r),
+            None => EvasionZone::ProtectedMultiple(zone_factor),
+        },
+        actuation,
+        degenerate_turn,
+        max_turn_rate,
+        pole_margin,
+        ..LawOptions::default()
+    };
+    Law::new(options).map_err(|e: OptionError| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use evade_core::{assess, Body};
+    use proptest::prelude::*;
+
+    fn same(a: f64, b: f64) -> bool {
+        a.to_bits() == b.to_bits()
+    }
+
+    fn same_assessment(a: &Assessment, b: &Assessment) -> bool {
+        let (s, t) = (&a.screen, &b.screen);
+        s.status == t.status
+            && same(s.relative.distance, t.relative.distance)
+            && same(s.relative.speed, t.relative.speed)
+            && same(s.relative.radial_speed, t.relative.radial_speed)
+            && same(s.relative.tangential_speed, t.relative.tangential_speed)
+            && same(s.time_to_collide_s, t.time_to_collide_s)
+            && same(s.miss_distance, t.miss_distance)
+            && same(s.threat_state, t.threat_state)
+            && same(a.encounter_angle, b.encounter_angle)
+            && same(a.miss_angle, b.miss_angle)
+            && same(a.to_evade_angle, b.to_evade_angle)
+    }
+
+    /// Paper case 7 at t = 0 by hand (as in evade-core's threat tests):
+    /// r = (−5, −100, 0), v = (0, 12, 0), R = 25, hit radius 20:
+    /// d = √10025, ETC = 6.268230792…, ψ = 0.049958395…, ψ_miss =
+    /// 0.252358123…, y = 5, ξ = 12·20/(d·(d − 25)) = 0.031906929….
+    #[test]
+    fn case7_initial_state_by_hand() {
+        let r = [-5.0, -100.0, 0.0];
+        let v = [0.0, 12.0, 0.0];
+        let c = assess_batch(&r, &v, Radii::One(25.0), Some(Radii::One(20.0))).unwrap();
+        assert_eq!(THREAT_STATUS_NAMES[c.status[0] as usize], "threat");
+        assert!(c.threat[0]);
+        assert!((c.distance[0] - 10025f64.sqrt()).abs() < 1e-12);
+        assert!((c.time_to_collide[0] - 6.268_230_792_239_5).abs() < 1e-11);
+        assert!((c.encounter_angle[0] - 0.049_958_395_721_94).abs() < 1e-13);
+        assert!((c.miss_angle[0] - 0.252_358_123_816_45).abs() < 1e-13);
+        assert!((c.miss_distance[0] - 5.0).abs() < 1e-12);
+        assert!((c.threat_state[0] - 0.031_906_929_822_62).abs() < 1e-14);
+    }
+
+    #[test]
+    fn refusals_follow_the_core() {
+        let nan = f64::NAN;
+        let c = assess_batch(
+            &[nan, 0.0, 0.0, 100.0, 0.0, 0.0, 100.0, 0.0, 0.0],
+            &[0.0, 0.0, 0.0, -1.0, 0.0, 0.0, -1.0, 0.0, 0.0],
+            Radii::Each(&[25.0, -1.0, 10.0]),
+            Some(Radii::Each(&[20.0, 20.0, 20.0])),
+        )
+        .unwrap();
+        assert_eq!(c.status, vec![0, 0, 0]);
+        assert!(c.distance.iter().all(|d| d.is_nan()));
+        assert_eq!(c.threat_state, vec![0.0; 3]);
+        let s = screen_one(DVec3::X * 100.0, -DVec3::X, 20.0, 10.0);
+        assert_eq!(
+            s.status,
+            ThreatStatus::InvalidInput(InvalidInput::BadClearance)
+        );
+        let s = screen_one(DVec3::X * 100.0, -DVec3::X, 0.0, 10.0);
+        assert_eq!(s.status, ThreatStatus::InvalidInput(InvalidInput::BadRadius));
+    }
+
+    #[test]
+    fn shapes_are_checked() {
+        let e = assess_batch(&[1.0, 2.0], &[1.0, 2.0], Radii::One(1.0), None).unwrap_err();
+        assert!(e.0.contains("(N, 3)"), "{e}");
+        let e = assess_batch(&[1.0, 2.0, 3.0], &[1.0], Radii::One(1.0), None).unwrap_err();
+        assert!(e.0.starts_with("v "), "{e}");
+        let e = assess_batch(&[1.0, 2.0, 3.0], &[1.0; 3], Radii::Each(&[1.0, 2.0]), None)
+            .unwrap_err();
+        assert!(e.0.starts_with("protected_radius"), "{e}");
+    }
+
+    #[test]
+    fn options_are_named() {
+        let e = law_from(1.0, 2.0, None, "relative", 0.1, "right", -1.0, 1e-6).unwrap_err();
+        assert!(e.contains("max_turn_rate"), "{e}");
+        let e = law_from(1.0, 2.0, None, "sideways", 0.1, "right", 1.0, 1e-6).unwrap_err();
+        assert!(e.starts_with("actuation"), "{e}");
+        let e = law_from(1.0, 2.0, None, "relative", 0.1, "up", 1.0, 1e-6).unwrap_err();
+        assert!(e.starts_with("degenerate_turn"), "{e}");
+    }
+
+    fn component() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            8 => -200.0..200.0f64,
+            1 => Just(0.0),
+            1 => prop_oneof![Just(f64::NAN), Just(f64::INFINITY), Just(1e-13)],
+        ]
+    }
+
+    proptest! {
+        /// Each element of a batch is, to the bit, the core's `assess` of two
+        /// bodies (A at r with velocity v, B at rest at the origin, radii
+        /// 10 + 10, clearance 5: R = 25 exactly) and the core's
+        /// `Law::command` of them.
+        #[test]
+        fn batch_equals_the_core_per_pair(
+            pairs in proptest::collection::vec(
+                (component(), component(), component(), component(), component(), component()),
+                1..40,
+            ),
+            gain in 0.0..20.0f64,
+        ) {
+            let r: Vec<f64> = pairs.iter().flat_map(|p| [p.0, p.1, p.2]).collect();
+            let v: Vec<f64> = pairs.iter().flat_map(|p| [p.3, p.4, p.5]).collect();
+            let got = assess_batch(&r, &v, Radii::One(25.0), Some(Radii::One(20.0))).unwrap();
+            let law = law_from(gain, 2.0, None, "relative", 0.1, "right", 100.0, 1e-6).unwrap();
+            let law_core = Law::new(LawOptions { clearance: 5.0, ..*law.options() }).unwrap();
+            let cmd = command_batch(&law, &r, &v, None, Radii::One(25.0), Some(Radii::One(20.0))).unwrap();
+            for i in 0..pairs.len() {
+                let own = Body::new(vec_at(&r, i), vec_at(&v, i), 10.0);
+                let intruder = Body::new(DVec3::ZERO, DVec3::ZERO, 10.0);
+                let want = assess(&own, &intruder, 5.0);
+                let mut one = AssessColumns::default();
+                one.push(&want);
+                prop_assert!(same_assessment(&assess_one(vec_at(&r, i), vec_at(&v, i), 20.0, 25.0), &want));
+                prop_assert_eq!(got.status[i], one.status[0]);
+                prop_assert!(same(got.threat_state[i], one.threat_state[0]));
+                prop_assert!(same(got.encounter_angle[i], one.encounter_angle[0]));
+                let c = law_core.command(&own, &intruder);
+                let mut one = CommandColumns::default();
+                one.push(&c);
+                prop_assert_eq!(cmd.status[i], one.status[0]);
+                prop_assert!(same(cmd.rate[i], one.rate[0]));
+                for k in 0..3 {
+                    prop_assert!(same(cmd.acceleration[3 * i + k], one.acceleration[k]));
+                    prop_assert!(same(cmd.axis[3 * i + k], one.axis[k]));
+                }
+                prop_assert!(same(cmd.threat_state[i], one.threat_state[0]));
+            }
+        }
+    }
+}
