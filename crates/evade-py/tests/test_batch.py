@@ -1,0 +1,142 @@
+"""evade.assess and evade.command on numpy arrays: equal to the Rust core per
+pair to the bit, and timed beside the same formulas in vectorised numpy."""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+
+import numpy as np
+import pytest
+
+import evade
+from evade import _evade
+import numpy_model
+
+N = 1_000_000
+
+
+def bits_equal(a: np.ndarray, b: np.ndarray) -> bool:
+    a, b = np.ascontiguousarray(a), np.ascontiguousarray(b)
+    if a.dtype != b.dtype or a.shape != b.shape:
+        return False
+    if a.dtype == np.float64:
+        return bool(np.array_equal(a.view(np.uint64), b.view(np.uint64)))
+    return bool(np.array_equal(a, b))
+
+
+def pairs(n: int, seed: int = 15, special: bool = True):
+    """n relative states at the paper's scale (R = 25): threats, clear and
+    diverging pairs, pairs inside R, and (with `special`) a few exact
+    head-ons, zero velocities, coincident positions, NaN and infinities."""
+    g = np.random.default_rng(seed)
+    r = g.uniform(-150.0, 150.0, (n, 3))
+    v = g.uniform(-20.0, 20.0, (n, 3))
+    # A third aimed near the intruder: r and v nearly opposed.
+    k = n // 3
+    v[:k] = -r[:k] / np.linalg.norm(r[:k], axis=1)[:, None] * g.uniform(1, 20, (k, 1))
+    v[:k] += g.normal(0.0, 0.5, (k, 3))
+    if special:
+        m = max(n // 1000, 8)
+        idx = g.choice(n, 6 * m, replace=False).reshape(6, m)
+        v[idx[0]] = -r[idx[0]] * 0.1  # exact head-on (degenerate plane)
+        v[idx[1]] = 0.0  # no relative motion
+        r[idx[2]] = 0.0  # coincident
+        r[idx[3], 0] = np.nan
+        v[idx[4], 2] = np.inf
+        r[idx[5]] *= 1e-14
+    return r, v
+
+
+def test_case7_by_hand():
+    # MODEL §8 / evade-core's case-7 test: r = (−5, −100, 0), v = (0, 12, 0).
+    a = evade.assess([-5.0, -100.0, 0.0], [0.0, 12.0, 0.0], 25.0, 20.0)
+    assert evade.THREAT_STATUS_NAMES[a["status"]] == "threat"
+    assert a["distance"] == pytest.approx(100.124_921_972_503_9, abs=1e-12)
+    assert a["time_to_collide"] == pytest.approx(6.268_230_792_239_5, abs=1e-11)
+    assert a["encounter_angle"] == pytest.approx(0.049_958_395_721_94, abs=1e-13)
+    assert a["miss_angle"] == pytest.approx(0.252_358_123_816_45, abs=1e-13)
+    assert a["threat_state"] == pytest.approx(0.031_906_929_822_62, abs=1e-14)
+    # Inside the zone (2R = 50) the law acts: u = k·ξ.
+    c = evade.command([-2.5, -45.0, 0.0], [0.0, 12.0, 0.0], 25.0, 20.0, gain=3.0)
+    x = evade.assess([-2.5, -45.0, 0.0], [0.0, 12.0, 0.0], 25.0, 20.0)["threat_state"]
+    assert evade.COMMAND_STATUS_NAMES[c["status"]] == "evading"
+    assert c["rate"] == 3.0 * x
+    assert c["acceleration"].shape == (3,)
+
+
+def test_invalid_pairs_never_raise():
+    r = np.array([[np.nan, 0, 0], [100.0, 0, 0], [100.0, 0, 0]])
+    v = np.array([[0.0, 0, 0], [-1.0, 0, 0], [-1.0, 0, 0]])
+    a = evade.assess(r, v, [25.0, -1.0, 25.0], [20.0, 20.0, 30.0])
+    assert [evade.THREAT_STATUS_NAMES[s] for s in a["status"]] == ["invalid-input"] * 3
+    assert np.isnan(a["distance"]).all() and (a["threat_state"] == 0).all()
+
+
+def test_per_pair_radii_and_single_states_agree():
+    r, v = pairs(1000, seed=3, special=False)
+    radii = np.linspace(5.0, 60.0, 1000)
+    batch = evade.assess(r, v, radii)
+    for i in range(0, 1000, 97):
+        one = evade.assess(r[i], v[i], radii[i])
+        for k, col in batch.items():
+            assert bits_equal(np.asarray(one[k]), col[i]), k
+
+
+def _best_of(k, f):
+    best, out = float("inf"), None
+    for _ in range(k):
+        t = time.perf_counter()
+        out = f()
+        best = min(best, time.perf_counter() - t)
+    return best, out
+
+
+def test_million_pairs_equal_rust_bit_for_bit_and_timed_beside_numpy(capsys, record_property):
+    r, v = pairs(N)
+    # The Rust reference: evade_core::assess and Law::command of two bodies
+    # (A at r with velocity v, radius 10; B at rest at the origin, radius
+    # 10; clearance 5: R = 25 exactly), one call per pair.
+    ref_a, ref_c = _evade.reference_per_pair(r, v, 10.0, 10.0, 5.0, 1.0)
+    got = evade.assess(r, v, 25.0, 20.0)
+    for k in ref_a:
+        assert bits_equal(got[k], ref_a[k]), k
+    cmd = evade.command(r, v, 25.0, 20.0, gain=1.0)
+    for k in ref_c:
+        assert bits_equal(cmd[k], ref_c[k]), k
+    names = evade.THREAT_STATUS_NAMES
+    counts = {names[s]: int(c) for s, c in zip(*np.unique(got["status"], return_counts=True))}
+    assert counts["threat"] > N // 20 and counts["clear"] > N // 20, counts
+    assert counts["invalid-input"] >= 2 * (N // 1000), counts
+
+    # Timing: the same formulas in vectorised numpy, on the valid pairs, in
+    # this run; best of 3 each.
+    ok = np.isfinite(r).all(axis=1) & np.isfinite(v).all(axis=1)
+    rv, vv = np.ascontiguousarray(r[ok]), np.ascontiguousarray(v[ok])
+    t_np, ref = _best_of(3, lambda: numpy_model.assess(rv, vv, 25.0))
+    t_ev, ours = _best_of(3, lambda: evade.assess(rv, vv, 25.0))
+    # The numpy model is the same model: statuses agree and numbers to a
+    # few ulps (numpy's sqrt/atan2/asin are not libm's bit for bit).
+    assert np.mean(ref["status"] == ours["status"]) > 0.99999
+    same = ref["status"] == ours["status"]
+    for k in ("distance", "time_to_collide", "encounter_angle", "miss_angle", "threat_state"):
+        a, b = ref[k][same], ours[k][same]
+        fin = np.isfinite(a)
+        assert np.array_equal(fin, np.isfinite(b)), k
+        assert np.allclose(a[fin], b[fin], rtol=1e-9, atol=1e-12), k
+    ratio = t_np / t_ev
+    line = (
+        f"assess {rv.shape[0]:,} pairs: numpy {t_np * 1e3:.1f} ms, evade {t_ev * 1e3:.1f} ms, "
+        f"evade {ratio:.1f}x faster"
+    )
+    record_property("numpy_s", t_np)
+    record_property("evade_s", t_ev)
+    with capsys.disabled():
+        print("\n" + line)
+    out = os.environ.get("EVADE_TIMINGS")
+    if out:
+        with open(out, "a") as f:
+            f.write(json.dumps({"test": "assess_1e6", "numpy_s": t_np, "evade_s": t_ev}) + "\n")
+    # The aim is 5x; the check leaves room for a loaded machine.
+    assert ratio > 2.0, line
