@@ -8,6 +8,9 @@ use evade_py::batch::{assess_batch, command_batch, law_from, Radii};
 
 const N: usize = 100_000;
 
+// `assess_batch` and `command_batch` are timed on one thread (beside the
+// per-pair loop) and `assess_batch_all_cores` on every core.
+
 /// Deterministic pairs around the paper's scale (R = 25): a mix of
 /// threats, clear and diverging pairs.
 fn pairs() -> (Vec<f64>, Vec<f64>) {
@@ -29,7 +32,19 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("batch_100k");
     g.sample_size(20);
     g.bench_function("assess_batch", |b| {
-        b.iter(|| assess_batch(black_box(&r), black_box(&v), Radii::One(25.0), None).unwrap())
+        b.iter(|| {
+            assess_batch(
+                black_box(&r),
+                black_box(&v),
+                Radii::One(25.0),
+                None,
+                Some(1),
+            )
+            .unwrap()
+        })
+    });
+    g.bench_function("assess_batch_all_cores", |b| {
+        b.iter(|| assess_batch(black_box(&r), black_box(&v), Radii::One(25.0), None, None).unwrap())
     });
     g.bench_function("core_assess_per_pair", |b| {
         b.iter(|| {
@@ -48,8 +63,16 @@ fn bench(c: &mut Criterion) {
     });
     g.bench_function("command_batch", |b| {
         b.iter(|| {
-            command_batch(&law, black_box(&r), black_box(&v), None, Radii::One(25.0), None)
-                .unwrap()
+            command_batch(
+                &law,
+                black_box(&r),
+                black_box(&v),
+                None,
+                Radii::One(25.0),
+                None,
+                Some(1),
+            )
+            .unwrap()
         })
     });
     g.finish();

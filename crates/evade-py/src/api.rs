@@ -114,8 +114,14 @@ pub fn vehicle_columns(run: &Run, i: usize) -> Columns {
         ("t".into(), Column::F64(s.iter().map(|x| x.t).collect())),
         ("position".into(), vec3(s.iter().map(|x| x.position))),
         ("velocity".into(), vec3(s.iter().map(|x| x.velocity))),
-        ("acceleration".into(), vec3(s.iter().map(|x| x.acceleration))),
-        ("rate".into(), Column::F64(s.iter().map(|x| x.rate).collect())),
+        (
+            "acceleration".into(),
+            vec3(s.iter().map(|x| x.acceleration)),
+        ),
+        (
+            "rate".into(),
+            Column::F64(s.iter().map(|x| x.rate).collect()),
+        ),
         (
             "target".into(),
             Column::F64(
@@ -243,8 +249,7 @@ pub fn replay(
             if !(from_deg.is_finite() && from_deg.abs() <= 360.0) {
                 return Err("wind: the direction must be within ±360°".into());
             }
-            if !(speed.is_finite()
-                && (0.0..=evade_daa::limits::MAX_ABS_SPEED_MPS).contains(&speed))
+            if !(speed.is_finite() && (0.0..=evade_daa::limits::MAX_ABS_SPEED_MPS).contains(&speed))
             {
                 return Err("wind: the speed must be between 0 and 10,000 m/s".into());
             }
@@ -281,10 +286,7 @@ pub fn replay(
     };
     let rows = evade_daa::replay_with(&encounter, &options, &steps);
     let flown = if settings.closed_loop {
-        Some(
-            evade_daa::closed_loop(&encounter, &options, settings.dt)
-                .map_err(|e| e.to_string())?,
-        )
+        Some(evade_daa::closed_loop(&encounter, &options, settings.dt).map_err(|e| e.to_string())?)
     } else {
         None
     };
@@ -302,7 +304,10 @@ pub fn replay(
     let closed = flown.as_ref().map(|f| {
         let s = &f.samples;
         let c: Columns = vec![
-            ("t".into(), Column::F64(s.iter().map(|x| x.time_s).collect())),
+            (
+                "t".into(),
+                Column::F64(s.iter().map(|x| x.time_s).collect()),
+            ),
             ("position".into(), vec3(s.iter().map(|x| x.position_m))),
             ("velocity".into(), vec3(s.iter().map(|x| x.velocity_mps))),
             (
@@ -317,7 +322,10 @@ pub fn replay(
                 "recorded_min_distance".into(),
                 Column::F64(s.iter().map(|x| x.recorded_min_distance_m).collect()),
             ),
-            ("rate".into(), Column::F64(s.iter().map(|x| x.rate).collect())),
+            (
+                "rate".into(),
+                Column::F64(s.iter().map(|x| x.rate).collect()),
+            ),
         ];
         c
     });
@@ -355,12 +363,18 @@ pub fn replay_columns(rows: &[ReplayRow]) -> Columns {
         ),
         ("tcpa".into(), f(|r| r.metrics.tcpa_s)),
         ("dcpa".into(), f(|r| r.metrics.dcpa_m)),
-        ("distance".into(), f(|r| r.assessment.screen.relative.distance)),
+        (
+            "distance".into(),
+            f(|r| r.assessment.screen.relative.distance),
+        ),
         (
             "time_to_collide".into(),
             f(|r| r.assessment.screen.time_to_collide_s),
         ),
-        ("encounter_angle".into(), f(|r| r.assessment.encounter_angle)),
+        (
+            "encounter_angle".into(),
+            f(|r| r.assessment.encounter_angle),
+        ),
         ("miss_angle".into(), f(|r| r.assessment.miss_angle)),
         (
             "miss_distance".into(),
@@ -475,7 +489,10 @@ pub fn row_columns(campaign: &Campaign, rows: &[Row]) -> Columns {
         Column::U64(rows.iter().map(|r| r.index).collect()),
     ));
     for (k, g) in geometry.iter().enumerate() {
-        cols.push((names[1 + k].clone(), Column::F64(rows.iter().map(g).collect())));
+        cols.push((
+            names[1 + k].clone(),
+            Column::F64(rows.iter().map(g).collect()),
+        ));
     }
     cols.push((
         names[10].clone(),
@@ -542,8 +559,12 @@ mod tests {
         assert!(e.contains("no case 9"), "{e}");
         let e = scenario(Source::Case(1), Some(-1.0), None).unwrap_err();
         assert!(e.starts_with("dt "), "{e}");
-        let e = scenario(Source::Toml("name = \"x\"\n[simulation]\ndt = \"a\"\n"), None, None)
-            .unwrap_err();
+        let e = scenario(
+            Source::Toml("name = \"x\"\n[simulation]\ndt = \"a\"\n"),
+            None,
+            None,
+        )
+        .unwrap_err();
         assert!(e.contains("line 3"), "{e}");
         let e = campaign(None, Some("encounter = 3\n"), None, None).unwrap_err();
         assert!(e.contains("encounter"), "{e}");

@@ -4,11 +4,9 @@
 //! allocated once.
 
 use evade_core::math::is_finite;
-use evade_core::threat::assess_relative;
 use evade_core::{
-    screen_pair, Actuation, Assessment, Command, CommandStatus, DVec3, DegenerateTurn,
-    EvasionZone, IdleReason, InvalidInput, Law, LawOptions, OptionError, Relative, Screen,
-    ThreatStatus,
+    screen_pair, Actuation, Assessment, Command, CommandStatus, DVec3, DegenerateTurn, EvasionZone,
+    IdleReason, InvalidInput, Law, LawOptions, OptionError, Relative, Screen, ThreatStatus,
 };
 
 /// Names of the threat status codes of [`AssessColumns::status`], by code.
@@ -88,11 +86,8 @@ pub fn screen_one(r: DVec3, v: DVec3, hit_radius: f64, protected_radius: f64) ->
 /// angles \[22\]\[23\].
 #[inline(always)]
 pub fn assess_one(r: DVec3, v: DVec3, hit_radius: f64, protected_radius: f64) -> Assessment {
-    let s = screen_one(r, v, hit_radius, protected_radius);
-    if let ThreatStatus::InvalidInput(_) = s.status {
-        return s.assessment();
-    }
-    assess_relative(s.relative, hit_radius, protected_radius)
+    // `Screen::assessment` of the screen is `assess_relative` of its parts.
+    screen_one(r, v, hit_radius, protected_radius).assessment()
 }
 
 /// The command of one relative state under `law` (see [`screen_one`]);
@@ -231,11 +226,11 @@ pub struct AssessColumns {
 }
 
 impl AssessColumns {
-    fn with_capacity(n: usize) -> Self {
-        let f = || Vec::with_capacity(n);
+    fn zeros(n: usize) -> Self {
+        let f = || vec![0.0; n];
         Self {
-            status: Vec::with_capacity(n),
-            threat: Vec::with_capacity(n),
+            status: vec![0; n],
+            threat: vec![false; n],
             distance: f(),
             speed: f(),
             radial_speed: f(),
@@ -250,7 +245,6 @@ impl AssessColumns {
     }
 
     /// Appends one assessment.
-    #[inline(always)]
     pub fn push(&mut self, a: &Assessment) {
         let s = &a.screen;
         self.status.push(threat_status_code(s.status));
@@ -266,16 +260,140 @@ impl AssessColumns {
         self.miss_distance.push(s.miss_distance);
         self.threat_state.push(s.threat_state);
     }
+
+    fn slices(&mut self) -> AssessSlices<'_> {
+        AssessSlices {
+            status: &mut self.status,
+            threat: &mut self.threat,
+            f: [
+                &mut self.distance,
+                &mut self.speed,
+                &mut self.radial_speed,
+                &mut self.tangential_speed,
+                &mut self.time_to_collide,
+                &mut self.encounter_angle,
+                &mut self.miss_angle,
+                &mut self.to_evade_angle,
+                &mut self.miss_distance,
+                &mut self.threat_state,
+            ],
+        }
+    }
+}
+
+/// Mutable windows on the columns, split for threads.
+struct AssessSlices<'a> {
+    status: &'a mut [u8],
+    threat: &'a mut [bool],
+    f: [&'a mut [f64]; 10],
+}
+
+impl<'a> AssessSlices<'a> {
+    fn len(&self) -> usize {
+        self.status.len()
+    }
+
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        let (s0, s1) = self.status.split_at_mut(mid);
+        let (t0, t1) = self.threat.split_at_mut(mid);
+        let mut lo: [&'a mut [f64]; 10] = Default::default();
+        let mut hi: [&'a mut [f64]; 10] = Default::default();
+        for (k, col) in self.f.into_iter().enumerate() {
+            let (a, b) = col.split_at_mut(mid);
+            lo[k] = a;
+            hi[k] = b;
+        }
+        (
+            Self {
+                status: s0,
+                threat: t0,
+                f: lo,
+            },
+            Self {
+                status: s1,
+                threat: t1,
+                f: hi,
+            },
+        )
+    }
+
+    #[inline(always)]
+    fn set(&mut self, i: usize, a: &Assessment) {
+        let s = &a.screen;
+        self.status[i] = threat_status_code(s.status);
+        self.threat[i] = s.needs_action();
+        let x = [
+            s.relative.distance,
+            s.relative.speed,
+            s.relative.radial_speed,
+            s.relative.tangential_speed,
+            s.time_to_collide_s,
+            a.encounter_angle,
+            a.miss_angle,
+            a.to_evade_angle,
+            s.miss_distance,
+            s.threat_state,
+        ];
+        for (col, x) in self.f.iter_mut().zip(x) {
+            col[i] = x;
+        }
+    }
+}
+
+/// Pairs below which a part of a batch is not split further between
+/// threads.
+const GRAIN: usize = 16 * 1024;
+
+/// Runs `fill(first, len, part)` over parts of at most [`GRAIN`] pairs,
+/// in parallel (rayon's work stealing); `first` is the part's first pair.
+fn split_fill<P: Send>(
+    part: P,
+    first: usize,
+    len: usize,
+    split: &(impl Fn(P, usize) -> (P, P) + Sync),
+    fill: &(impl Fn(usize, P) + Sync),
+) {
+    if len <= GRAIN {
+        fill(first, part);
+    } else {
+        let mid = len / 2;
+        let (a, b) = split(part, mid);
+        rayon::join(
+            || split_fill(a, first, mid, split, fill),
+            || split_fill(b, first + mid, len - mid, split, fill),
+        );
+    }
+}
+
+/// Runs `job` on `threads` threads (None: rayon's global pool, one per
+/// core; 1: this thread only).
+fn on_threads<T: Send>(
+    threads: Option<usize>,
+    job: impl FnOnce() -> T + Send,
+) -> Result<T, ShapeError> {
+    match threads {
+        None => Ok(job()),
+        Some(0) => Err(ShapeError("threads must be at least 1".into())),
+        Some(t) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .map_err(|e| ShapeError(format!("threads: {e}")))?;
+            Ok(pool.install(job))
+        }
+    }
 }
 
 /// Assesses N pairs: `r` and `v` are (N, 3) row-major, the radii one or N
-/// numbers (`hit_radius` None: the protected radius, i.e. no clearance).
-/// Element i is [`assess_one`] of pair i.
+/// numbers (`hit_radius` None: the protected radius, i.e. no clearance),
+/// on `threads` threads (None: one per core). Element i is [`assess_one`]
+/// of pair i, whatever the threads.
 pub fn assess_batch(
     r: &[f64],
     v: &[f64],
     protected_radius: Radii<'_>,
     hit_radius: Option<Radii<'_>>,
+    threads: Option<usize>,
 ) -> Result<AssessColumns, ShapeError> {
     let hit = hit_radius.unwrap_or(protected_radius);
     let n = check_shapes(
@@ -284,15 +402,31 @@ pub fn assess_batch(
         &[("protected_radius", protected_radius), ("hit_radius", hit)],
         None,
     )?;
-    let mut out = AssessColumns::with_capacity(n);
-    for i in 0..n {
-        out.push(&assess_one(
-            vec_at(r, i),
-            vec_at(v, i),
-            hit.at(i),
-            protected_radius.at(i),
-        ));
-    }
+    let mut out = AssessColumns::zeros(n);
+    let slices = out.slices();
+    let fill = |first: usize, mut part: AssessSlices<'_>| {
+        for k in 0..part.len() {
+            let i = first + k;
+            part.set(
+                k,
+                &assess_one(
+                    vec_at(r, i),
+                    vec_at(v, i),
+                    hit.at(i),
+                    protected_radius.at(i),
+                ),
+            );
+        }
+    };
+    on_threads(threads, || {
+        split_fill(
+            slices,
+            0,
+            n,
+            &|p: AssessSlices<'_>, mid| p.split_at(mid),
+            &fill,
+        )
+    })?;
     Ok(out)
 }
 
@@ -317,20 +451,19 @@ pub struct CommandColumns {
 }
 
 impl CommandColumns {
-    fn with_capacity(n: usize) -> Self {
+    fn zeros(n: usize) -> Self {
         Self {
-            status: Vec::with_capacity(n),
-            rate: Vec::with_capacity(n),
-            saturated: Vec::with_capacity(n),
-            axis: Vec::with_capacity(3 * n),
-            acceleration: Vec::with_capacity(3 * n),
-            delivered_rate: Vec::with_capacity(n),
-            threat_state: Vec::with_capacity(n),
+            status: vec![0; n],
+            rate: vec![0.0; n],
+            saturated: vec![false; n],
+            axis: vec![0.0; 3 * n],
+            acceleration: vec![0.0; 3 * n],
+            delivered_rate: vec![0.0; n],
+            threat_state: vec![0.0; n],
         }
     }
 
     /// Appends one command.
-    #[inline(always)]
     pub fn push(&mut self, c: &Command) {
         self.status.push(command_status_code(c.status));
         self.rate.push(c.rate);
@@ -341,11 +474,85 @@ impl CommandColumns {
         self.delivered_rate.push(c.delivered_rate);
         self.threat_state.push(c.threat_state);
     }
+
+    fn slices(&mut self) -> CommandSlices<'_> {
+        CommandSlices {
+            status: &mut self.status,
+            rate: &mut self.rate,
+            saturated: &mut self.saturated,
+            axis: &mut self.axis,
+            acceleration: &mut self.acceleration,
+            delivered_rate: &mut self.delivered_rate,
+            threat_state: &mut self.threat_state,
+        }
+    }
+}
+
+/// Mutable windows on the command columns, split for threads.
+struct CommandSlices<'a> {
+    status: &'a mut [u8],
+    rate: &'a mut [f64],
+    saturated: &'a mut [bool],
+    axis: &'a mut [f64],
+    acceleration: &'a mut [f64],
+    delivered_rate: &'a mut [f64],
+    threat_state: &'a mut [f64],
+}
+
+impl CommandSlices<'_> {
+    fn len(&self) -> usize {
+        self.status.len()
+    }
+
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        let (s0, s1) = self.status.split_at_mut(mid);
+        let (r0, r1) = self.rate.split_at_mut(mid);
+        let (b0, b1) = self.saturated.split_at_mut(mid);
+        let (a0, a1) = self.axis.split_at_mut(3 * mid);
+        let (c0, c1) = self.acceleration.split_at_mut(3 * mid);
+        let (d0, d1) = self.delivered_rate.split_at_mut(mid);
+        let (x0, x1) = self.threat_state.split_at_mut(mid);
+        (
+            CommandSlices {
+                status: s0,
+                rate: r0,
+                saturated: b0,
+                axis: a0,
+                acceleration: c0,
+                delivered_rate: d0,
+                threat_state: x0,
+            },
+            CommandSlices {
+                status: s1,
+                rate: r1,
+                saturated: b1,
+                axis: a1,
+                acceleration: c1,
+                delivered_rate: d1,
+                threat_state: x1,
+            },
+        )
+    }
+
+    #[inline(always)]
+    fn set(&mut self, i: usize, c: &Command) {
+        self.status[i] = command_status_code(c.status);
+        self.rate[i] = c.rate;
+        self.saturated[i] = c.saturated;
+        self.axis[3 * i..3 * i + 3].copy_from_slice(&[c.axis.x, c.axis.y, c.axis.z]);
+        self.acceleration[3 * i..3 * i + 3].copy_from_slice(&[
+            c.acceleration.x,
+            c.acceleration.y,
+            c.acceleration.z,
+        ]);
+        self.delivered_rate[i] = c.delivered_rate;
+        self.threat_state[i] = c.threat_state;
+    }
 }
 
 /// Commands for N pairs under `law`; `own_velocity` (N, 3) or None (then
-/// v, which relative actuation does not use). Element i is
-/// [`command_one`] of pair i.
+/// v, which relative actuation does not use); on `threads` threads (None:
+/// one per core). Element i is [`command_one`] of pair i.
 pub fn command_batch(
     law: &Law,
     r: &[f64],
@@ -353,6 +560,7 @@ pub fn command_batch(
     own_velocity: Option<&[f64]>,
     protected_radius: Radii<'_>,
     hit_radius: Option<Radii<'_>>,
+    threads: Option<usize>,
 ) -> Result<CommandColumns, ShapeError> {
     let hit = hit_radius.unwrap_or(protected_radius);
     let n = check_shapes(
@@ -362,17 +570,33 @@ pub fn command_batch(
         own_velocity.map(|o| ("own_velocity", o)),
     )?;
     let own = own_velocity.unwrap_or(v);
-    let mut out = CommandColumns::with_capacity(n);
-    for i in 0..n {
-        out.push(&command_one(
-            law,
-            vec_at(r, i),
-            vec_at(v, i),
-            vec_at(own, i),
-            hit.at(i),
-            protected_radius.at(i),
-        ));
-    }
+    let mut out = CommandColumns::zeros(n);
+    let slices = out.slices();
+    let fill = |first: usize, mut part: CommandSlices<'_>| {
+        for k in 0..part.len() {
+            let i = first + k;
+            part.set(
+                k,
+                &command_one(
+                    law,
+                    vec_at(r, i),
+                    vec_at(v, i),
+                    vec_at(own, i),
+                    hit.at(i),
+                    protected_radius.at(i),
+                ),
+            );
+        }
+    };
+    on_threads(threads, || {
+        split_fill(
+            slices,
+            0,
+            n,
+            &|p: CommandSlices<'_>, mid| p.split_at(mid),
+            &fill,
+        )
+    })?;
     Ok(out)
 }
 
@@ -460,7 +684,7 @@ mod tests {
     fn case7_initial_state_by_hand() {
         let r = [-5.0, -100.0, 0.0];
         let v = [0.0, 12.0, 0.0];
-        let c = assess_batch(&r, &v, Radii::One(25.0), Some(Radii::One(20.0))).unwrap();
+        let c = assess_batch(&r, &v, Radii::One(25.0), Some(Radii::One(20.0)), None).unwrap();
         assert_eq!(THREAT_STATUS_NAMES[c.status[0] as usize], "threat");
         assert!(c.threat[0]);
         assert!((c.distance[0] - 10025f64.sqrt()).abs() < 1e-12);
@@ -479,6 +703,7 @@ mod tests {
             &[0.0, 0.0, 0.0, -1.0, 0.0, 0.0, -1.0, 0.0, 0.0],
             Radii::Each(&[25.0, -1.0, 10.0]),
             Some(Radii::Each(&[20.0, 20.0, 20.0])),
+            None,
         )
         .unwrap();
         assert_eq!(c.status, vec![0, 0, 0]);
@@ -490,17 +715,26 @@ mod tests {
             ThreatStatus::InvalidInput(InvalidInput::BadClearance)
         );
         let s = screen_one(DVec3::X * 100.0, -DVec3::X, 0.0, 10.0);
-        assert_eq!(s.status, ThreatStatus::InvalidInput(InvalidInput::BadRadius));
+        assert_eq!(
+            s.status,
+            ThreatStatus::InvalidInput(InvalidInput::BadRadius)
+        );
     }
 
     #[test]
     fn shapes_are_checked() {
-        let e = assess_batch(&[1.0, 2.0], &[1.0, 2.0], Radii::One(1.0), None).unwrap_err();
+        let e = assess_batch(&[1.0, 2.0], &[1.0, 2.0], Radii::One(1.0), None, None).unwrap_err();
         assert!(e.0.contains("(N, 3)"), "{e}");
-        let e = assess_batch(&[1.0, 2.0, 3.0], &[1.0], Radii::One(1.0), None).unwrap_err();
+        let e = assess_batch(&[1.0, 2.0, 3.0], &[1.0], Radii::One(1.0), None, None).unwrap_err();
         assert!(e.0.starts_with("v "), "{e}");
-        let e = assess_batch(&[1.0, 2.0, 3.0], &[1.0; 3], Radii::Each(&[1.0, 2.0]), None)
-            .unwrap_err();
+        let e = assess_batch(
+            &[1.0, 2.0, 3.0],
+            &[1.0; 3],
+            Radii::Each(&[1.0, 2.0]),
+            None,
+            None,
+        )
+        .unwrap_err();
         assert!(e.0.starts_with("protected_radius"), "{e}");
     }
 
@@ -512,6 +746,39 @@ mod tests {
         assert!(e.starts_with("actuation"), "{e}");
         let e = law_from(1.0, 2.0, None, "relative", 0.1, "up", 1.0, 1e-6).unwrap_err();
         assert!(e.starts_with("degenerate_turn"), "{e}");
+    }
+
+    /// Split between threads or not, a batch is the same to the bit.
+    #[test]
+    fn threads_do_not_change_results() {
+        let n = 5 * GRAIN + 17;
+        let r: Vec<f64> = (0..3 * n)
+            .map(|k| ((k * 7919) % 401) as f64 - 200.0)
+            .collect();
+        let v: Vec<f64> = (0..3 * n)
+            .map(|k| ((k * 104_729) % 41) as f64 - 20.0)
+            .collect();
+        let one = assess_batch(&r, &v, Radii::One(25.0), None, Some(1)).unwrap();
+        for t in [None, Some(2), Some(3)] {
+            assert_eq!(
+                assess_batch(&r, &v, Radii::One(25.0), None, t).unwrap(),
+                one.clone()
+            );
+        }
+        let mut serial = AssessColumns::default();
+        for i in 0..n {
+            serial.push(&assess_one(vec_at(&r, i), vec_at(&v, i), 25.0, 25.0));
+        }
+        let bits = |x: &[f64]| x.iter().map(|y| y.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&serial.threat_state), bits(&one.threat_state));
+        assert_eq!(bits(&serial.encounter_angle), bits(&one.encounter_angle));
+        assert_eq!(serial.status, one.status);
+        let law = law_from(1.0, 2.0, None, "relative", 0.1, "right", 100.0, 1e-6).unwrap();
+        let c1 = command_batch(&law, &r, &v, None, Radii::One(25.0), None, Some(1)).unwrap();
+        let c2 = command_batch(&law, &r, &v, None, Radii::One(25.0), None, Some(2)).unwrap();
+        assert_eq!(bits(&c1.acceleration), bits(&c2.acceleration));
+        assert_eq!(c1.status, c2.status);
+        assert!(assess_batch(&r, &v, Radii::One(25.0), None, Some(0)).is_err());
     }
 
     fn component() -> impl Strategy<Value = f64> {
@@ -537,10 +804,10 @@ mod tests {
         ) {
             let r: Vec<f64> = pairs.iter().flat_map(|p| [p.0, p.1, p.2]).collect();
             let v: Vec<f64> = pairs.iter().flat_map(|p| [p.3, p.4, p.5]).collect();
-            let got = assess_batch(&r, &v, Radii::One(25.0), Some(Radii::One(20.0))).unwrap();
+            let got = assess_batch(&r, &v, Radii::One(25.0), Some(Radii::One(20.0)), Some(1)).unwrap();
             let law = law_from(gain, 2.0, None, "relative", 0.1, "right", 100.0, 1e-6).unwrap();
             let law_core = Law::new(LawOptions { clearance: 5.0, ..*law.options() }).unwrap();
-            let cmd = command_batch(&law, &r, &v, None, Radii::One(25.0), Some(Radii::One(20.0))).unwrap();
+            let cmd = command_batch(&law, &r, &v, None, Radii::One(25.0), Some(Radii::One(20.0)), Some(1)).unwrap();
             for i in 0..pairs.len() {
                 let own = Body::new(vec_at(&r, i), vec_at(&v, i), 10.0);
                 let intruder = Body::new(DVec3::ZERO, DVec3::ZERO, 10.0);

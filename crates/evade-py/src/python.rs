@@ -5,7 +5,9 @@
 
 use crate::api::{self, Column, Columns, ReplaySettings, Source};
 use crate::batch::{self, Radii};
-use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -35,10 +37,7 @@ fn to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyA
             } else if let Some(i) = n.as_i64() {
                 i.into_pyobject(py)?.into_any()
             } else {
-                n.as_f64()
-                    .unwrap_or(f64::NAN)
-                    .into_pyobject(py)?
-                    .into_any()
+                n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any()
             }
         }
         Value::String(s) => s.into_pyobject(py)?.into_any(),
@@ -105,13 +104,14 @@ fn radii<'a>(a: &'a PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<Radii<'a>
 
 /// Batch assessment (see `evade.assess`).
 #[pyfunction]
-#[pyo3(signature = (r, v, protected_radius, hit_radius=None))]
+#[pyo3(signature = (r, v, protected_radius, hit_radius=None, threads=None))]
 fn assess<'py>(
     py: Python<'py>,
     r: PyReadonlyArray2<'py, f64>,
     v: PyReadonlyArray2<'py, f64>,
     protected_radius: PyReadonlyArray1<'py, f64>,
     hit_radius: Option<PyReadonlyArray1<'py, f64>>,
+    threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (rs, vs) = (slice("r", &r)?, slice("v", &v)?);
     let pr = radii(&protected_radius, "protected_radius")?;
@@ -120,7 +120,7 @@ fn assess<'py>(
         None => None,
     };
     let c = py
-        .detach(|| batch::assess_batch(rs, vs, pr, hr))
+        .detach(|| batch::assess_batch(rs, vs, pr, hr, threads))
         .map_err(|e| PyValueError::new_err(e.0))?;
     columns(
         py,
@@ -143,7 +143,7 @@ fn assess<'py>(
 
 /// Batch commands (see `evade.command`).
 #[pyfunction]
-#[pyo3(signature = (r, v, protected_radius, hit_radius, own_velocity, gain, zone_factor, zone_radius, actuation, min_efficiency, degenerate_turn, max_turn_rate, pole_margin))]
+#[pyo3(signature = (r, v, protected_radius, hit_radius, own_velocity, gain, zone_factor, zone_radius, actuation, min_efficiency, degenerate_turn, max_turn_rate, pole_margin, threads=None))]
 #[allow(clippy::too_many_arguments)]
 fn command<'py>(
     py: Python<'py>,
@@ -160,6 +160,7 @@ fn command<'py>(
     degenerate_turn: &str,
     max_turn_rate: f64,
     pole_margin: f64,
+    threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let law = batch::law_from(
         gain,
@@ -183,7 +184,7 @@ fn command<'py>(
         None => None,
     };
     let c = py
-        .detach(|| batch::command_batch(&law, rs, vs, own, pr, hr))
+        .detach(|| batch::command_batch(&law, rs, vs, own, pr, hr, threads))
         .map_err(|e| PyValueError::new_err(e.0))?;
     columns(
         py,
@@ -280,7 +281,10 @@ fn run_dict<'py>(
     for (i, j, s) in &run.pair_series {
         let key = PyTuple::new(
             py,
-            [&run.scenario.vehicles[*i].name, &run.scenario.vehicles[*j].name],
+            [
+                &run.scenario.vehicles[*i].name,
+                &run.scenario.vehicles[*j].name,
+            ],
         )?;
         pairs.set_item(key, columns(py, api::pair_columns(s))?)?;
     }
@@ -371,11 +375,13 @@ fn replay<'py>(
         dt,
         method,
         recovery_time,
-        wind: if wind_calm { Some(None) } else { wind.map(Some) },
+        wind: if wind_calm {
+            Some(None)
+        } else {
+            wind.map(Some)
+        },
     };
-    let (json, rows, closed) = py
-        .detach(|| api::replay(&path, &settings))
-        .map_err(err)?;
+    let (json, rows, closed) = py.detach(|| api::replay(&path, &settings)).map_err(err)?;
     let d = to_py(py, &json)?.cast_into::<PyDict>()?;
     d.set_item("steps", columns(py, rows)?)?;
     match closed {

@@ -50,10 +50,13 @@ def test_ray_shards_resume(ray_runtime, tmp_path):
     with open(shard / "encounters.csv", "r+b") as f:
         f.truncate(int(end))
     (shard / "encounters.chunks").write_text(first + "\n")
-    kept = (out / "shard-0-of-2" / "encounters.csv").stat().st_mtime_ns
+    kept = (out / "shard-0-of-2" / "encounters.chunks").read_text()
     same_result(evade.campaign.run_ray(encounters=n, seed=8, shards=2, out=out), single)
-    # Shard 0 was complete: verified, not flown again.
-    assert (out / "shard-0-of-2" / "encounters.csv").stat().st_mtime_ns == kept
+    # Shard 0 was complete: verified and kept as it was; shard 1 continued
+    # after its surviving chunk.
+    assert (out / "shard-0-of-2" / "encounters.chunks").read_text() == kept
+    assert (shard / "encounters.chunks").read_text().splitlines()[0] == first
+    assert len((shard / "encounters.chunks").read_text().splitlines()) > 1
     # A different campaign in the same directories is refused.
     with pytest.raises(evade.EvadeError, match="differs"):
         evade.campaign.run_ray(encounters=n, seed=9, shards=2, out=out)

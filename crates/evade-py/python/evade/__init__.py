@@ -60,6 +60,8 @@ def assess(
     v: Any,
     protected_radius: Any,
     hit_radius: Any = None,
+    *,
+    threads: Optional[int] = None,
 ) -> Dict[str, Any]:
     """Threat assessment of N pairs (MODEL §3–5, equations [13]–[29]).
 
@@ -74,6 +76,9 @@ def assess(
         R = r_A + r_B + r_clear [13], units; the threat is d < R.
     hit_radius : float or array_like of N, optional
         r_A + r_B (≤ R); defaults to R (no clearance). Reported only.
+    threads : int, optional
+        Threads to split the pairs between (default: one per core). The
+        results do not depend on it.
 
     Returns
     -------
@@ -99,7 +104,7 @@ def assess(
     n = r2.shape[0]
     pr = _radius("protected_radius", protected_radius, n)
     hr = None if hit_radius is None else _radius("hit_radius", hit_radius, n)
-    out = _evade.assess(r2, v2, pr, hr)
+    out = _evade.assess(r2, v2, pr, hr, threads)
     return _single(out) if one else out
 
 
@@ -118,6 +123,7 @@ def command(
     degenerate_turn: str = "right",
     max_turn_rate: float = 100.0,
     pole_margin: float = 1e-6,
+    threads: Optional[int] = None,
 ) -> Dict[str, Any]:
     """Avoidance commands of N pairs (MODEL §6, equations [30]–[35]).
 
@@ -129,7 +135,7 @@ def command(
     zone ``zone_factor``·R or ``zone_radius``, ``actuation`` (relative,
     gyroscopic, speed-preserving with ``min_efficiency``),
     ``degenerate_turn`` (right, left, climb, descend), ``max_turn_rate``
-    (rad/s) and ``pole_margin`` δ. An option out of its domain raises
+    (rad/s) and ``pole_margin`` δ; ``threads`` as for :func:`assess`. An option out of its domain raises
     :class:`EvadeError` naming it.
 
     Returns a dict of numpy arrays: ``status`` (uint8, names in
@@ -164,6 +170,7 @@ def command(
         str(degenerate_turn),
         float(max_turn_rate),
         float(pole_margin),
+        threads,
     )
     return _single(out) if one else out
 

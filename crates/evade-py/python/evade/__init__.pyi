@@ -23,6 +23,8 @@ def assess(
     v: ArrayLike,
     protected_radius: ArrayLike,
     hit_radius: Optional[ArrayLike] = ...,
+    *,
+    threads: Optional[int] = ...,
 ) -> Dict[str, Any]:
     """Threat assessment of N pairs: dict of arrays (status, threat, distance,
     speed, radial_speed, tangential_speed, time_to_collide, encounter_angle,
@@ -43,6 +45,7 @@ def command(
     degenerate_turn: str = ...,
     max_turn_rate: float = ...,
     pole_margin: float = ...,
+    threads: Optional[int] = ...,
 ) -> Dict[str, Any]:
     """Avoidance commands of N pairs: dict of arrays (status, rate, saturated,
     axis, acceleration, delivered_rate, threat_state)."""

@@ -156,7 +156,15 @@ def run_ray(
         )
         for i in range(count)
     ]
-    parts: List[Dict[str, bytes]] = ray.get(refs)
+    try:
+        parts: List[Dict[str, bytes]] = ray.get(refs)
+    except ray.exceptions.RayTaskError as e:
+        # A shard refused (a campaign that differs from the results in
+        # `out`, a bad file): raise evade's error with its message.
+        cause = getattr(e, "cause", None)
+        if isinstance(cause, _evade.EvadeError) or type(cause).__name__ == "EvadeError":
+            raise _evade.EvadeError(str(cause)) from e
+        raise
     scratch = tempfile.mkdtemp(prefix="evade-merge-")
     try:
         dirs = []
