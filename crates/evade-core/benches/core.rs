@@ -1,9 +1,15 @@
 //! Speed of the model: one command, one full assessment, priority over 1,000
-//! intruders. Run with `cargo bench -p evade-core --bench core`.
+//! intruders, and the batch entry points against a loop of scalar calls on
+//! the same intruders (`batch/*`, per-intruder throughput). Run with
+//! `cargo bench -p evade-core --bench core`.
 
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+// The scalar loops index the batch and the output by the same k.
+#![allow(clippy::needless_range_loop)]
+
+use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use evade_core::{
-    assess, command, select_priority, threat::threat_state, Body, DVec3, Law, LawOptions,
+    assess, command, screen_pair, select_priority, threat::threat_state, Body, Command, DVec3, Law,
+    LawOptions, LeanCommand, RelativeBatch,
 };
 
 /// Deterministic intruders around the ownship (a simple LCG, no dependency).
@@ -62,6 +68,16 @@ fn bench(c: &mut Criterion) {
             )
         })
     });
+    c.bench_function("law_lean_command", |b| {
+        b.iter(|| {
+            black_box(&law).lean_command(
+                black_box(own.position - intruder.position),
+                black_box(own.velocity - intruder.velocity),
+                black_box(own.velocity),
+                black_box(20.0),
+            )
+        })
+    });
     c.bench_function("screen_no_angles", |b| {
         b.iter(|| evade_core::screen(black_box(&own), black_box(&intruder), black_box(5.0)))
     });
@@ -74,5 +90,149 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+/// Intruders all inside the evasion zone (d in (R, 2R), R = 25) and on a
+/// collision course: every one takes the law's whole path.
+fn threats(n: usize) -> Vec<Body> {
+    let own_position = DVec3::new(-2.5, -20.0, 0.0);
+    let mut s: u64 = 0x2545_F491_4F6C_DD1D;
+    let mut next = move || {
+        s = s
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        ((s >> 11) as f64) / ((1u64 << 53) as f64)
+    };
+    (0..n)
+        .map(|_| {
+            let d = 26.0 + 23.0 * next();
+            let lateral = 20.0 * next() - 10.0;
+            let position = own_position + DVec3::new(lateral * 0.6, d * 0.99, lateral * 0.4);
+            Body::new(position, DVec3::new(0.0, -6.0 - 4.0 * next(), 0.0), 10.0)
+        })
+        .collect()
+}
+
+/// The structure of arrays of `intruders` seen from `own`: r, v, hit radius.
+struct Soa {
+    r: [Vec<f64>; 3],
+    v: [Vec<f64>; 3],
+    hit: Vec<f64>,
+}
+
+impl Soa {
+    fn of(own: &Body, intruders: &[Body]) -> Self {
+        let col = |f: &dyn Fn(&Body) -> f64| intruders.iter().map(f).collect::<Vec<f64>>();
+        Self {
+            r: [
+                col(&|b| own.position.x - b.position.x),
+                col(&|b| own.position.y - b.position.y),
+                col(&|b| own.position.z - b.position.z),
+            ],
+            v: [
+                col(&|b| own.velocity.x - b.velocity.x),
+                col(&|b| own.velocity.y - b.velocity.y),
+                col(&|b| own.velocity.z - b.velocity.z),
+            ],
+            hit: col(&|b| own.radius + b.radius),
+        }
+    }
+
+    fn batch(&self) -> RelativeBatch<'_> {
+        RelativeBatch::new(
+            [&self.r[0], &self.r[1], &self.r[2]],
+            [&self.v[0], &self.v[1], &self.v[2]],
+            &self.hit,
+        )
+        .expect("equal lengths")
+    }
+}
+
+fn batch(c: &mut Criterion) {
+    let own = Body::new(
+        DVec3::new(-2.5, -20.0, 0.0),
+        DVec3::new(0.0, 6.0, 0.0),
+        10.0,
+    );
+    let law = Law::new(LawOptions::with_gain(1.0, 5.0)).expect("valid options");
+    for (set, make) in [
+        ("mixed", intruders as fn(usize) -> Vec<Body>),
+        ("threats", threats as fn(usize) -> Vec<Body>),
+    ] {
+        let mut group = c.benchmark_group(format!("batch_{set}"));
+        for &n in &[1usize, 16, 256, 4096] {
+            let crowd = make(n);
+            let soa = Soa::of(&own, &crowd);
+            let rel = soa.batch();
+            group.throughput(Throughput::Elements(n as u64));
+            let mut out = vec![Command::IDLE; n];
+            let mut xi = vec![0.0; n];
+            group.bench_with_input(
+                BenchmarkId::new("scalar_command_relative", n),
+                &n,
+                |b, _| {
+                    b.iter(|| {
+                        for k in 0..n {
+                            let (r, v, h) = rel.get(k).expect("in range");
+                            out[k] = black_box(&law).command_relative(r, v, own.velocity, h);
+                        }
+                        black_box(&out);
+                    })
+                },
+            );
+            group.bench_with_input(BenchmarkId::new("commands_relative", n), &n, |b, _| {
+                b.iter(|| {
+                    black_box(&law)
+                        .commands_relative(black_box(&rel), own.velocity, &mut out)
+                        .expect("lengths");
+                    black_box(&out);
+                })
+            });
+            let mut lean = vec![LeanCommand::IDLE; n];
+            group.bench_with_input(BenchmarkId::new("lean_commands", n), &n, |b, _| {
+                b.iter(|| {
+                    black_box(&law)
+                        .lean_commands(black_box(&rel), own.velocity, &mut lean)
+                        .expect("lengths");
+                    black_box(&lean);
+                })
+            });
+            group.bench_with_input(BenchmarkId::new("scalar_lean_command", n), &n, |b, _| {
+                b.iter(|| {
+                    for k in 0..n {
+                        let (r, v, h) = rel.get(k).expect("in range");
+                        lean[k] = black_box(&law).lean_command(r, v, own.velocity, h);
+                    }
+                    black_box(&lean);
+                })
+            });
+            group.bench_with_input(BenchmarkId::new("commands_bodies", n), &n, |b, _| {
+                b.iter(|| {
+                    black_box(&law)
+                        .commands(black_box(&own), black_box(&crowd), &mut out)
+                        .expect("lengths");
+                    black_box(&out);
+                })
+            });
+            group.bench_with_input(BenchmarkId::new("scalar_screen_xi", n), &n, |b, _| {
+                b.iter(|| {
+                    for k in 0..n {
+                        let (r, v, h) = rel.get(k).expect("in range");
+                        xi[k] = screen_pair(r, v, h, black_box(5.0)).threat_state;
+                    }
+                    black_box(&xi);
+                })
+            });
+            group.bench_with_input(BenchmarkId::new("threat_states", n), &n, |b, _| {
+                b.iter(|| {
+                    black_box(&law)
+                        .threat_states(black_box(&rel), &mut xi)
+                        .expect("lengths");
+                    black_box(&xi);
+                })
+            });
+        }
+        group.finish();
+    }
+}
+
+criterion_group!(benches, bench, batch);
 criterion_main!(benches);

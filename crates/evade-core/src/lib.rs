@@ -6,6 +6,7 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod batch;
 pub mod cpa;
 pub mod energy;
 pub mod kinematics;
@@ -15,6 +16,7 @@ pub mod plane;
 pub mod priority;
 pub mod threat;
 
+pub use batch::{BatchError, LeanCommand, LeanStatus, RelativeBatch};
 pub use cpa::{closest_approach, horizontal_closest_approach, ClosestApproach};
 pub use kinematics::{Body, Relative};
 pub use law::{
