@@ -3,7 +3,12 @@
 //!
 //! Built serially each step with a stable counting sort, so the order in which
 //! a query visits neighbours depends only on the positions, never on the
-//! number of threads that later read it.
+//! number of threads that later read it. Cells are numbered x fastest, so the
+//! three cells of a query along x are one contiguous run of the sorted
+//! points: a query reads 9 runs, not 27 cells. The grid keeps a copy of the
+//! positions in its own order ([`Grid::for_each_within`] reads them
+//! contiguously) and keeps its buffers between rebuilds: after the first, a
+//! rebuild allocates nothing unless the number of points or cells grows.
 
 use evade_core::DVec3;
 
@@ -13,10 +18,16 @@ pub struct Grid {
     cell: f64,
     origin: DVec3,
     dims: [usize; 3],
-    /// `start[c]..start[c + 1]` indexes `items` for cell c.
+    /// `start[c]..start[c + 1]` indexes `items` and `points` for cell c.
     start: Vec<u32>,
     /// Point indices sorted by cell, ascending index within a cell.
     items: Vec<u32>,
+    /// Their positions.
+    points: Vec<DVec3>,
+    /// Scratch of the rebuild: cell of each point.
+    cell_of: Vec<u32>,
+    /// Scratch of the rebuild: next free slot of each cell.
+    fill: Vec<u32>,
 }
 
 impl Grid {
@@ -30,17 +41,38 @@ impl Grid {
         self.cell
     }
 
+    /// Number of points indexed.
+    pub fn len(&self) -> usize {
+        self.items.len()
+    }
+
+    /// True when no point is indexed.
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+
     /// Rebuilds the grid over `positions` with cells of side at least
     /// `min_cell` (> 0). Cells grow when the bounding box would need more
     /// than 8 cells per point, so memory stays O(N) for sparse scenes.
     pub fn rebuild(&mut self, positions: &[DVec3], min_cell: f64) {
-        let n = positions.len();
+        self.rebuild_from(positions.iter().copied(), min_cell);
+    }
+
+    /// [`Grid::rebuild`] over the positions an iterator yields (walked
+    /// three times: e.g. `bodies.iter().map(|b| b.position)`), so that the
+    /// caller needs no buffer of its own.
+    pub fn rebuild_from<I>(&mut self, positions: I, min_cell: f64)
+    where
+        I: Iterator<Item = DVec3> + Clone,
+    {
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
-        for p in positions {
+        let mut n = 0usize;
+        for p in positions.clone() {
+            n += 1;
             if p.is_finite() {
-                lo = lo.min(*p);
-                hi = hi.max(*p);
+                lo = lo.min(p);
+                hi = hi.max(p);
             }
         }
         if !(lo.x <= hi.x) {
@@ -72,22 +104,27 @@ impl Grid {
         let cells = dims[0] * dims[1] * dims[2];
         self.start.clear();
         self.start.resize(cells + 1, 0);
-        let mut cell_of = Vec::with_capacity(n);
-        for p in positions {
-            let c = self.cell_index(*p);
-            cell_of.push(c as u32);
+        self.cell_of.clear();
+        for p in positions.clone() {
+            let c = self.cell_index(p);
+            self.cell_of.push(c as u32);
             self.start[c + 1] += 1;
         }
         for c in 0..cells {
             self.start[c + 1] += self.start[c];
         }
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.start[..cells]);
         self.items.clear();
         self.items.resize(n, 0);
-        let mut fill: Vec<u32> = self.start[..cells].to_vec();
-        for (i, &c) in cell_of.iter().enumerate() {
-            let slot = &mut fill[c as usize];
-            self.items[*slot as usize] = i as u32;
+        self.points.clear();
+        self.points.resize(n, DVec3::ZERO);
+        for (i, p) in positions.enumerate() {
+            let slot = &mut self.fill[self.cell_of[i] as usize];
+            let s = *slot as usize;
             *slot += 1;
+            self.items[s] = i as u32;
+            self.points[s] = p;
         }
     }
 
@@ -109,27 +146,53 @@ impl Grid {
         (z * self.dims[1] + y) * self.dims[0] + x
     }
 
-    /// Calls `f(j)` for every point j in the 27 cells around `p`: a superset
-    /// of the points within [`Grid::cell_size`] of `p` (the caller filters by
-    /// distance). The order is fixed by the positions alone.
-    pub fn for_each_near(&self, p: DVec3, mut f: impl FnMut(usize)) {
+    /// Calls `visit(a, b)` for the slots `a..b` of the 27 cells around `p`,
+    /// one run per (z, y) row of cells.
+    #[inline]
+    fn for_each_run(&self, p: DVec3, mut visit: impl FnMut(usize, usize)) {
         if self.items.is_empty() {
             return;
         }
         let [cx, cy, cz] = self.coords(p);
         let range = |c: usize, d: usize| c.saturating_sub(1)..(c + 2).min(d);
+        let (x0, x1) = (cx.saturating_sub(1), (cx + 2).min(self.dims[0]));
         for z in range(cz, self.dims[2]) {
             for y in range(cy, self.dims[1]) {
                 let row = (z * self.dims[1] + y) * self.dims[0];
-                for x in range(cx, self.dims[0]) {
-                    let c = row + x;
-                    let (a, b) = (self.start[c] as usize, self.start[c + 1] as usize);
-                    for &j in &self.items[a..b] {
-                        f(j as usize);
-                    }
+                let (a, b) = (self.start[row + x0] as usize, self.start[row + x1] as usize);
+                if a < b {
+                    visit(a, b);
                 }
             }
         }
+    }
+
+    /// Calls `f(j)` for every point j in the 27 cells around `p`: a superset
+    /// of the points within [`Grid::cell_size`] of `p` (the caller filters by
+    /// distance). The order is fixed by the positions alone.
+    pub fn for_each_near(&self, p: DVec3, mut f: impl FnMut(usize)) {
+        self.for_each_run(p, |a, b| {
+            for &j in &self.items[a..b] {
+                f(j as usize);
+            }
+        });
+    }
+
+    /// Calls `f(j, q, d²)` for every point j at q with |q − p|² = d² <
+    /// radius² (`radius` at most [`Grid::cell_size`]; larger radii are cut
+    /// to it), reading the positions the grid holds (contiguous, in cell
+    /// order). The order is fixed by the positions alone.
+    pub fn for_each_within(&self, p: DVec3, radius: f64, mut f: impl FnMut(usize, DVec3, f64)) {
+        let radius = radius.min(self.cell);
+        let r2 = radius * radius;
+        self.for_each_run(p, |a, b| {
+            for (q, &j) in self.points[a..b].iter().zip(&self.items[a..b]) {
+                let d2 = (*q - p).length_squared();
+                if d2 < r2 {
+                    f(j as usize, *q, d2);
+                }
+            }
+        });
     }
 }
 
@@ -137,28 +200,88 @@ impl Grid {
 mod tests {
     use super::*;
 
-    #[test]
-    fn finds_every_point_within_a_cell_size() {
-        let mut seed = 7u64;
-        let pts: Vec<DVec3> = (0..500)
+    fn cloud(n: usize, side: f64, seed: u64) -> Vec<DVec3> {
+        let mut seed = seed;
+        (0..n)
             .map(|_| {
                 let mut r = || {
                     seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
-                    (seed >> 11) as f64 / (1u64 << 53) as f64 * 50.0
+                    (seed >> 11) as f64 / (1u64 << 53) as f64 * side
                 };
                 DVec3::new(r(), r(), r())
             })
-            .collect();
+            .collect()
+    }
+
+    #[test]
+    fn finds_every_point_within_a_cell_size() {
+        let pts = cloud(500, 50.0, 7);
         let mut g = Grid::new();
         g.rebuild(&pts, 4.0);
         for (i, p) in pts.iter().enumerate() {
             let mut found = Vec::new();
             g.for_each_near(*p, |j| found.push(j));
+            let mut within = Vec::new();
+            g.for_each_within(*p, 4.0, |j, q, d2| {
+                assert_eq!(q, pts[j]);
+                assert_eq!(d2, (q - *p).length_squared());
+                within.push(j);
+            });
             for (j, q) in pts.iter().enumerate() {
-                if (*p - *q).length() < 4.0 {
+                let near = (*p - *q).length() < 4.0;
+                if near {
+                    assert!(found.contains(&j), "{i} misses {j}");
+                }
+                assert_eq!(within.contains(&j), near, "{i} and {j}");
+            }
+            // Each point once.
+            let mut sorted = found.clone();
+            sorted.sort_unstable();
+            sorted.dedup();
+            assert_eq!(sorted.len(), found.len());
+        }
+    }
+
+    /// A sparse cloud (rows grown past the query radius), points outside the
+    /// box of the build and points that are not finite.
+    #[test]
+    fn sparse_outside_and_non_finite_points() {
+        let mut pts = cloud(200, 5000.0, 3);
+        pts.push(DVec3::new(f64::NAN, 1.0, 1.0));
+        pts.push(DVec3::new(2.0, f64::INFINITY, 1.0));
+        pts.push(pts[0] + DVec3::new(0.5, 0.5, 0.5));
+        let mut g = Grid::new();
+        g.rebuild(&pts, 3.0);
+        assert_eq!(g.len(), pts.len());
+        for (i, p) in pts.iter().enumerate() {
+            let mut found = Vec::new();
+            g.for_each_near(*p, |j| found.push(j));
+            for (j, q) in pts.iter().enumerate() {
+                if (*p - *q).length() < 3.0 {
                     assert!(found.contains(&j), "{i} misses {j}");
                 }
             }
+        }
+        // Queries from outside the box (clamped rows).
+        let far = pts[0] + DVec3::new(0.0, -1e4, 0.0);
+        let mut hits = 0;
+        g.for_each_within(far, 3.0, |_, _, _| hits += 1);
+        assert_eq!(hits, 0);
+    }
+
+    #[test]
+    fn order_depends_on_positions_only_and_rebuild_reuses() {
+        let pts = cloud(300, 30.0, 11);
+        let mut a = Grid::new();
+        a.rebuild(&pts, 5.0);
+        let mut b = Grid::new();
+        b.rebuild(&cloud(50, 10.0, 1), 2.0);
+        b.rebuild_from(pts.iter().copied(), 5.0);
+        for p in &pts {
+            let (mut x, mut y) = (Vec::new(), Vec::new());
+            a.for_each_near(*p, |j| x.push(j));
+            b.for_each_near(*p, |j| y.push(j));
+            assert_eq!(x, y);
         }
     }
 }
