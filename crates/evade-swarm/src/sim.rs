@@ -136,6 +136,17 @@ pub struct SwarmResult {
     pub inherited_overlap_pair_steps: u64,
     /// Pairs overlapping in the initial state.
     pub initial_overlaps: usize,
+    /// Deepest overlap the method let happen, as a fraction of the radii
+    /// sum: max over states and pairs of (r_i + r_j − d)/(r_i + r_j), not
+    /// counting the inherited pairs (see `inherited_overlap_pair_steps`);
+    /// 0 when there was none. A graze is ~0.001, a real intrusion > 0.1.
+    pub deepest_overlap: f64,
+    /// Overlap pair-steps (not inherited) deeper than 1 % of the radii
+    /// sum: d < 0.99·(r_i + r_j).
+    pub overlap_pair_steps_deeper_1pct: u64,
+    /// Overlap pair-steps (not inherited) deeper than 10 % of the radii
+    /// sum: d < 0.9·(r_i + r_j).
+    pub overlap_pair_steps_deeper_10pct: u64,
     /// Smallest centre-to-centre distance of any pair over the run, units
     /// (pairs beyond the index range are not examined; +∞ if none was
     /// ever within it).
@@ -173,6 +184,19 @@ pub struct Summary {
     pub completion_time: Option<f64>,
     /// Overlapping pair-steps.
     pub overlap_pair_steps: u64,
+    /// Pairs overlapping in the scene's initial state (the Sphere: 3).
+    pub initial_overlaps: usize,
+    /// The part of `overlap_pair_steps` due to the initially overlapping
+    /// pairs while they have overlapped continuously since t = 0.
+    pub inherited_overlap_pair_steps: u64,
+    /// Deepest overlap the method let happen, fraction of the radii sum
+    /// (r_i + r_j − d)/(r_i + r_j) (not metres), inherited pairs excluded;
+    /// 0 without any.
+    pub deepest_overlap: f64,
+    /// Overlap pair-steps (not inherited) deeper than 1 % of the radii sum.
+    pub overlap_pair_steps_deeper_1pct: u64,
+    /// Overlap pair-steps (not inherited) deeper than 10 % of the radii sum.
+    pub overlap_pair_steps_deeper_10pct: u64,
     /// Smallest pair distance, units (null when no pair was ever in range).
     pub min_separation: Option<f64>,
     /// Mean path ratio.
@@ -190,6 +214,11 @@ impl SwarmResult {
             steps: self.steps,
             completion_time: self.completion_time,
             overlap_pair_steps: self.overlap_pair_steps,
+            initial_overlaps: self.initial_overlaps,
+            inherited_overlap_pair_steps: self.inherited_overlap_pair_steps,
+            deepest_overlap: self.deepest_overlap,
+            overlap_pair_steps_deeper_1pct: self.overlap_pair_steps_deeper_1pct,
+            overlap_pair_steps_deeper_10pct: self.overlap_pair_steps_deeper_10pct,
             min_separation: self
                 .min_separation
                 .is_finite()
@@ -200,50 +229,141 @@ impl SwarmResult {
     }
 }
 
-/// Per-agent metrics of one state.
+/// Metrics of one state, summed over agents (integer sums, minima and
+/// maxima: the same whatever the order of the reduction).
 #[derive(Clone, Copy)]
 struct Observed {
     overlaps: u32,
     nearest: f64,
     arrived: bool,
+    deepest: f64,
+    deeper_1pct: u32,
+    deeper_10pct: u32,
 }
 
 impl Observed {
-    fn new(p: DVec3, a: &crate::scene::AgentSpec, arrival_radii: f64) -> Self {
-        Self {
-            overlaps: 0,
-            nearest: f64::INFINITY,
-            arrived: (p - a.goal).length() <= arrival_radii * a.radius,
+    const EMPTY: Observed = Observed {
+        overlaps: 0,
+        nearest: f64::INFINITY,
+        arrived: true,
+        deepest: 0.0,
+        deeper_1pct: 0,
+        deeper_10pct: 0,
+    };
+
+    fn merge(self, o: Observed) -> Observed {
+        Observed {
+            overlaps: self.overlaps + o.overlaps,
+            nearest: self.nearest.min(o.nearest),
+            arrived: self.arrived & o.arrived,
+            deepest: self.deepest.max(o.deepest),
+            deeper_1pct: self.deeper_1pct + o.deeper_1pct,
+            deeper_10pct: self.deeper_10pct + o.deeper_10pct,
         }
     }
 
-    /// Agent j at distance `d` from agent i; `hit` the sum of radii; pairs
-    /// beyond `range` are not counted (so the result does not depend on
-    /// which cells the grid happened to visit).
+    /// A pair at distance `d` whose radii sum to `hit`; `inherited` when it
+    /// has overlapped since t = 0.
     #[inline]
-    fn see(&mut self, i: usize, j: usize, d: f64, hit: f64, range: f64) {
-        if d < range {
-            self.nearest = self.nearest.min(d);
-            if j > i && d < hit {
-                self.overlaps += 1;
+    fn pair(&mut self, d: f64, hit: f64, inherited: impl FnOnce() -> bool) {
+        self.nearest = self.nearest.min(d);
+        if d < hit {
+            self.overlaps += 1;
+            if !inherited() {
+                let depth = (hit - d) / hit;
+                self.deepest = self.deepest.max(depth);
+                self.deeper_1pct += (d < 0.99 * hit) as u32;
+                self.deeper_10pct += (d < 0.9 * hit) as u32;
             }
         }
     }
 }
 
+/// The inverse of the permutation `order`.
+fn invert(order: &[usize]) -> Vec<usize> {
+    let mut rank = vec![0; order.len()];
+    for (e, &k) in order.iter().enumerate() {
+        rank[k] = e;
+    }
+    rank
+}
+
+/// Steps between two re-orderings of the agents by position.
+pub const REORDER_EVERY: u64 = 16;
+
+/// The Morton (Z-order) code of `p` in the box `lo..lo + extent`: 21 bits
+/// per axis, interleaved.
+fn morton(p: DVec3, lo: DVec3, scale: DVec3) -> u64 {
+    fn spread(v: u64) -> u64 {
+        // 21 bits to every third of 63.
+        let mut x = v & 0x1f_ffff;
+        x = (x | x << 32) & 0x001f_0000_0000_ffff;
+        x = (x | x << 16) & 0x001f_0000_ff00_00ff;
+        x = (x | x << 8) & 0x100f_00f0_0f00_f00f;
+        x = (x | x << 4) & 0x10c3_0c30_c30c_30c3;
+        x = (x | x << 2) & 0x1249_2492_4924_9249;
+        x
+    }
+    let q = (p - lo) * scale;
+    let c = |x: f64| (x.max(0.0).min(2_097_151.0)) as u64; // NaN → 0
+    spread(c(q.x)) | spread(c(q.y)) << 1 | spread(c(q.z)) << 2
+}
+
+/// The order of `positions` along the Morton curve, ties by `tie[k]`:
+/// `out[k]` is the index of the k-th position.
+fn morton_order(positions: &[DVec3], tie: &[usize], out: &mut Vec<(u64, usize, usize)>) {
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for p in positions.iter().filter(|p| p.is_finite()) {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    let extent = (hi - lo).max(DVec3::splat(1e-9));
+    let scale = DVec3::splat(2_097_151.0) / extent;
+    out.clear();
+    out.extend(
+        positions
+            .iter()
+            .enumerate()
+            .map(|(k, p)| (morton(*p, lo, scale), tie[k], k)),
+    );
+    out.sort_unstable();
+}
+
 /// A running swarm: the scene's agents on the engine
 /// ([`evade_sim::Engine`], explicit step, perception through its uniform
 /// grid, controllers evaluated on all cores), and the crowd metrics.
+///
+/// The engine holds the agents in Morton (Z-curve) order of their
+/// positions, re-sorted every [`REORDER_EVERY`] steps, so that neighbours
+/// in space are neighbours in memory; every output of the swarm is in the
+/// scene's order.
 pub struct Swarm {
     scene: Scene,
     method: Method,
+    config: EngineConfig,
     engine: Engine<evade_sim::Method>,
+    /// `order[e]`: the scene index of the engine's vehicle e.
+    order: Vec<usize>,
+    /// `rank[k]`: the engine index of the scene's agent k.
+    rank: Vec<usize>,
+    /// Steps taken by the engines before the current one.
+    steps_before: u64,
+    /// Path length of each agent (scene order).
     path: Vec<f64>,
+    /// Positions before the step (engine order), kept between steps.
+    before: Vec<DVec3>,
+    /// Scratch of the re-ordering.
+    sort_scratch: Vec<(u64, usize, usize)>,
     done: bool,
     overlap_pair_steps: u64,
+    /// Pairs (scene indices, ascending) overlapping continuously since t = 0.
     inherited: Vec<(usize, usize)>,
     initial_overlaps: usize,
     inherited_overlap_pair_steps: u64,
+    deepest_overlap: f64,
+    deeper_1pct: u64,
+    deeper_10pct: u64,
     min_separation: f64,
     min_series: Vec<f64>,
     overlap_series: Vec<u32>,
@@ -328,21 +448,34 @@ impl Swarm {
             parallel_from: 1,
             ..EngineConfig::default()
         };
-        let vehicles = scene
-            .agents
+        let starts: Vec<DVec3> = scene.agents.iter().map(|a| a.start).collect();
+        let scene_index: Vec<usize> = (0..n).collect();
+        let mut sort_scratch = Vec::with_capacity(n);
+        morton_order(&starts, &scene_index, &mut sort_scratch);
+        let order: Vec<usize> = sort_scratch.iter().map(|&(_, _, k)| k).collect();
+        let vehicles = order
             .iter()
-            .map(|a| vehicle(a, &method, scene.dt))
+            .map(|&k| vehicle(&scene.agents[k], &method, scene.dt))
             .collect();
         let mut s = Self {
             scene: scene.clone(),
             method,
+            config,
             engine: Engine::new(config, vehicles),
+            rank: invert(&order),
+            order,
+            steps_before: 0,
             path: vec![0.0; n],
+            before: Vec::with_capacity(n),
+            sort_scratch,
             done: false,
             overlap_pair_steps: 0,
             inherited: Vec::new(),
             initial_overlaps: 0,
             inherited_overlap_pair_steps: 0,
+            deepest_overlap: 0.0,
+            deeper_1pct: 0,
+            deeper_10pct: 0,
             min_separation: f64::INFINITY,
             min_series: Vec::new(),
             overlap_series: Vec::new(),
@@ -350,12 +483,13 @@ impl Swarm {
             elapsed_s: 0.0,
         };
         s.engine.ensure_grid();
-        let bodies = s.engine.bodies();
-        for i in 0..n {
-            let p = bodies[i].position;
-            let ri = s.scene.agents[i].radius;
-            s.engine.grid().for_each_near(p, |j| {
-                if j > i && (bodies[j].position - p).length() < ri + s.scene.agents[j].radius {
+        let grid = s.engine.grid();
+        let (agents, order) = (&s.scene.agents, &s.order);
+        for (e, b) in s.engine.bodies().iter().enumerate() {
+            let i = order[e];
+            grid.for_each_within(b.position, grid.cell_size(), |f, _, d2| {
+                let j = order[f];
+                if j > i && d2.sqrt() < agents[i].radius + agents[j].radius {
                     s.inherited.push((i, j));
                 }
             });
@@ -365,26 +499,39 @@ impl Swarm {
         s
     }
 
-    /// Current positions.
+    /// Values per engine vehicle, in the scene's order.
+    fn in_scene_order<T: Copy + Default>(&self, f: impl Fn(usize) -> T) -> Vec<T> {
+        let mut out = vec![T::default(); self.order.len()];
+        for (e, &k) in self.order.iter().enumerate() {
+            out[k] = f(e);
+        }
+        out
+    }
+
+    /// Current positions (scene order).
     pub fn positions(&self) -> Vec<DVec3> {
-        self.engine.bodies().iter().map(|b| b.position).collect()
+        let bodies = self.engine.bodies();
+        self.in_scene_order(|e| bodies[e].position)
     }
 
-    /// Current velocities.
+    /// Current velocities (scene order).
     pub fn velocities(&self) -> Vec<DVec3> {
-        self.engine.bodies().iter().map(|b| b.velocity).collect()
+        let bodies = self.engine.bodies();
+        self.in_scene_order(|e| bodies[e].velocity)
     }
 
-    /// Current modes (all `Tracking` under ORCA).
+    /// Current modes (scene order; all `Tracking` under ORCA).
     pub fn modes(&self) -> Vec<Mode> {
-        (0..self.engine.len())
-            .map(|i| self.engine.controller(i).mode())
-            .collect()
+        let mut out = vec![Mode::Tracking; self.order.len()];
+        for (e, &k) in self.order.iter().enumerate() {
+            out[k] = self.engine.controller(e).mode();
+        }
+        out
     }
 
     /// Steps taken.
     pub fn steps(&self) -> u64 {
-        self.engine.steps()
+        self.steps_before + self.engine.steps()
     }
 
     /// True once every agent was within the arrival distance of its goal.
@@ -392,76 +539,139 @@ impl Swarm {
         self.done
     }
 
-    /// The engine underneath.
+    /// The engine underneath (its vehicles in the current Morton order:
+    /// [`Swarm::scene_index`] maps them to the scene's agents).
     pub fn engine(&self) -> &Engine<evade_sim::Method> {
         &self.engine
     }
 
-    /// Metrics of the current state (grid built over it).
+    /// The scene index of the engine's vehicle `e`.
+    pub fn scene_index(&self, e: usize) -> usize {
+        self.order[e]
+    }
+
+    /// Re-sorts the engine's vehicles along the Morton curve of their
+    /// current positions (a new engine at the current time, with the same
+    /// states and controllers); nothing when the order holds.
+    fn reorder(&mut self) {
+        let bodies = self.engine.bodies();
+        self.before.clear();
+        self.before.extend(bodies.iter().map(|b| b.position));
+        morton_order(&self.before, &self.order, &mut self.sort_scratch);
+        if self
+            .sort_scratch
+            .iter()
+            .enumerate()
+            .all(|(k, &(_, _, e))| k == e)
+        {
+            return;
+        }
+        let vehicles = self
+            .sort_scratch
+            .iter()
+            .map(|&(_, _, e)| {
+                let a = &self.scene.agents[self.order[e]];
+                VehicleSetup {
+                    position: bodies[e].position,
+                    velocity: bodies[e].velocity,
+                    controller: self.engine.controller(e).clone(),
+                    ..vehicle(a, &self.method, self.scene.dt)
+                }
+            })
+            .collect();
+        let order: Vec<usize> = self
+            .sort_scratch
+            .iter()
+            .map(|&(_, _, e)| self.order[e])
+            .collect();
+        let config = EngineConfig {
+            t0: self.engine.time(),
+            ..self.config
+        };
+        self.steps_before += self.engine.steps();
+        self.engine = Engine::new(config, vehicles);
+        self.rank = invert(&order);
+        self.order = order;
+    }
+
+    /// Metrics of the current state (grid built over it): every pair within
+    /// the grid's range once (the lower engine index asks), in parallel.
     fn observe(&mut self) {
         self.engine.ensure_grid();
         let e = &self.engine;
         let bodies = e.bodies();
         let grid = e.grid();
         let range = grid.cell_size();
-        let agents = &self.scene.agents;
+        let (agents, order, inherited) = (&self.scene.agents, &self.order, &self.inherited);
         let arrival = self.scene.arrival_radii;
-        let observed: Vec<Observed> = (0..bodies.len())
+        let observed = (0..bodies.len())
             .into_par_iter()
-            .map(|i| {
-                let p = bodies[i].position;
-                let a = &agents[i];
-                let mut obs = Observed::new(p, a, arrival);
-                grid.for_each_near(p, |j| {
-                    if j != i {
-                        let d = (bodies[j].position - p).length();
-                        obs.see(i, j, d, a.radius + agents[j].radius, range);
-                    }
-                });
-                obs
-            })
-            .collect();
+            .fold(
+                || Observed::EMPTY,
+                |mut obs, f| {
+                    let p = bodies[f].position;
+                    let a = &agents[order[f]];
+                    obs.arrived &= (p - a.goal).length() <= arrival * a.radius;
+                    grid.for_each_within(p, range, |g, _, d2| {
+                        if g > f {
+                            let (i, j) = (order[f], order[g]);
+                            let pair = (i.min(j), i.max(j));
+                            obs.pair(d2.sqrt(), a.radius + agents[j].radius, || {
+                                inherited.binary_search(&pair).is_ok()
+                            });
+                        }
+                    });
+                    obs
+                },
+            )
+            .reduce(|| Observed::EMPTY, Observed::merge);
         self.record(&observed);
     }
 
     /// Records the metrics of one state.
-    fn record(&mut self, observed: &[Observed]) {
-        let mut overlaps = 0u32;
-        let mut nearest = f64::INFINITY;
-        let mut arrived = true;
-        for o in observed {
-            overlaps += o.overlaps;
-            nearest = nearest.min(o.nearest);
-            arrived &= o.arrived;
+    fn record(&mut self, o: &Observed) {
+        self.overlap_pair_steps += o.overlaps as u64;
+        self.deepest_overlap = self.deepest_overlap.max(o.deepest);
+        self.deeper_1pct += o.deeper_1pct as u64;
+        self.deeper_10pct += o.deeper_10pct as u64;
+        if !self.inherited.is_empty() {
+            let bodies = self.engine.bodies();
+            let (agents, at) = (&self.scene.agents, &self.rank);
+            self.inherited.retain(|&(i, j)| {
+                (bodies[at[i]].position - bodies[at[j]].position).length()
+                    < agents[i].radius + agents[j].radius
+            });
         }
-        self.overlap_pair_steps += overlaps as u64;
-        let (bodies, agents) = (self.engine.bodies(), &self.scene.agents);
-        self.inherited.retain(|&(i, j)| {
-            (bodies[i].position - bodies[j].position).length() < agents[i].radius + agents[j].radius
-        });
         self.inherited_overlap_pair_steps += self.inherited.len() as u64;
-        self.min_separation = self.min_separation.min(nearest);
-        self.min_series.push(nearest);
-        self.overlap_series.push(overlaps);
-        self.done = arrived;
+        self.min_separation = self.min_separation.min(o.nearest);
+        self.min_series.push(o.nearest);
+        self.overlap_series.push(o.overlaps);
+        self.done = o.arrived;
     }
 
     /// One step: index the current state, record its metrics, compute every
     /// new velocity from it in parallel, then integrate p += v·dt. When the
     /// state is complete (every agent arrived) nothing is integrated and
-    /// [`Swarm::is_done`] becomes true.
+    /// [`Swarm::is_done`] becomes true. Every [`REORDER_EVERY`] steps the
+    /// agents are first re-sorted by position.
     pub fn advance(&mut self) {
         let t0 = Instant::now();
+        let steps = self.steps();
+        if steps > 0 && steps % REORDER_EVERY == 0 {
+            self.reorder();
+        }
         self.observe();
         if self.done {
             return;
         }
-        let before: Vec<DVec3> = self.engine.bodies().iter().map(|b| b.position).collect();
+        self.before.clear();
+        self.before
+            .extend(self.engine.bodies().iter().map(|b| b.position));
         self.engine.advance(1, &mut ());
         let mut avoiding = 0;
-        for (i, b) in self.engine.bodies().iter().enumerate() {
-            self.path[i] += (b.position - before[i]).length();
-            avoiding += self.engine.controller(i).mode().is_avoiding() as u32;
+        for (e, b) in self.engine.bodies().iter().enumerate() {
+            self.path[self.order[e]] += (b.position - self.before[e]).length();
+            avoiding += self.engine.controller(e).mode().is_avoiding() as u32;
         }
         self.avoiding_series.push(avoiding);
         self.elapsed_s += t0.elapsed().as_secs_f64();
@@ -478,13 +688,8 @@ impl Swarm {
         let mut traj = Trajectories::default();
         let snap = |s: &Self, traj: &mut Trajectories| {
             traj.times.push(s.steps() as f64 * s.scene.dt);
-            traj.frames.push(
-                s.engine
-                    .bodies()
-                    .iter()
-                    .map(|b| b.position.to_array())
-                    .collect(),
-            );
+            traj.frames
+                .push(s.positions().iter().map(|p| p.to_array()).collect());
         };
         if options.record_every > 0 {
             snap(&self, &mut traj);
@@ -509,13 +714,8 @@ impl Swarm {
         let steps = self.steps();
         if !traj.frames.is_empty() && traj.times.last() != Some(&(steps as f64 * self.scene.dt)) {
             traj.times.push(steps as f64 * self.scene.dt);
-            traj.frames.push(
-                self.engine
-                    .bodies()
-                    .iter()
-                    .map(|b| b.position.to_array())
-                    .collect(),
-            );
+            traj.frames
+                .push(self.positions().iter().map(|p| p.to_array()).collect());
         }
         let mut ratio_sum = 0.0;
         let mut counted = 0usize;
@@ -535,6 +735,9 @@ impl Swarm {
             overlap_pair_steps: self.overlap_pair_steps,
             inherited_overlap_pair_steps: self.inherited_overlap_pair_steps,
             initial_overlaps: self.initial_overlaps,
+            deepest_overlap: self.deepest_overlap,
+            overlap_pair_steps_deeper_1pct: self.deeper_1pct,
+            overlap_pair_steps_deeper_10pct: self.deeper_10pct,
             min_separation: self.min_separation,
             mean_path_ratio: if counted > 0 {
                 ratio_sum / counted as f64
