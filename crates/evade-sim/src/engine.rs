@@ -1043,13 +1043,13 @@ impl<C: Controller> Engine<C> {
     /// perception range; no-op when already built for this state).
     pub fn ensure_grid(&mut self) {
         if !self.grid_current {
-            let positions: Vec<DVec3> = self.states.iter().map(|b| b.position).collect();
             let cell = if self.config.perception_range.is_finite() {
                 self.config.perception_range
             } else {
                 1.0
             };
-            self.grid.rebuild(&positions, cell);
+            self.grid
+                .rebuild_from(self.states.iter().map(|b| b.position), cell);
             self.grid_current = true;
         }
     }
@@ -1069,39 +1069,47 @@ impl<C: Controller> Engine<C> {
             self.ensure_grid();
         }
         let this = &*self;
-        let decide_one = |i: usize, scratch: &mut Vec<Perceived>| -> (Decision, DVec3) {
-            let own = &this.states[i];
-            if use_grid {
-                scratch.clear();
-                this.grid.for_each_near(own.position, |j| {
-                    if j != i {
-                        let b = &this.states[j];
-                        if (b.position - own.position).length_squared() < range * range {
-                            scratch.push(Perceived {
-                                id: j,
-                                position: b.position,
-                                velocity: b.velocity,
-                                radius: b.radius,
-                                uncertainty: None,
-                            });
+        let decide_one =
+            |i: usize, (scratch, ids): &mut (Vec<Perceived>, Vec<u32>)| -> (Decision, DVec3) {
+                let own = &this.states[i];
+                if use_grid {
+                    // The ids within range, sorted (cheap to move), then their
+                    // states in that order.
+                    ids.clear();
+                    this.grid.for_each_within(own.position, range, |j, _, _| {
+                        if j != i {
+                            ids.push(j as u32);
                         }
-                    }
-                });
-                scratch.sort_unstable_by_key(|p| p.id);
-            } else {
-                Self::perceive_into(&this.vehicles, i, t, &this.states, false, scratch);
-            }
-            let view = this.view(i, t, own, scratch);
-            let d = this.vehicles[i].controller.decide(&view);
-            (d, this.explicit_velocity(i, &d, t))
-        };
+                    });
+                    ids.sort_unstable();
+                    scratch.clear();
+                    scratch.extend(ids.iter().map(|&j| {
+                        let b = &this.states[j as usize];
+                        Perceived {
+                            id: j as usize,
+                            position: b.position,
+                            velocity: b.velocity,
+                            radius: b.radius,
+                            uncertainty: None,
+                        }
+                    }));
+                } else {
+                    Self::perceive_into(&this.vehicles, i, t, &this.states, false, scratch);
+                }
+                let view = this.view(i, t, own, scratch);
+                let d = this.vehicles[i].controller.decide(&view);
+                (d, this.explicit_velocity(i, &d, t))
+            };
         let out: Vec<(Decision, DVec3)> = if n >= self.config.parallel_from {
             (0..n)
                 .into_par_iter()
-                .map_init(Vec::new, |scratch, i| decide_one(i, scratch))
+                .map_init(
+                    || (Vec::new(), Vec::new()),
+                    |scratch, i| decide_one(i, scratch),
+                )
                 .collect()
         } else {
-            let mut scratch = Vec::new();
+            let mut scratch = (Vec::new(), Vec::new());
             (0..n).map(|i| decide_one(i, &mut scratch)).collect()
         };
         for (i, (d, _)) in out.iter().enumerate() {
