@@ -305,7 +305,7 @@ fn morton(p: DVec3, lo: DVec3, scale: DVec3) -> u64 {
         x
     }
     let q = (p - lo) * scale;
-    let c = |x: f64| (x.max(0.0).min(2_097_151.0)) as u64; // NaN → 0
+    let c = |x: f64| x.clamp(0.0, 2_097_151.0) as u64; // `as` takes NaN to 0
     spread(c(q.x)) | spread(c(q.y)) << 1 | spread(c(q.z)) << 2
 }
 
