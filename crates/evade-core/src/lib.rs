@@ -6,6 +6,7 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod batch;
 pub mod cpa;
 pub mod energy;
 pub mod kinematics;
@@ -16,6 +17,7 @@ pub mod priority;
 pub mod robust;
 pub mod threat;
 
+pub use batch::{BatchError, LeanCommand, LeanStatus, RelativeBatch};
 pub use cpa::{closest_approach, horizontal_closest_approach, ClosestApproach};
 pub use kinematics::{Body, Relative};
 pub use law::{
