@@ -241,7 +241,11 @@ mod tests {
         let events = vec![vec![false; 1000]];
         let r = risk_ratios(&events, &reference, &vec![1.0; 1000], 200, 1);
         assert_eq!(r[0].estimate, 0.0);
-        assert!((r[0].high - (1.0 - 0.05f64.powf(1e-3)) * 10.0).abs() < 1e-12, "{:?}", r[0]);
+        assert!(
+            (r[0].high - (1.0 - 0.05f64.powf(1e-3)) * 10.0).abs() < 1e-12,
+            "{:?}",
+            r[0]
+        );
         assert!((r[0].high - 0.02991).abs() < 1e-5);
     }
 

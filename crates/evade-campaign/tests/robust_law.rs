@@ -23,9 +23,16 @@ fn robust_law_beats_the_paper_law_and_orca_on_the_same_encounters() {
         paper += flyer.fly(&e, Method::CtsPaper).violation as u32;
         orca += flyer.fly(&e, Method::Orca).violation as u32;
     }
-    assert_eq!((hits, induced), (0, 0), "robust {robust}, paper {paper}, orca {orca}");
+    assert_eq!(
+        (hits, induced),
+        (0, 0),
+        "robust {robust}, paper {paper}, orca {orca}"
+    );
     assert!(paper > 0, "paper {paper}");
-    assert!(robust < paper && robust <= orca, "robust {robust}, paper {paper}, orca {orca}");
+    assert!(
+        robust < paper && robust <= orca,
+        "robust {robust}, paper {paper}, orca {orca}"
+    );
 }
 
 #[test]
@@ -40,6 +47,10 @@ fn robust_law_with_every_piece_off_is_cts_paper() {
     let flyer = Flyer::new(&c);
     for i in 0..c.encounters {
         let e = generate(&c, i);
-        assert_eq!(flyer.fly(&e, Method::Cts), flyer.fly(&e, Method::CtsPaper), "encounter {i}");
+        assert_eq!(
+            flyer.fly(&e, Method::Cts),
+            flyer.fly(&e, Method::CtsPaper),
+            "encounter {i}"
+        );
     }
 }

@@ -239,6 +239,8 @@ pub enum LeanStatus {
     InsideProtectedSphere,
     /// [`CommandStatus::GeometryLimited`].
     GeometryLimited,
+    /// [`IdleReason::NotYet`] (the robust profile's time-based activation).
+    NotYet,
 }
 
 impl LeanStatus {
@@ -250,6 +252,7 @@ impl LeanStatus {
             Self::OutsideZone => CommandStatus::Idle(IdleReason::OutsideZone),
             Self::NoThreat => CommandStatus::Idle(IdleReason::NoThreat),
             Self::ZeroGain => CommandStatus::Idle(IdleReason::ZeroGain),
+            Self::NotYet => CommandStatus::Idle(IdleReason::NotYet),
             Self::Evading => CommandStatus::Evading,
             Self::EvadingDegeneratePlane => CommandStatus::EvadingDegeneratePlane,
             Self::InsideProtectedSphere => CommandStatus::InsideProtectedSphere,
@@ -267,6 +270,7 @@ impl LeanStatus {
             CommandStatus::Idle(IdleReason::OutsideZone) => Self::OutsideZone,
             CommandStatus::Idle(IdleReason::NoThreat) => Self::NoThreat,
             CommandStatus::Idle(IdleReason::ZeroGain) => Self::ZeroGain,
+            CommandStatus::Idle(IdleReason::NotYet) => Self::NotYet,
             CommandStatus::Evading => Self::Evading,
             CommandStatus::EvadingDegeneratePlane => Self::EvadingDegeneratePlane,
             CommandStatus::InsideProtectedSphere => Self::InsideProtectedSphere,
