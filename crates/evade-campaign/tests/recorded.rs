@@ -65,13 +65,23 @@ fn none_replays_the_recording_and_every_method_is_flown() {
 }
 
 #[test]
-fn the_law_acts_on_recorded_conflicts_only() {
+fn the_paper_law_acts_on_recorded_conflicts_only() {
     for (file, r) in [(H1, 1219.2), (LL1, 152.4), (LL2, 152.4)] {
         let c = campaign(&[file], r);
         let rec = &recorded_encounters(&c).unwrap()[0];
         let flyer = Flyer::recorded(&c);
         let none = flyer.fly_recorded(rec, Method::None);
-        let cts = flyer.fly_recorded(rec, Method::Cts);
+        let cts = flyer.fly_recorded(rec, Method::CtsPaper);
+        // The robust law acts wherever the miss is within R + m (its margin
+        // may make it act on a pass the paper's law leaves alone) and never
+        // ends inside R where the recording does not.
+        let robust = flyer.fly_recorded(rec, Method::Cts);
+        if none.violation {
+            assert!(robust.alert && robust.min_separation > none.min_separation);
+        } else {
+            assert!(!robust.violation, "{file}: {robust:?}");
+            assert!(robust.min_separation >= none.min_separation - 1e-6 * r);
+        }
         eprintln!(
             "{file}: recorded {:.1} m, cts {:.1} m (R = {r}), alert {}",
             none.min_separation, cts.min_separation, cts.alert

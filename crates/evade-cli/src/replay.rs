@@ -68,6 +68,14 @@ pub struct ReplayArgs {
     /// knots, or with a unit (`270,20`, `270,10m/s`); `calm` for none.
     #[arg(long, value_name = "FROM_DEG,SPEED")]
     pub wind: Option<String>,
+    /// Closed loop: the law's profile, `robust` (MODEL §9, speed-preserving
+    /// actuation, 0.5 g unless --max-acceleration says otherwise) or `paper`
+    /// (the paper's law, unlimited unless --max-acceleration is given).
+    #[arg(long, default_value = "robust")]
+    pub profile: String,
+    /// Closed loop: the ownship's largest acceleration, m/s².
+    #[arg(long, value_name = "M/S2")]
+    pub max_acceleration: Option<f64>,
 }
 
 /// Parses `--wind FROM_DEG,SPEED[unit]` or `calm`.
@@ -248,12 +256,26 @@ pub fn run(args: ReplayArgs) -> Result<()> {
             args.method
         );
     };
+    let Some(profile) = evade_sim::Profile::from_name(&args.profile) else {
+        anyhow::bail!(
+            "--profile {:?} is not a profile: use robust or paper",
+            args.profile
+        );
+    };
+    let base = match profile {
+        evade_sim::Profile::Robust => ReplayOptions::default(),
+        evade_sim::Profile::Paper => ReplayOptions::paper(),
+    };
+    if let Some(a) = args.max_acceleration {
+        crate::output::check_option("--max-acceleration", a, 0.0, true)?;
+    }
     let options = ReplayOptions {
         protected_radius_m: args.protected_radius,
         law,
         recovery_time_s: (args.recovery_time > 0.0).then_some(args.recovery_time),
         method,
-        ..ReplayOptions::default()
+        max_acceleration_mps2: args.max_acceleration.unwrap_or(base.max_acceleration_mps2),
+        ..base
     };
     let rows = replay_with(&encounter, &options, &steps);
     let flown = if args.closed_loop {

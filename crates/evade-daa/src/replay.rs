@@ -6,11 +6,13 @@
 use crate::consistency::VelocityFit;
 use crate::model::{Encounter, LocalState, PairMetrics, StepOptions, Track, Wind};
 use evade_core::math::angle_between;
-use evade_core::{assess, command, Assessment, Command, DVec3, Law, LawOptions};
+use evade_core::{
+    assess, command, Assessment, Command, DVec3, Law, LawOptions, RobustLaw, RobustOptions,
+};
 use evade_sim::guidance::{Guidance, RecordedTrack, Route, WhenIdle};
 use evade_sim::methods::{
     LawController, Method, Orca, OrcaSettings, PotentialField, PotentialFieldSettings,
-    VelocityObstacle, VoSettings,
+    RobustController, VelocityObstacle, VoSettings,
 };
 use evade_sim::MethodChoice;
 use evade_sim::{Engine, EngineConfig, Integrator, Observer, VehicleSetup};
@@ -37,8 +39,8 @@ pub struct ReplayOptions {
     /// parameters: 60 s horizons, influence radius 4R).
     pub method: MethodChoice,
     /// Closed loop only: the largest acceleration of the ownship's
-    /// manoeuvres and recovery, m/s² (`f64::INFINITY`: unlimited, the
-    /// default).
+    /// manoeuvres and recovery, m/s² (`f64::INFINITY`: unlimited). Default
+    /// 0.5 g.
     pub max_acceleration_mps2: f64,
     /// Closed loop only: fly against the recording's positions with
     /// velocities consistent with them (a local fit of ±2 s,
@@ -47,18 +49,39 @@ pub struct ReplayOptions {
     /// (MIT LL's tables disagree with their positions by up to 3.8°).
     /// Default true.
     pub position_consistent: bool,
+    /// Closed loop only: the law's profile for `method = cts`. Robust (the
+    /// default): MODEL §9 with speed-preserving actuation (an aircraft turns
+    /// its velocity), against the 0.5 g limit of the default options, acting
+    /// when time says (the evasion zone bounds it only when set to other than
+    /// the model's default 2R: a replay has no sensor range); paper:
+    /// the paper's law, as earlier versions flew it.
+    pub profile: evade_sim::Profile,
 }
 
 impl Default for ReplayOptions {
-    /// R = 4,000 ft, the law with gain 1, recovery in 5 s.
+    /// R = 4,000 ft, the robust law with gain 1 under a 0.5 g limit, recovery
+    /// in 30 s.
     fn default() -> Self {
         Self {
             protected_radius_m: 1219.2,
             law: LawOptions::with_gain(1.0, 0.0),
             recovery_time_s: Some(30.0),
             method: MethodChoice::Cts,
-            max_acceleration_mps2: f64::INFINITY,
+            max_acceleration_mps2: 0.5 * G_MPS2,
             position_consistent: true,
+            profile: evade_sim::Profile::Robust,
+        }
+    }
+}
+
+impl ReplayOptions {
+    /// The paper's law with no acceleration limit: the closed loop of
+    /// earlier versions.
+    pub fn paper() -> Self {
+        Self {
+            profile: evade_sim::Profile::Paper,
+            max_acceleration_mps2: f64::INFINITY,
+            ..Self::default()
         }
     }
 }
@@ -455,9 +478,29 @@ pub fn closed_loop(
         .filter(|t| *t > 0.0)
         .map_or(1.0, |t| t / 6.0);
     let controller = match options.method {
-        MethodChoice::Cts => match Law::new(options.law()) {
-            Ok(l) => Method::Law(LawController::new(l)),
-            Err(_) => Method::None,
+        MethodChoice::Cts => match options.profile {
+            evade_sim::Profile::Paper => match Law::new(options.law()) {
+                Ok(l) => Method::Law(LawController::new(l)),
+                Err(_) => Method::None,
+            },
+            evade_sim::Profile::Robust => {
+                // Time decides when the robust law acts; with no sensor in
+                // a replay, the zone only bounds it when it was set.
+                let zone = if options.law.zone == evade_core::EvasionZone::default() {
+                    evade_core::EvasionZone::Radius(1.0e7)
+                } else {
+                    options.law.zone
+                };
+                let law = LawOptions {
+                    actuation: evade_sim::Preset::FixedWing.actuation(),
+                    zone,
+                    ..options.law()
+                };
+                match RobustLaw::new(RobustOptions::new(law)) {
+                    Ok(l) => Method::Robust(RobustController::new(l)),
+                    Err(_) => Method::None,
+                }
+            }
         },
         MethodChoice::None => Method::None,
         MethodChoice::Orca => {

@@ -11,7 +11,7 @@ fn options(radius: f64) -> ReplayOptions {
         protected_radius_m: radius,
         law: LawOptions::with_gain(1.0, 0.0),
         recovery_time_s: Some(5.0),
-        ..ReplayOptions::default()
+        ..ReplayOptions::paper()
     }
 }
 
