@@ -109,6 +109,22 @@ impl Default for LawOptions {
     }
 }
 
+/// `Ok` when `ok`, otherwise the error naming `option` and its `requirement`.
+pub(crate) fn check(
+    ok: bool,
+    option: &'static str,
+    requirement: &'static str,
+) -> Result<(), OptionError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(OptionError {
+            option,
+            requirement,
+        })
+    }
+}
+
 impl LawOptions {
     /// Default options with gain `gain` and clearance `clearance`.
     pub fn with_gain(gain: Real, clearance: Real) -> Self {
@@ -124,16 +140,6 @@ impl LawOptions {
     pub fn validate(&self) -> Result<(), OptionError> {
         let finite_non_negative = |x: Real| (0.0..Real::INFINITY).contains(&x);
         let finite_positive = |x: Real| (x > 0.0) & (x < Real::INFINITY);
-        let check = |ok: bool, option: &'static str, requirement: &'static str| {
-            if ok {
-                Ok(())
-            } else {
-                Err(OptionError {
-                    option,
-                    requirement,
-                })
-            }
-        };
         check(finite_non_negative(self.gain), "gain", FINITE_NON_NEGATIVE)?;
         check(
             finite_non_negative(self.clearance),

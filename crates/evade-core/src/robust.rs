@@ -46,7 +46,7 @@
 //!   toggle the command.
 
 use crate::kinematics::{Body, Relative};
-use crate::law::{actuate, Actuation, Command, CommandStatus, IdleReason, Law, OptionError};
+use crate::law::{actuate, check, Actuation, Command, CommandStatus, IdleReason, Law, OptionError};
 use crate::math::{norm, rotate_about, sqrt, DVec3, Real};
 use crate::plane::{evasion_plane_of, EvasionPlane};
 use crate::threat::screen;
@@ -275,16 +275,6 @@ impl RobustOptions {
     /// Checks every option; the error names the first one out of its domain.
     pub fn validate(&self) -> Result<(), OptionError> {
         self.law.validate()?;
-        let check = |ok: bool, option: &'static str, requirement: &'static str| {
-            if ok {
-                Ok(())
-            } else {
-                Err(OptionError {
-                    option,
-                    requirement,
-                })
-            }
-        };
         let fin_nn = |x: Real| (0.0..Real::INFINITY).contains(&x);
         check(
             fin_nn(self.margin.sigmas),
