@@ -14,7 +14,9 @@
 //!   (a fixed radius here, [`LawSettings::zone_radius_m`]) on a collision
 //!   course (MODEL §6 "when it acts").
 //! - **Priority.** The greatest threat state ξ \[29\] (MODEL §6 "Multiple
-//!   intruders"), through `evade_core::Law::select_priority`.
+//!   intruders"), ties to the earlier intruder.
+//! - **Plane.** The robust profile's limit-aware plane (MODEL §9.1): the
+//!   paper's plane whenever the preset's limits let the vehicle deliver it.
 //! - **Command.** u = k_CA·ξ \[32\], ω = u·n \[31\], dv/dt = ω × v \[30\] in the
 //!   preset's actuation, then `evade_sim::saturate` to the preset's limits
 //!   (one scale factor; the evasion plane is kept).
@@ -23,7 +25,10 @@
 //!   (`VehicleLimits::project_velocity`), with a as the acceleration
 //!   feed-forward.
 
-use evade_core::{Actuation, Body, Command, DVec3, EvasionZone, LawOptions};
+use evade_core::{
+    Activation, Actuation, Body, Command, DVec3, EvasionZone, LawOptions, MarginOptions, Memory,
+    RobustLaw, RobustOptions,
+};
 use evade_sim::{saturate, LimitFlags, VehicleLimits};
 
 /// The law's settings, fixed for a run.
@@ -189,19 +194,40 @@ pub fn screen(own: &Body, intruder: &Body, s: &LawSettings) -> Screened {
 
 /// The intruder the law responds to (index into `intruders`) and the
 /// command against it; `None` when the law acts on none.
+///
+/// The command is the robust profile's limit-aware plane (MODEL §9.1) on
+/// the paper's law: the paper's plane whenever the vehicle's limits let it
+/// deliver the command, another plane containing the relative velocity when
+/// they would remove it (a climb at the climb-rate limit, a push along a
+/// velocity at the maximum speed). The margin, the zone and the hysteresis
+/// stay the companion's own (`margin_m`, `zone_radius_m`, the recovery
+/// test), so the activation is the zone's.
 pub fn decide(own: &Body, intruders: &[Body], s: &LawSettings) -> Option<(usize, Command)> {
-    let law = evade_core::Law::new(s.options()).ok()?;
+    let law = RobustLaw::new(RobustOptions {
+        margin: MarginOptions::NONE,
+        activation: Activation::Zone,
+        hysteresis: 0.0,
+        ..RobustOptions::new(s.options())
+    })
+    .ok()?;
+    let capability = evade_sim::methods::capability(Some(&s.limits));
     // Tracks are finite by construction (non-finite message fields are
-    // refused upstream); a body that is not would be refused by the core
-    // with an error, so it is left out here rather than allowed to hide the
-    // valid ones.
-    let valid: Vec<usize> = (0..intruders.len())
-        .filter(|&i| intruders[i].is_valid())
-        .collect();
-    law.select_priority(own, valid.iter().map(|&i| &intruders[i]))
-        .ok()
-        .flatten()
-        .map(|p| (valid[p.index], p.command))
+    // refused upstream); a body that is not would be left out here rather
+    // than allowed to hide the valid ones. Greatest threat state first,
+    // ties to the earlier intruder (MODEL §6 "Multiple intruders").
+    let mut best: Option<(usize, Command)> = None;
+    for (i, b) in intruders.iter().enumerate() {
+        if !b.is_valid() || !own.is_valid() {
+            continue;
+        }
+        let c = law
+            .command(own, b, None, &capability, Memory::default())
+            .command;
+        if c.is_active() && best.is_none_or(|(_, k)| c.threat_state > k.threat_state) {
+            best = Some((i, c));
+        }
+    }
+    best
 }
 
 /// True when nothing calls for avoidance any more with hysteresis: every
@@ -288,6 +314,27 @@ mod tests {
         assert_eq!(sc.status, "Threat");
         assert_eq!(sc.time_to_collide_s, Some(70.0 / 20.0));
         assert!(!is_clear(&own, &[intruder], &s));
+    }
+
+    #[test]
+    fn a_climb_the_limits_remove_becomes_a_turn() {
+        // The intruder passes 3 m below the own line, so the paper's plane
+        // asks for a climb; at the multirotor's climb limit (5 m/s) it
+        // cannot climb, and the law turns instead.
+        let s = settings();
+        let intruder = point(DVec3::new(0.0, 60.0, -3.0), DVec3::new(0.0, -10.0, 0.0));
+        let free = decide(
+            &point(DVec3::ZERO, DVec3::new(0.0, 10.0, 0.0)),
+            &[intruder],
+            &s,
+        )
+        .unwrap()
+        .1;
+        assert!(free.acceleration.z > 0.0, "{}", free.acceleration);
+        let climbing = point(DVec3::ZERO, DVec3::new(0.0, 10.0, 5.0));
+        let (_, c) = decide(&climbing, &[intruder], &s).unwrap();
+        assert!(c.acceleration.z <= 1e-9, "{}", c.acceleration);
+        assert!(c.acceleration.x.abs() > 0.1, "{}", c.acceleration);
     }
 
     #[test]
