@@ -768,3 +768,59 @@ impl Swarm {
 pub fn run(scene: &Scene, method: Method, options: &RunOptions) -> SwarmResult {
     Swarm::new(scene, method).run(options)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Depth by hand: radii sum 3. d = 2.985 is 0.5 % deep, d = 2.85 5 %,
+    /// d = 2.5 16.7 %; an inherited pair counts as an overlap, not a depth.
+    #[test]
+    fn overlap_depth_by_hand() {
+        let mut o = Observed::EMPTY;
+        o.pair(3.5, 3.0, || false);
+        assert_eq!((o.overlaps, o.nearest), (0, 3.5));
+        o.pair(2.985, 3.0, || false);
+        assert_eq!((o.overlaps, o.deeper_1pct, o.deeper_10pct), (1, 0, 0));
+        assert!((o.deepest - 0.005).abs() < 1e-12);
+        o.pair(2.85, 3.0, || false);
+        assert_eq!((o.overlaps, o.deeper_1pct, o.deeper_10pct), (2, 1, 0));
+        o.pair(2.5, 3.0, || false);
+        assert_eq!((o.overlaps, o.deeper_1pct, o.deeper_10pct), (3, 2, 1));
+        assert!((o.deepest - 0.5 / 3.0).abs() < 1e-12);
+        o.pair(0.3, 3.0, || true);
+        assert_eq!((o.overlaps, o.deeper_1pct, o.deeper_10pct), (4, 2, 1));
+        assert!((o.deepest - 0.5 / 3.0).abs() < 1e-12);
+        assert_eq!(o.nearest, 0.3);
+        let m = o.merge(Observed::EMPTY);
+        assert_eq!((m.overlaps, m.deeper_1pct, m.nearest), (4, 2, 0.3));
+    }
+
+    /// The eight corners of a cube in Z order: x first, then y, then z.
+    #[test]
+    fn morton_order_of_a_cube() {
+        let corners: Vec<DVec3> = [
+            (1.0, 1.0, 1.0),
+            (0.0, 0.0, 0.0),
+            (0.0, 1.0, 0.0),
+            (1.0, 0.0, 0.0),
+            (0.0, 0.0, 1.0),
+            (1.0, 1.0, 0.0),
+            (1.0, 0.0, 1.0),
+            (0.0, 1.0, 1.0),
+        ]
+        .iter()
+        .map(|&(x, y, z)| DVec3::new(x, y, z))
+        .collect();
+        let tie: Vec<usize> = (0..8).collect();
+        let mut out = Vec::new();
+        morton_order(&corners, &tie, &mut out);
+        let order: Vec<usize> = out.iter().map(|&(_, _, k)| k).collect();
+        assert_eq!(order, vec![1, 3, 2, 5, 4, 6, 7, 0]);
+        assert_eq!(invert(&order)[1], 0);
+        assert_eq!(
+            morton(DVec3::new(f64::NAN, 0.0, 0.0), DVec3::ZERO, DVec3::ONE),
+            0
+        );
+    }
+}

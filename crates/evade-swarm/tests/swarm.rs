@@ -143,3 +143,80 @@ fn identical_with_one_and_two_threads() {
         assert_eq!(a, b);
     }
 }
+
+/// RVO2-3D's Sphere, 812 agents, the whole run: the three pairs the
+/// construction starts overlapping are the only overlaps (the law makes
+/// none of its own), and the summary says so.
+#[test]
+fn sphere_812_overlaps_only_its_initial_pairs() {
+    let r = run(&evade_swarm::sphere(), cts(), &opts(4000));
+    assert!(r.completion_time.is_some(), "did not complete");
+    assert_eq!(r.initial_overlaps, 3);
+    assert!(r.inherited_overlap_pair_steps >= 3);
+    assert_eq!(r.overlap_pair_steps, r.inherited_overlap_pair_steps);
+    assert_eq!(r.deepest_overlap, 0.0);
+    assert_eq!(r.overlap_pair_steps_deeper_1pct, 0);
+    assert_eq!(r.overlap_pair_steps_deeper_10pct, 0);
+    let s = serde_json::to_value(r.summary()).unwrap();
+    for key in [
+        "initial_overlaps",
+        "inherited_overlap_pair_steps",
+        "deepest_overlap",
+        "overlap_pair_steps_deeper_1pct",
+        "overlap_pair_steps_deeper_10pct",
+    ] {
+        assert!(s.get(key).is_some(), "summary lacks {key}");
+    }
+    assert_eq!(s["initial_overlaps"], 3);
+}
+
+/// ORCA on the same scene grazes: many overlap pair-steps, none deeper
+/// than 10 % of the radii sum; the depth counts are nested.
+#[test]
+fn orca_overlaps_are_counted_by_depth() {
+    let r = run(
+        &evade_swarm::sphere(),
+        Method::Orca(OrcaParams::default()),
+        &opts(600),
+    );
+    let new = r.overlap_pair_steps - r.inherited_overlap_pair_steps;
+    assert!(new > 0);
+    assert!(r.overlap_pair_steps_deeper_1pct <= new);
+    assert!(r.overlap_pair_steps_deeper_10pct <= r.overlap_pair_steps_deeper_1pct);
+    assert!(r.deepest_overlap > 0.0 && r.deepest_overlap < 1.0);
+    assert_eq!(
+        r.deepest_overlap > 0.1,
+        r.overlap_pair_steps_deeper_10pct > 0
+    );
+    assert_eq!(
+        r.deepest_overlap > 0.01,
+        r.overlap_pair_steps_deeper_1pct > 0
+    );
+}
+
+/// The agents are re-ordered by position every few steps inside the
+/// engine; every output stays in the scene's order: recorded at every
+/// step, no agent moves farther than its largest speed allows.
+#[test]
+fn outputs_keep_the_scene_order_across_reorderings() {
+    let scene = random(400, 9);
+    let o = RunOptions {
+        max_steps: 5 * evade_swarm::sim::REORDER_EVERY,
+        record_every: 1,
+    };
+    let r = run(&scene, cts(), &o);
+    let first = &r.trajectories.frames[0];
+    for (k, a) in scene.agents.iter().enumerate() {
+        assert_eq!(first[k], a.start.to_array());
+    }
+    for w in r.trajectories.frames.windows(2) {
+        for (k, a) in scene.agents.iter().enumerate() {
+            let step = evade_core::DVec3::from(w[1][k]) - evade_core::DVec3::from(w[0][k]);
+            assert!(
+                step.length() <= a.max_speed * scene.dt + 1e-9,
+                "agent {k} jumped"
+            );
+        }
+    }
+    assert_eq!(r.goals[0], scene.agents[0].goal.to_array());
+}
