@@ -1,16 +1,17 @@
-//! Step time against N (random dense airspace of constant density) for the
-//! collision-threat law and ORCA.
+//! Step time against N (random dense airspace of constant density,
+//! N = 10³, 10⁴, 10⁵) for the collision-threat law and ORCA, and the step of
+//! RVO2-3D's Sphere (812 agents) in its crowded middle.
 //!
-//! `CARGO_TARGET_DIR=/work/target-swarm cargo bench -p evade-swarm --bench step`
-//! (`RAYON_NUM_THREADS=1` for one core).
+//! `cargo bench -p evade-swarm --bench step` (`RAYON_NUM_THREADS=1` for one
+//! core; `-- sphere` for the Sphere alone).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use evade_swarm::{random, CtsParams, Method, OrcaParams, Swarm};
-use std::time::Duration;
+use evade_swarm::{random, sphere, CtsParams, Method, OrcaParams, Swarm};
+use std::time::{Duration, Instant};
 
 fn step(c: &mut Criterion) {
     let mut group = c.benchmark_group("step");
-    for &n in &[100usize, 812, 10_000, 100_000] {
+    for &n in &[1_000usize, 10_000, 100_000] {
         let big = n >= 100_000;
         group.sample_size(10);
         group.warm_up_time(Duration::from_millis(if big { 200 } else { 500 }));
@@ -33,5 +34,42 @@ fn step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, step);
+fn sphere_812(c: &mut Criterion) {
+    let mut group = c.benchmark_group("sphere");
+    group.sample_size(20);
+    group.warm_up_time(Duration::from_millis(500));
+    group.measurement_time(Duration::from_secs(2));
+    for method in [
+        Method::Cts(CtsParams::default()),
+        Method::Orca(OrcaParams::default()),
+    ] {
+        // 100 s in: the crowd is converging on the centre. A swarm that
+        // comes to the end of the run is replaced (outside the timing).
+        let fresh = || {
+            let mut swarm = Swarm::new(&sphere(), method);
+            for _ in 0..800 {
+                swarm.advance();
+            }
+            swarm
+        };
+        let mut swarm = fresh();
+        group.bench_function(method.name(), |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    if swarm.is_done() || swarm.steps() > 1600 {
+                        swarm = fresh();
+                    }
+                    let t = Instant::now();
+                    swarm.advance();
+                    total += t.elapsed();
+                }
+                total
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, step, sphere_812);
 criterion_main!(benches);
