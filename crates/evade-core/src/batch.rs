@@ -592,7 +592,17 @@ impl Law {
             &mut out[..n],
         );
         let relative = self.options().actuation == crate::law::Actuation::Relative;
-        if relative && is_finite(own_velocity) {
+        if relative && is_finite(own_velocity) && n < CHUNK / 4 {
+            // Too few lanes to pay for the chunk's arrays.
+            for k in 0..n {
+                out[k] = lean_lane(
+                    self,
+                    DVec3::new(rx[k], ry[k], rz[k]),
+                    DVec3::new(vx[k], vy[k], vz[k]),
+                    hit[k],
+                );
+            }
+        } else if relative && is_finite(own_velocity) {
             // Screen a chunk without a branch per lane, then finish the few
             // lanes the law acts on.
             // One array per field, so that the screening loop vectorises.
