@@ -178,6 +178,70 @@ impl Grid {
         });
     }
 
+    /// Number of cells (the domain of [`Grid::for_each_pair_from`]).
+    pub fn cell_count(&self) -> usize {
+        self.start.len().saturating_sub(1)
+    }
+
+    /// Calls `f(i, j, d²)` once for every pair of points {i, j} closer than
+    /// `radius` (at most [`Grid::cell_size`]; larger radii are cut to it)
+    /// whose first point, in the grid's order, lies in cell `c`: the points
+    /// after it in its cell and those of the 13 cells that follow it (the
+    /// half of its neighbourhood with a larger cell index). Over every
+    /// cell, each pair within `radius` is seen exactly once, with half the
+    /// distance computations of a query per point; cells can be visited in
+    /// parallel. The order within a cell is fixed by the positions alone.
+    pub fn for_each_pair_from(&self, c: usize, radius: f64, mut f: impl FnMut(usize, usize, f64)) {
+        let (a, b) = (self.start[c] as usize, self.start[c + 1] as usize);
+        if a == b {
+            return;
+        }
+        let radius = radius.min(self.cell);
+        let r2 = radius * radius;
+        let [dx, dy, dz] = self.dims;
+        let (x, y, z) = (c % dx, (c / dx) % dy, c / (dx * dy));
+        let row_run = |zz: usize, yy: usize, x0: usize, x1: usize| -> (usize, usize) {
+            let row = (zz * dy + yy) * dx;
+            (self.start[row + x0] as usize, self.start[row + x1] as usize)
+        };
+        let (xl, xr) = (x.saturating_sub(1), (x + 2).min(dx));
+        // Runs of the forward half: cell x + 1 of this row; row y + 1 of
+        // this slab; rows y − 1 ..= y + 1 of slab z + 1.
+        let mut runs = [(0usize, 0usize); 5];
+        let mut k = 0;
+        if x + 1 < dx {
+            runs[k] = row_run(z, y, x + 1, x + 2);
+            k += 1;
+        }
+        if y + 1 < dy {
+            runs[k] = row_run(z, y + 1, xl, xr);
+            k += 1;
+        }
+        if z + 1 < dz {
+            for yy in y.saturating_sub(1)..(y + 2).min(dy) {
+                runs[k] = row_run(z + 1, yy, xl, xr);
+                k += 1;
+            }
+        }
+        for s in a..b {
+            let (p, i) = (self.points[s], self.items[s] as usize);
+            for t in (s + 1)..b {
+                let d2 = (self.points[t] - p).length_squared();
+                if d2 < r2 {
+                    f(i, self.items[t] as usize, d2);
+                }
+            }
+            for &(ra, rb) in &runs[..k] {
+                for (q, &j) in self.points[ra..rb].iter().zip(&self.items[ra..rb]) {
+                    let d2 = (*q - p).length_squared();
+                    if d2 < r2 {
+                        f(i, j as usize, d2);
+                    }
+                }
+            }
+        }
+    }
+
     /// Calls `f(j, q, d²)` for every point j at q with |q − p|² = d² <
     /// radius² (`radius` at most [`Grid::cell_size`]; larger radii are cut
     /// to it), reading the positions the grid holds (contiguous, in cell
@@ -267,6 +331,34 @@ mod tests {
         let mut hits = 0;
         g.for_each_within(far, 3.0, |_, _, _| hits += 1);
         assert_eq!(hits, 0);
+    }
+
+    /// Every pair within the radius once, and no other, over every cell.
+    #[test]
+    fn pairs_from_every_cell_are_every_pair_once() {
+        let pts = cloud(400, 40.0, 5);
+        let mut g = Grid::new();
+        g.rebuild(&pts, 6.0);
+        let mut seen = Vec::new();
+        for c in 0..g.cell_count() {
+            g.for_each_pair_from(c, 5.0, |i, j, d2| {
+                assert_eq!(d2, (pts[j] - pts[i]).length_squared());
+                seen.push((i.min(j), i.max(j)));
+            });
+        }
+        let mut expected = Vec::new();
+        for i in 0..pts.len() {
+            for j in (i + 1)..pts.len() {
+                if (pts[i] - pts[j]).length_squared() < 25.0 {
+                    expected.push((i, j));
+                }
+            }
+        }
+        seen.sort_unstable();
+        let n = seen.len();
+        seen.dedup();
+        assert_eq!(n, seen.len(), "a pair seen twice");
+        assert_eq!(seen, expected);
     }
 
     #[test]

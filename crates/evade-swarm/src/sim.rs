@@ -595,7 +595,8 @@ impl Swarm {
     }
 
     /// Metrics of the current state (grid built over it): every pair within
-    /// the grid's range once (the lower engine index asks), in parallel.
+    /// the grid's range once (cell by cell, the forward half of each
+    /// cell's neighbourhood), in parallel.
     fn observe(&mut self) {
         self.engine.ensure_grid();
         let e = &self.engine;
@@ -604,28 +605,27 @@ impl Swarm {
         let range = grid.cell_size();
         let (agents, order, inherited) = (&self.scene.agents, &self.order, &self.inherited);
         let arrival = self.scene.arrival_radii;
-        let observed = (0..bodies.len())
+        let pairs = (0..grid.cell_count())
             .into_par_iter()
             .fold(
                 || Observed::EMPTY,
-                |mut obs, f| {
-                    let p = bodies[f].position;
-                    let a = &agents[order[f]];
-                    obs.arrived &= (p - a.goal).length() <= arrival * a.radius;
-                    grid.for_each_within(p, range, |g, _, d2| {
-                        if g > f {
-                            let (i, j) = (order[f], order[g]);
-                            let pair = (i.min(j), i.max(j));
-                            obs.pair(d2.sqrt(), a.radius + agents[j].radius, || {
-                                inherited.binary_search(&pair).is_ok()
-                            });
-                        }
+                |mut obs, c| {
+                    grid.for_each_pair_from(c, range, |f, g, d2| {
+                        let (i, j) = (order[f], order[g]);
+                        let pair = (i.min(j), i.max(j));
+                        obs.pair(d2.sqrt(), agents[i].radius + agents[j].radius, || {
+                            inherited.binary_search(&pair).is_ok()
+                        });
                     });
                     obs
                 },
             )
             .reduce(|| Observed::EMPTY, Observed::merge);
-        self.record(&observed);
+        let arrived = bodies.par_iter().enumerate().all(|(f, b)| {
+            let a = &agents[order[f]];
+            (b.position - a.goal).length() <= arrival * a.radius
+        });
+        self.record(&Observed { arrived, ..pairs });
     }
 
     /// Records the metrics of one state.
