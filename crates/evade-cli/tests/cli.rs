@@ -229,10 +229,15 @@ fn swarm_json_has_exactly_the_summary_keys() {
         [
             "agents",
             "completion_time",
+            "deepest_overlap",
+            "inherited_overlap_pair_steps",
+            "initial_overlaps",
             "mean_path_ratio",
             "method",
             "min_separation",
             "overlap_pair_steps",
+            "overlap_pair_steps_deeper_10pct",
+            "overlap_pair_steps_deeper_1pct",
             "step_time_us",
             "steps"
         ]
