@@ -828,12 +828,18 @@ impl Campaign {
         if !(self.cts.activation_factor >= 1.0 && self.cts.activation_factor.is_finite()) {
             return Err(invalid(
                 "cts.activation_factor",
-                format!("must be a finite number ≥ 1, found {}", self.cts.activation_factor),
+                format!(
+                    "must be a finite number ≥ 1, found {}",
+                    self.cts.activation_factor
+                ),
             ));
         }
         positive("cbf.gamma", self.cbf.gamma)?;
         non_negative("cbf.radius_margin", self.cbf.radius_margin)?;
-        positive("cbf.unlimited_acceleration", self.cbf.unlimited_acceleration)?;
+        positive(
+            "cbf.unlimited_acceleration",
+            self.cbf.unlimited_acceleration,
+        )?;
         positive("orca.time_horizon", self.orca.time_horizon)?;
         non_negative("orca.radius_margin", self.orca.radius_margin)?;
         positive("vo.time_horizon", self.vo.time_horizon)?;

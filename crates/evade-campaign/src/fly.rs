@@ -8,12 +8,12 @@
 use crate::config::{Campaign, Method};
 use crate::encounter::Encounter;
 use crate::recorded::RecordedEncounter;
+use evade_core::RobustLaw;
 use evade_core::{Actuation, DVec3, EvasionZone, Law, LawOptions};
 use evade_sim::guidance::{Guidance, RecordedTrack, Route, WhenIdle};
 use evade_sim::methods::{
     Cbf, LawController, Orca, PotentialField, RobustController, VelocityObstacle,
 };
-use evade_core::RobustLaw;
 use evade_sim::rng::{encounter_seed, mix64};
 use evade_sim::{
     Engine, EngineConfig, Integrator, SensorSpec, Timing, VehicleLimits, VehicleSetup,

@@ -26,7 +26,10 @@ fn robust_law_beats_the_paper_law_and_orca_on_the_same_encounters() {
     assert_eq!(hits, 0);
     assert_eq!(induced, 0);
     assert!(paper > 0 && orca > 0, "paper {paper}, orca {orca}");
-    assert!(robust < paper && robust < orca, "robust {robust}, paper {paper}, orca {orca}");
+    assert!(
+        robust < paper && robust < orca,
+        "robust {robust}, paper {paper}, orca {orca}"
+    );
 }
 
 #[test]
@@ -41,6 +44,10 @@ fn robust_law_with_every_piece_off_is_cts_paper() {
     let flyer = Flyer::new(&c);
     for i in 0..c.encounters {
         let e = generate(&c, i);
-        assert_eq!(flyer.fly(&e, Method::Cts), flyer.fly(&e, Method::CtsPaper), "encounter {i}");
+        assert_eq!(
+            flyer.fly(&e, Method::Cts),
+            flyer.fly(&e, Method::CtsPaper),
+            "encounter {i}"
+        );
     }
 }

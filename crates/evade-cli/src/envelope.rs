@@ -87,7 +87,10 @@ pub fn envelope(args: EnvelopeArgs) -> Result<()> {
     };
     let mut config = EnvelopeConfig::for_preset(preset);
     config.profile = evade_sim::Profile::from_name(&args.profile).ok_or_else(|| {
-        anyhow::anyhow!("--profile: unknown profile {:?}: use robust or paper", args.profile)
+        anyhow::anyhow!(
+            "--profile: unknown profile {:?}: use robust or paper",
+            args.profile
+        )
     })?;
     if let Some(k) = args.gain {
         if !(k.is_finite() && k > 0.0) {

@@ -26,8 +26,8 @@ pub use math::DVec3;
 pub use plane::{evasion_plane, DegenerateTurn, EvasionPlane, PlaneKind};
 pub use priority::{select_priority, Priority};
 pub use robust::{
-    Activation, Capability, Covariance, MarginOptions, Memory, PlaneChoice, RobustCommand, RobustLaw,
-    RobustOptions,
+    Activation, Capability, Covariance, MarginOptions, Memory, PlaneChoice, RobustCommand,
+    RobustLaw, RobustOptions,
 };
 pub use threat::{
     assess, screen, screen_pair, screen_relative, Assessment, InvalidInput, Screen, ThreatStatus,

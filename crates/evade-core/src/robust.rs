@@ -286,8 +286,16 @@ impl RobustOptions {
             }
         };
         let fin_nn = |x: Real| (0.0..Real::INFINITY).contains(&x);
-        check(fin_nn(self.margin.sigmas), "margin_sigmas", "a finite number ≥ 0")?;
-        check(fin_nn(self.margin.floor), "margin_floor", "a finite number ≥ 0")?;
+        check(
+            fin_nn(self.margin.sigmas),
+            "margin_sigmas",
+            "a finite number ≥ 0",
+        )?;
+        check(
+            fin_nn(self.margin.floor),
+            "margin_floor",
+            "a finite number ≥ 0",
+        )?;
         check(
             self.margin.max_fraction > 0.0 && self.margin.max_fraction < Real::INFINITY,
             "margin_max_fraction",
@@ -308,7 +316,11 @@ impl RobustOptions {
             )?;
         }
         check(fin_nn(self.hysteresis), "hysteresis", "a finite number ≥ 0")?;
-        check(fin_nn(self.delay_s), "delay", "a finite number of seconds ≥ 0")?;
+        check(
+            fin_nn(self.delay_s),
+            "delay",
+            "a finite number of seconds ≥ 0",
+        )?;
         Ok(())
     }
 }
@@ -458,7 +470,8 @@ impl RobustLaw {
                 let e1 = w.cross(helper).normalize();
                 let e2 = w.cross(e1);
                 let t2 = t_cpa * t_cpa;
-                let p = |e: DVec3, f: DVec3| quad(&cov.position, e, f) + t2 * quad(&cov.velocity, e, f);
+                let p =
+                    |e: DVec3, f: DVec3| quad(&cov.position, e, f) + t2 * quad(&cov.velocity, e, f);
                 let var = max_eigen2(p(e1, e1), p(e1, e2), p(e2, e2));
                 if var > 0.0 && var.is_finite() {
                     margin += m.sigmas * sqrt(var);
@@ -534,7 +547,11 @@ impl RobustLaw {
         let r = rel.own_in_intruder;
         let w = v / rel.speed;
         // The miss vector at closest approach (straight flight): r + v·t_cpa.
-        let y = if t_cpa.is_finite() { r + v * t_cpa } else { r - w * r.dot(w) };
+        let y = if t_cpa.is_finite() {
+            r + v * t_cpa
+        } else {
+            r - w * r.dot(w)
+        };
         // Time to collide with the aim sphere on the straight line (its
         // entry, \[13\] for the sphere of radius R + m): the miss must be
         // open by then, not by closest approach.
@@ -610,7 +627,11 @@ impl RobustLaw {
             // (the remembered one first among equals).
             // Another plane must open the miss clearly further (1 % of the
             // aim) to replace the paper's.
-            let remembered = if engaged { memory.plane % candidates } else { 0 };
+            let remembered = if engaged {
+                memory.plane % candidates
+            } else {
+                0
+            };
             let mut best_score = best.4 + 0.01 * aim;
             for k in 1..candidates {
                 let e = evaluate(k, rate);
@@ -740,7 +761,13 @@ mod tests {
             position: i,
             velocity: [[0.0; 3]; 3],
         };
-        let c = law(o).command(&a, &b, Some(&cov), &Capability::UNLIMITED, Memory::default());
+        let c = law(o).command(
+            &a,
+            &b,
+            Some(&cov),
+            &Capability::UNLIMITED,
+            Memory::default(),
+        );
         // σ_y = 1 m → 2 m; v_t·τ = 10·sin ψ·0.1 with sin ψ = 5/√(6425).
         let vt = 10.0 * 5.0 / (6425.0_f64).sqrt();
         assert!((c.margin - (2.0 + vt * 0.1)).abs() < 1e-12, "{}", c.margin);
@@ -760,10 +787,18 @@ mod tests {
         };
         let l = law(o);
         // Head-on at 10 m/s: needs 25 m of shift, T = √(2·25/5) = √10 s.
-        let far = Body::new(DVec3::new(0.0, -140.0, 0.0), DVec3::new(0.0, 10.0, 0.0), 0.5);
+        let far = Body::new(
+            DVec3::new(0.0, -140.0, 0.0),
+            DVec3::new(0.0, 10.0, 0.0),
+            0.5,
+        );
         let c = l.command(&far, &b, None, &cap, Memory::default());
         assert_eq!(c.command.status, CommandStatus::Idle(IdleReason::NotYet));
-        assert!((c.time_needed - 10.0_f64.sqrt()).abs() < 1e-9, "{}", c.time_needed);
+        assert!(
+            (c.time_needed - 10.0_f64.sqrt()).abs() < 1e-9,
+            "{}",
+            c.time_needed
+        );
         let near = Body::new(DVec3::new(0.0, -60.0, 0.0), DVec3::new(0.0, 10.0, 0.0), 0.5);
         let c = l.command(&near, &b, None, &cap, Memory::default());
         assert!(c.command.is_active());
@@ -791,7 +826,11 @@ mod tests {
         };
         let limited = law(o).command(&own, &b, None, &no_climb, Memory::default());
         assert_ne!(limited.plane, 0);
-        assert!(limited.command.acceleration.z <= 1e-9, "{}", limited.command.acceleration);
+        assert!(
+            limited.command.acceleration.z <= 1e-9,
+            "{}",
+            limited.command.acceleration
+        );
         assert!(limited.command.acceleration.length() > 0.0);
     }
 }

@@ -20,7 +20,7 @@ pub const THREAT_STATUS_NAMES: [&str; 6] = [
 ];
 
 /// Names of the command status codes of [`CommandColumns::status`], by code.
-pub const COMMAND_STATUS_NAMES: [&str; 8] = [
+pub const COMMAND_STATUS_NAMES: [&str; 9] = [
     "invalid-input",
     "idle-outside-zone",
     "idle-no-threat",
@@ -29,6 +29,7 @@ pub const COMMAND_STATUS_NAMES: [&str; 8] = [
     "evading-degenerate-plane",
     "inside-protected-sphere",
     "geometry-limited",
+    "idle-not-yet",
 ];
 
 /// Code of a threat status in [`THREAT_STATUS_NAMES`].
@@ -54,6 +55,7 @@ pub fn command_status_code(s: CommandStatus) -> u8 {
         CommandStatus::EvadingDegeneratePlane => 5,
         CommandStatus::InsideProtectedSphere => 6,
         CommandStatus::GeometryLimited => 7,
+        CommandStatus::Idle(IdleReason::NotYet) => 8,
     }
 }
 

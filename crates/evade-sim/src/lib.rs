@@ -24,8 +24,8 @@ pub use guidance::{Guidance, Manoeuvre, RecordedTrack, Route, WhenIdle};
 pub use methods::Method;
 pub use record::{PairMetrics, PairSample, Run, VehicleMetrics, VehicleSample};
 pub use scenario::{
-    ControllerTiming, LawConfig, MethodChoice, MultiIntruderRule, Profile, Scenario,
-    ScenarioError, SimConfig, VehicleSpec,
+    ControllerTiming, LawConfig, MethodChoice, MultiIntruderRule, Profile, Scenario, ScenarioError,
+    SimConfig, VehicleSpec,
 };
 pub use sensor::{SensorSpec, TrackSnapshot};
 pub use tracker::{TrackStatus, Tracker};

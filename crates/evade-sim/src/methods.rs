@@ -8,8 +8,8 @@
 use crate::control::{Controller, Decision, Demand, Perceived, Quiet, View};
 use crate::vehicle::VehicleLimits;
 use evade_core::{
-    screen, Body, Capability, Covariance, DVec3, EvasionZone, Law, LawOptions, Memory, RobustCommand,
-    RobustLaw, Screen,
+    screen, Body, Capability, Covariance, DVec3, EvasionZone, Law, LawOptions, Memory,
+    RobustCommand, RobustLaw, Screen,
 };
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
@@ -295,7 +295,11 @@ impl Controller for RobustController {
         let cap = capability(view.limits);
         let mut best: Option<(usize, RobustCommand)> = None;
         for p in view.intruders {
-            if !may_threaten(own.position - p.position, own.velocity - p.velocity, self.reach(view.radius, p)) {
+            if !may_threaten(
+                own.position - p.position,
+                own.velocity - p.velocity,
+                self.reach(view.radius, p),
+            ) {
                 continue;
             }
             let cov = p.uncertainty.map(|u| Covariance {
@@ -1116,7 +1120,11 @@ pub fn project_half_space_ball(p: DVec3, n: DVec3, b: f64, a_max: f64) -> DVec3 
         return q;
     }
     // On the sphere: the preferred direction, if it satisfies the constraint.
-    let on_sphere = if p.length() > 0.0 { p * (a_max / p.length()) } else { n * a_max };
+    let on_sphere = if p.length() > 0.0 {
+        p * (a_max / p.length())
+    } else {
+        n * a_max
+    };
     if n.dot(on_sphere) >= b {
         return on_sphere;
     }
@@ -1125,7 +1133,11 @@ pub fn project_half_space_ball(p: DVec3, n: DVec3, b: f64, a_max: f64) -> DVec3 
     let rho = (a_max * a_max - b * b).max(0.0).sqrt();
     let across = p - n * n.dot(p);
     let l = across.length();
-    let dir = if l > 0.0 { across / l } else { n.any_orthonormal_vector() };
+    let dir = if l > 0.0 {
+        across / l
+    } else {
+        n.any_orthonormal_vector()
+    };
     centre + dir * rho
 }
 

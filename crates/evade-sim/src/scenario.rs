@@ -7,9 +7,8 @@
 use crate::files;
 use crate::guidance::WhenIdle;
 use crate::methods::{
-    RobustController,
     LawController, Method, Orca, OrcaSettings, PotentialField, PotentialFieldSettings,
-    VelocityObstacle, VoSettings,
+    RobustController, VelocityObstacle, VoSettings,
 };
 use crate::sensor::SensorSpec;
 use crate::vehicle::{ControlLoop, Preset, VehicleLimits};
