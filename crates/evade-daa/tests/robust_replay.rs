@@ -45,5 +45,13 @@ fn the_robust_law_clears_recorded_conflicts_within_half_a_g() {
                 "{file}: acted without a conflict"
             );
         }
+        // Each MIT LL table's recovery settles: back within 2° of the
+        // recorded heading within the recovery time after the last action
+        // (H1's recording ends before its recovery can).
+        if file.starts_with("mitll") && d.last_action_s.is_some() {
+            let recovery = ReplayOptions::default().recovery_time_s.unwrap();
+            let settled = d.heading_settled_after_s.expect("settles");
+            assert!(settled <= recovery, "{file}: settled after {settled} s");
+        }
     }
 }

@@ -239,10 +239,13 @@ struct TrackState {
 /// A track's estimate extrapolated to some time.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Estimate {
-    /// Line of sight s = p_B − p_A, m.
-    pub line_of_sight: DVec3,
-    /// Its rate ṡ = v_B − v_A, m/s.
-    pub line_of_sight_rate: DVec3,
+    /// The line of sight s = p_B − p_A: the intruder relative to the own
+    /// vehicle (world axes, ENU), m. The core's relative position is its
+    /// negative, `own_in_intruder` r = p_A − p_B \[3\].
+    pub intruder_in_own_m: DVec3,
+    /// Its rate ṡ = v_B − v_A, m/s (the negative of the core's
+    /// `own_velocity_in_intruder`).
+    pub intruder_velocity_in_own_mps: DVec3,
     /// Covariance of (s, ṡ).
     pub covariance: Mat<6, 6>,
     /// Time since the last accepted measurement, s.
@@ -255,12 +258,12 @@ impl Estimate {
     /// filter. `None` when P is singular.
     pub fn nees(&self, true_los: DVec3, true_rate: DVec3) -> Option<f64> {
         let e = [
-            true_los.x - self.line_of_sight.x,
-            true_los.y - self.line_of_sight.y,
-            true_los.z - self.line_of_sight.z,
-            true_rate.x - self.line_of_sight_rate.x,
-            true_rate.y - self.line_of_sight_rate.y,
-            true_rate.z - self.line_of_sight_rate.z,
+            true_los.x - self.intruder_in_own_m.x,
+            true_los.y - self.intruder_in_own_m.y,
+            true_los.z - self.intruder_in_own_m.z,
+            true_rate.x - self.intruder_velocity_in_own_mps.x,
+            true_rate.y - self.intruder_velocity_in_own_mps.y,
+            true_rate.z - self.intruder_velocity_in_own_mps.z,
         ];
         let inv = inverse6(&self.covariance)?;
         let mut acc = 0.0;
@@ -403,8 +406,8 @@ impl Tracker {
         let st = self.state?;
         let (x, p) = self.predicted(t, own_position, own_velocity)?;
         Some(Estimate {
-            line_of_sight: DVec3::new(x[0], x[1], x[2]),
-            line_of_sight_rate: DVec3::new(x[3], x[4], x[5]),
+            intruder_in_own_m: DVec3::new(x[0], x[1], x[2]),
+            intruder_velocity_in_own_mps: DVec3::new(x[3], x[4], x[5]),
             covariance: p,
             age: t - st.last_update,
         })

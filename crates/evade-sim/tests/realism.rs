@@ -400,8 +400,8 @@ fn tracker_run(seed: u64, updates: usize, c: TrackerConfig) -> Vec<(f64, f64, f6
         let nees = est.nees(los, v_b - v_a).unwrap();
         out.push((
             nees,
-            (est.line_of_sight - los).length_squared(),
-            (est.line_of_sight_rate - (v_b - v_a)).length_squared(),
+            (est.intruder_in_own_m - los).length_squared(),
+            (est.intruder_velocity_in_own_mps - (v_b - v_a)).length_squared(),
         ));
     }
     out
@@ -498,7 +498,7 @@ fn non_finite_measurements_are_rejected_with_a_status() {
     ] {
         assert_eq!(t.update(&bad), TrackStatus::RejectedNonFinite);
         let e = t.estimate(0.2, DVec3::ZERO, z.own_velocity).unwrap();
-        assert!(e.line_of_sight.is_finite() && e.line_of_sight_rate.is_finite());
+        assert!(e.intruder_in_own_m.is_finite() && e.intruder_velocity_in_own_mps.is_finite());
     }
     assert_eq!(t.updates, 1);
     assert_eq!(t.update(&Measurement { t: 0.1, ..z }), TrackStatus::Updated);
