@@ -52,7 +52,7 @@ pub struct ReplayArgs {
     /// RK4 step of the closed-loop run, s.
     #[arg(long, default_value_t = 0.05)]
     pub dt: f64,
-    /// Closed loop: the ownship's method (cts, orca, vo, potential-field or
+    /// Closed loop: the ownship's method (cts, orca, vo, potential-field, cbf or
     /// none).
     #[arg(long, default_value = "cts", value_name = "M")]
     pub method: String,
@@ -252,7 +252,7 @@ pub fn run(args: ReplayArgs) -> Result<()> {
     }
     let Some(method) = evade_sim::MethodChoice::from_name(&args.method) else {
         anyhow::bail!(
-            "--method {:?} is not a method: use cts, orca, vo, potential-field or none",
+            "--method {:?} is not a method: use cts, orca, vo, potential-field, cbf or none",
             args.method
         );
     };

@@ -524,6 +524,15 @@ pub fn closed_loop(
                 radius_margin: o.radius_margin,
             })
         }
+        MethodChoice::Cbf => {
+            let o = evade_sim::methods::CbfSettings::default();
+            Method::Cbf(evade_sim::methods::Cbf {
+                gamma: o.gamma,
+                clearance: 0.0,
+                radius_margin: o.radius_margin,
+                unlimited_acceleration: o.unlimited_acceleration,
+            })
+        }
         MethodChoice::PotentialField => {
             let o = PotentialFieldSettings::scaled(r_protected);
             Method::PotentialField(PotentialField {

@@ -273,7 +273,7 @@ pub fn replay(
     law.validate().map_err(|e| e.to_string())?;
     let Some(method) = evade_sim::MethodChoice::from_name(&settings.method) else {
         return Err(format!(
-            "method {:?} is not a method: use cts, orca, vo, potential-field or none",
+            "method {:?} is not a method: use cts, orca, vo, potential-field, cbf or none",
             settings.method
         ));
     };

@@ -7,8 +7,8 @@
 use crate::files;
 use crate::guidance::WhenIdle;
 use crate::methods::{
-    LawController, Method, Orca, OrcaSettings, PotentialField, PotentialFieldSettings,
-    RobustController, VelocityObstacle, VoSettings,
+    Cbf, CbfSettings, LawController, Method, Orca, OrcaSettings, PotentialField,
+    PotentialFieldSettings, RobustController, VelocityObstacle, VoSettings,
 };
 use crate::sensor::SensorSpec;
 use crate::vehicle::{ControlLoop, Preset, VehicleLimits};
@@ -110,7 +110,7 @@ pub struct VehicleSpec {
 }
 
 /// The avoidance method a scenario vehicle flies (its parameters are the
-/// scenario's `[law]`, `[orca]`, `[vo]`, `[potential_field]` sections).
+/// scenario's `[law]`, `[orca]`, `[vo]`, `[potential_field]`, `[cbf]` sections).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum MethodChoice {
     /// The kinematic collision-threat law with the vehicle's `gain` (0: it
@@ -125,16 +125,19 @@ pub enum MethodChoice {
     Vo,
     /// A potential field.
     PotentialField,
+    /// A control-barrier-function safety filter.
+    Cbf,
 }
 
 impl MethodChoice {
     /// Every choice, in the order of the documentation.
-    pub const ALL: [MethodChoice; 5] = [
+    pub const ALL: [MethodChoice; 6] = [
         MethodChoice::Cts,
         MethodChoice::None,
         MethodChoice::Orca,
         MethodChoice::Vo,
         MethodChoice::PotentialField,
+        MethodChoice::Cbf,
     ];
 
     /// Its name in files.
@@ -145,6 +148,7 @@ impl MethodChoice {
             MethodChoice::Orca => "orca",
             MethodChoice::Vo => "vo",
             MethodChoice::PotentialField => "potential-field",
+            MethodChoice::Cbf => "cbf",
         }
     }
 
@@ -313,6 +317,8 @@ pub struct Scenario {
     pub vo: VoSettings,
     /// Parameters of vehicles flying `potential-field`.
     pub potential_field: PotentialFieldSettings,
+    /// Parameters of vehicles flying `cbf`.
+    pub cbf: CbfSettings,
 }
 
 impl Default for Scenario {
@@ -328,6 +334,7 @@ impl Default for Scenario {
             orca: OrcaSettings::default(),
             vo: VoSettings::default(),
             potential_field: PotentialFieldSettings::default(),
+            cbf: CbfSettings::default(),
         }
     }
 }
@@ -428,6 +435,12 @@ impl Scenario {
                 repulsion_gain: self.potential_field.repulsion_gain,
                 clearance,
             }),
+            MethodChoice::Cbf => Method::Cbf(Cbf {
+                gamma: self.cbf.gamma,
+                clearance,
+                radius_margin: self.cbf.radius_margin,
+                unlimited_acceleration: self.cbf.unlimited_acceleration,
+            }),
         })
     }
 
@@ -493,6 +506,12 @@ impl Scenario {
         non_negative(
             "potential_field.repulsion_gain",
             self.potential_field.repulsion_gain,
+        )?;
+        positive("cbf.gamma", self.cbf.gamma)?;
+        non_negative("cbf.radius_margin", self.cbf.radius_margin)?;
+        positive(
+            "cbf.unlimited_acceleration",
+            self.cbf.unlimited_acceleration,
         )?;
         let l = &self.law;
         non_negative("law.clearance", l.clearance)?;
@@ -736,6 +755,8 @@ struct ScenarioFile {
     vo: Option<VoSettings>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     potential_field: Option<PotentialFieldSettings>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    cbf: Option<CbfSettings>,
     #[serde(rename = "vehicle")]
     vehicles: Vec<VehicleFile>,
 }
@@ -851,6 +872,7 @@ enum MethodFile {
     Orca,
     Vo,
     PotentialField,
+    Cbf,
 }
 
 #[derive(Deserialize, Serialize, Clone, Copy, Default, PartialEq)]
@@ -1153,6 +1175,7 @@ impl ScenarioFile {
             orca: uses(MethodChoice::Orca).then_some(s.orca),
             vo: uses(MethodChoice::Vo).then_some(s.vo),
             potential_field: uses(MethodChoice::PotentialField).then_some(s.potential_field),
+            cbf: uses(MethodChoice::Cbf).then_some(s.cbf),
             vehicles: s
                 .vehicles
                 .iter()
@@ -1176,6 +1199,7 @@ impl ScenarioFile {
                             MethodChoice::Orca => MethodFile::Orca,
                             MethodChoice::Vo => MethodFile::Vo,
                             MethodChoice::PotentialField => MethodFile::PotentialField,
+                            MethodChoice::Cbf => MethodFile::Cbf,
                         }),
                         actuation: Some(actuation),
                         min_efficiency,
@@ -1276,6 +1300,7 @@ impl ScenarioFile {
                     MethodFile::Orca => MethodChoice::Orca,
                     MethodFile::Vo => MethodChoice::Vo,
                     MethodFile::PotentialField => MethodChoice::PotentialField,
+                    MethodFile::Cbf => MethodChoice::Cbf,
                 },
                 when_idle: match v.when_idle.unwrap_or_default() {
                     WhenIdleFile::Hold => WhenIdle::Hold,
@@ -1293,6 +1318,7 @@ impl ScenarioFile {
             orca: self.orca.unwrap_or_default(),
             vo: self.vo.unwrap_or_default(),
             potential_field: self.potential_field.unwrap_or_default(),
+            cbf: self.cbf.unwrap_or_default(),
         })
     }
 }

@@ -48,6 +48,11 @@ fn every_method_flies_the_same_head_on_encounter() {
             // The velocity methods inflate R by 5 %.
             MethodChoice::Orca | MethodChoice::Vo => assert!(d > 0.95 * r, "{}: {d}", m.name()),
             MethodChoice::PotentialField => assert!(d > hit, "potential-field: {d}"),
+            // The barrier filter brakes along the line of sight; stopping
+            // and reversing takes the multirotor through low speed, where
+            // its turn-rate limit scales the whole command down, so it
+            // avoids the collision but not R (11.5 m of R = 25 m here).
+            MethodChoice::Cbf => assert!(d > 10.0 * hit, "cbf: {d}"),
         }
     }
     // The methods really are different controllers.
