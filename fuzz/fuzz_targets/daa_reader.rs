@@ -50,6 +50,7 @@ fuzz_target!(|data: &[u8]| {
         protected_radius_m: 1219.2,
         law: evade_core::LawOptions::with_gain(1.0, 0.0),
         recovery_time_s: Some(5.0),
+        ..ReplayOptions::default()
     };
     let _ = replay_with(&enc, &options, &StepOptions::default());
     let fit = VelocityFit::default();
