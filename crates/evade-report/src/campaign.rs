@@ -758,7 +758,22 @@ fn settings_html(html: &mut String, dir: &Path) {
             e.own_speed[0], e.own_speed[1], e.intruder_speed[0], e.intruder_speed[1], e.miss_max_factor, e.time_to_cpa[0], e.time_to_cpa[1], e.manoeuvre_probability, if e.importance_sampling { "on" } else { "off" }
         )),
         ("sensing", sensor),
-        ("our law (cts)", format!("gain k = {} per evading vehicle, evasion zone {} m", c.cts.gain, if c.cts.zone_radius > 0.0 { c.cts.zone_radius.to_string() } else { "2R".into() })),
+        ("our law (cts)", {
+            let t = &c.cts;
+            let on = |b: bool| if b { "on" } else { "off" };
+            format!(
+                "gain k = {} per evading vehicle, evasion zone {} m; robust profile (cts, cts-coop): margin {}σ{} (cap {}·R), time-based activation {} (factor {}), limit-aware plane {}, hysteresis {}; cts-paper: the paper's profile",
+                t.gain,
+                if t.zone_radius > 0.0 { t.zone_radius.to_string() } else { "2R".into() },
+                t.margin_sigmas,
+                if t.delay_margin { " + v_t·τ" } else { "" },
+                t.margin_max_fraction,
+                on(t.time_activation),
+                t.activation_factor,
+                on(t.limit_aware_plane),
+                t.hysteresis,
+            )
+        }),
         ("integration", format!("RK4, dt = {} s, violation tolerance {} m", c.simulation.dt, c.simulation.violation_tolerance)),
     ];
     html.push_str("<table class=\"settings\">");
