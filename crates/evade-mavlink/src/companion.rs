@@ -576,6 +576,11 @@ pub struct Companion {
     tracks: BTreeMap<TrackKey, Track>,
     phase: Phase,
     episode: Option<Episode>,
+    /// The mode to restore after an episode whose switch to the guided
+    /// mode was taken for refused (its confirmation lost) while the vehicle
+    /// may have switched: a new episode found in the guided mode restores
+    /// this one, not the guided mode.
+    resume_mode: Option<u32>,
     idle_since_s: Option<f64>,
     own_stale_reported: bool,
     commanded_acceleration_enu: DVec3,
@@ -601,6 +606,7 @@ impl Companion {
             tracks: BTreeMap::new(),
             phase: Phase::Monitoring,
             episode: None,
+            resume_mode: None,
             idle_since_s: None,
             own_stale_reported: false,
             commanded_acceleration_enu: DVec3::ZERO,
@@ -1304,8 +1310,12 @@ impl Companion {
                             Autopilot::Px4 => now_s + self.config.offboard_warmup_s,
                         };
                         let already_guided = modes::same_mode(ap, mode, guided);
+                        let previous_mode = match self.resume_mode.take() {
+                            Some(m) if already_guided => m,
+                            _ => mode,
+                        };
                         self.episode = Some(Episode {
-                            previous_mode: mode,
+                            previous_mode,
                             guided_mode: guided,
                             started_s: now_s,
                             clear_since_s: None,
@@ -1371,6 +1381,9 @@ impl Companion {
                     );
                 } else if !self.service_request(now_s) {
                     let name = self.mode_name(guided);
+                    // The switch may have happened with its report lost:
+                    // keep the mode to come back to.
+                    self.resume_mode = Some(previous);
                     self.end_episode(now_s, Phase::Standby);
                     self.event(
                         now_s,

@@ -183,10 +183,11 @@ fn assert_encounter(f: &Flight, guided: &str) {
 fn assert_encounter_on(f: &Flight, guided: &str, texts_arrive: bool) {
     let sep = f.f("min_separation_m");
     eprintln!(
-        "min separation {sep:.2} m, modes {:?}, texts {:?}, counters {:?}",
+        "min separation {sep:.2} m, modes {:?}, texts {:?}, counters {:?}, events {:?}",
         f.modes(),
         f.texts(),
-        f.counters
+        f.counters,
+        f.events()
     );
     assert!(sep >= 25.0, "violation: {sep:.2} m < R = 25 m");
     let modes = f.modes();
