@@ -834,20 +834,11 @@ impl Campaign {
                 ),
             ));
         }
-        positive("cbf.gamma", self.cbf.gamma)?;
-        non_negative("cbf.radius_margin", self.cbf.radius_margin)?;
-        positive(
-            "cbf.unlimited_acceleration",
-            self.cbf.unlimited_acceleration,
-        )?;
-        positive("orca.time_horizon", self.orca.time_horizon)?;
-        non_negative("orca.radius_margin", self.orca.radius_margin)?;
-        positive("vo.time_horizon", self.vo.time_horizon)?;
-        non_negative("vo.radius_margin", self.vo.radius_margin)?;
-        positive(
-            "potential_field.influence_radius",
-            self.potential_field.influence_radius,
-        )?;
+        let field = |e: evade_sim::files::FieldError| invalid(&e.field, e.message);
+        self.cbf.validate().map_err(field)?;
+        self.orca.validate().map_err(field)?;
+        self.vo.validate().map_err(field)?;
+        self.potential_field.validate().map_err(field)?;
         if self.potential_field.influence_radius <= self.protected_radius() {
             return Err(invalid(
                 "potential_field.influence_radius",
@@ -857,10 +848,6 @@ impl Campaign {
                 ),
             ));
         }
-        non_negative(
-            "potential_field.repulsion_gain",
-            self.potential_field.repulsion_gain,
-        )?;
         Ok(())
     }
 

@@ -16,7 +16,7 @@ use evade_sim::methods::{
 };
 use evade_sim::rng::{encounter_seed, mix64};
 use evade_sim::{
-    Engine, EngineConfig, Integrator, SensorSpec, Timing, VehicleLimits, VehicleSetup,
+    Engine, EngineConfig, Integrator, Observer, SensorSpec, Timing, VehicleLimits, VehicleSetup,
 };
 use std::sync::Arc;
 
@@ -212,7 +212,19 @@ impl Flyer {
 
     /// Flies generated encounter `enc` with `method` to its end.
     pub fn fly(&self, enc: &Encounter, method: Method) -> Outcome {
-        self.fly_scene(Scene::Generated(enc), method)
+        self.fly_scene(Scene::Generated(enc), method, &mut ())
+    }
+
+    /// Flies generated encounter `enc` with `method` as [`Flyer::fly`] does,
+    /// showing every integrated step to `observer` (to trace one encounter
+    /// of a campaign: its state, the decisions and the margins).
+    pub fn fly_observed<O: Observer<evade_sim::Method>>(
+        &self,
+        enc: &Encounter,
+        method: Method,
+        observer: &mut O,
+    ) -> Outcome {
+        self.fly_scene(Scene::Generated(enc), method, observer)
     }
 
     /// Flies recorded encounter `rec` with `method` to its end (use a flyer
@@ -223,10 +235,15 @@ impl Flyer {
     /// velocity (with the recorded acceleration fed forward) whenever the
     /// method is idle; under `none` it replays its recording exactly.
     pub fn fly_recorded(&self, rec: &RecordedEncounter, method: Method) -> Outcome {
-        self.fly_scene(Scene::Recorded(rec), method)
+        self.fly_scene(Scene::Recorded(rec), method, &mut ())
     }
 
-    fn fly_scene(&self, scene: Scene, method: Method) -> Outcome {
+    fn fly_scene<O: Observer<evade_sim::Method>>(
+        &self,
+        scene: Scene,
+        method: Method,
+        observer: &mut O,
+    ) -> Outcome {
         let c = &self.campaign;
         let dt = c.simulation.dt;
         let (index, t0, duration) = match scene {
@@ -309,7 +326,7 @@ impl Flyer {
         let mut engine = Engine::new(config, vec![own, intruder]);
         let steps = (duration / dt).ceil() as u64;
         while engine.steps() < steps {
-            engine.advance(steps - engine.steps(), &mut ());
+            engine.advance(steps - engine.steps(), observer);
         }
         let pair = engine.pairs()[0];
         let rec = engine.vehicle_record(0);

@@ -39,7 +39,12 @@
 //!   climb-rate limit, an acceleration along v at the maximum speed), the
 //!   planes obtained by rotating the paper's axis about v are compared by
 //!   the miss their *delivered* acceleration reaches at closest approach,
-//!   and the paper's plane is kept whenever it reaches R + m.
+//!   and the paper's plane is kept whenever it reaches R + m. With a
+//!   margin, the reference plane (the first candidate, the one the others
+//!   rotate from) pushes the closest point along ŷ + m·ĉ rather than along
+//!   the estimated miss ŷ, ĉ the level direction right of v: near a
+//!   collision course the direction of ŷ is the tracker's noise, and
+//!   following it would reverse the push between evaluations.
 //! - **Hysteresis** ([`RobustOptions::hysteresis`]): once engaged, the law
 //!   aims at (R + m)·(1 + h) and stays engaged until that sphere is cleared
 //!   or the pair diverges, so that a noisy estimate at the threshold does not
@@ -323,9 +328,6 @@ pub struct Memory {
     /// The law was acting against this intruder at the last accepted
     /// instant.
     pub engaged: bool,
-    /// The plane it turned in: the rotation of the paper's axis about v,
-    /// in candidates (0 the paper's plane).
-    pub plane: u32,
 }
 
 /// The robust command and what it was made from.
@@ -356,7 +358,6 @@ impl RobustCommand {
     pub fn memory(&self) -> Memory {
         Memory {
             engaged: self.command.is_active(),
-            plane: self.plane,
         }
     }
 }
@@ -530,7 +531,7 @@ impl RobustLaw {
         }
         let time_activation = matches!(o.activation, Activation::Time { .. });
         let limit_aware = matches!(o.plane, PlaneChoice::LimitAware { .. });
-        if !time_activation && !limit_aware {
+        if !time_activation && !limit_aware && !(margin > 0.0) {
             return out;
         }
         let v = rel.own_velocity_in_intruder;
@@ -567,6 +568,27 @@ impl RobustLaw {
         ) else {
             return out;
         };
+        // The reference plane: the paper's pushes the closest point along
+        // the estimated miss vector ŷ, whose direction is the tracker's
+        // noise when |ŷ| is within the margin (near a collision course).
+        // With a margin, the push is along ŷ + m·ĉ instead, ĉ the unit
+        // direction right of v, level (v × up, made across v): the paper's
+        // plane when |ŷ| ≫ m, a convention both vehicles share when
+        // |ŷ| ≪ m, and smooth in between, so that noise cannot reverse the
+        // push. It is odd in (r, v), as ŷ is: two vehicles running the law
+        // push each other apart.
+        let mut reference = paper_plane.axis;
+        if margin > 0.0 {
+            let c = DVec3::new(v.y, -v.x, 0.0);
+            let c = c - w * c.dot(w);
+            let c_len = norm(c);
+            let s = y + c * (margin / c_len.max(Real::MIN_POSITIVE));
+            let s_len = norm(s);
+            if c_len > 0.0 && s_len > 0.0 {
+                // n × v̂ = ŝ for n = v̂ × ŝ (ŝ ⊥ v̂).
+                reference = w.cross(s / s_len);
+            }
+        }
         let candidates = match o.plane {
             PlaneChoice::LimitAware { candidates } => candidates,
             PlaneChoice::Unique => 1,
@@ -580,9 +602,9 @@ impl RobustLaw {
         let evaluate = |k: u32, rate: Real| {
             let angle = 2.0 * core::f64::consts::PI * (k as Real) / (candidates as Real);
             let axis = if k == 0 {
-                paper_plane.axis
+                reference
             } else {
-                rotate_about(paper_plane.axis, w, angle)
+                rotate_about(reference, w, angle)
             };
             let plane = EvasionPlane {
                 axis,
@@ -613,21 +635,14 @@ impl RobustLaw {
         let rate = command.rate;
         let (mut best_k, mut best) = (0u32, evaluate(0, rate));
         if limit_aware && !(best.2 >= aim) {
-            // The paper's plane does not reach the aim: compare the others
-            // (the remembered one first among equals).
+            // The reference plane does not reach the aim: compare the others.
             // Another plane must open the miss clearly further (1 % of the
-            // aim) to replace the paper's.
-            let remembered = if engaged {
-                memory.plane % candidates
-            } else {
-                0
-            };
+            // aim) to replace it.
             let mut best_score = best.4 + 0.01 * aim;
             for k in 1..candidates {
                 let e = evaluate(k, rate);
-                let bonus = if k == remembered { 0.02 * aim } else { 0.0 };
-                if e.4 + bonus > best_score {
-                    best_score = e.4 + bonus;
+                if e.4 > best_score {
+                    best_score = e.4;
                     best = e;
                     best_k = k;
                 }
@@ -673,7 +688,7 @@ impl RobustLaw {
             axis: best.0,
             kind: paper_plane.kind,
         };
-        if best_k != 0 || command.rate != rate {
+        if best_k != 0 || reference != paper_plane.axis || command.rate != rate {
             let (acc, _) = actuate(own.velocity, v, &plane, command.rate, o.law.actuation);
             command.axis = best.0;
             command.acceleration = acc;
@@ -822,5 +837,40 @@ mod tests {
             limited.command.acceleration
         );
         assert!(limited.command.acceleration.length() > 0.0);
+    }
+
+    /// Fixed-wing campaign encounter 5235: near a collision course the
+    /// direction of the estimated miss ŷ is the tracker's noise, and the
+    /// paper's plane (push along ŷ) reversed the push from one evaluation
+    /// to the next (the vehicle's acceleration chattered and the intruder
+    /// hit it). With a margin the push is along ŷ + m·ĉ: two estimates a
+    /// few centimetres apart on either side of the line of v push the same
+    /// way.
+    #[test]
+    fn regression_fixed_wing_5235_noise_reverses_the_push() {
+        let own = Body::new(DVec3::new(0.0, -60.0, 0.0), DVec3::new(0.0, 10.0, 0.0), 0.5);
+        let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 24.0));
+        o.law.zone = crate::law::EvasionZone::Radius(150.0);
+        o.activation = Activation::Zone;
+        o.plane = PlaneChoice::Unique;
+        o.margin = MarginOptions {
+            floor: 5.0,
+            ..MarginOptions::NONE
+        };
+        let sense = |l: &RobustLaw, z: Real| {
+            let b = Body::new(DVec3::new(0.0, 0.0, z), DVec3::ZERO, 0.5);
+            let c = l.command(&own, &b, None, &Capability::UNLIMITED, Memory::default());
+            assert!(c.command.is_active());
+            c.command.axis.cross(DVec3::Y)
+        };
+        let robust = law(o);
+        let (up, down) = (sense(&robust, 0.05), sense(&robust, -0.05));
+        assert!(up.dot(down) > 0.99, "{up} {down}");
+        // Both push right of v (east for v north), the shared convention.
+        assert!(up.x > 0.99, "{up}");
+        // The paper's plane reverses between the two estimates.
+        let paper = law(RobustOptions::paper(o.law));
+        let (up, down) = (sense(&paper, 0.05), sense(&paper, -0.05));
+        assert!(up.dot(down) < -0.99, "{up} {down}");
     }
 }

@@ -219,15 +219,36 @@ mod robust_profile {
         /// The robust command is always finite, and never asks for more
         /// than the law's rate cap.
         #[test]
-        fn robust_commands_are_finite((a, b) in threat_pair(), engaged in any::<bool>(), plane in 0u32..12) {
+        fn robust_commands_are_finite((a, b) in threat_pair(), engaged in any::<bool>()) {
             let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 5.0));
             o.delay_s = 0.1;
             let cap = Capability { max_acceleration: 5.0, max_climb_rate: 1.0, max_descent_rate: 1.0, max_speed: 15.0, ..Capability::UNLIMITED };
-            let c = RobustLaw::new(o).unwrap().command(&a, &b, None, &cap, Memory { engaged, plane });
+            let c = RobustLaw::new(o).unwrap().command(&a, &b, None, &cap, Memory { engaged });
             prop_assert!(finite3(c.command.acceleration));
             prop_assert!(c.command.rate.is_finite() && c.command.rate >= 0.0);
             prop_assert!(c.command.rate <= o.law.max_turn_rate);
             prop_assert!(c.margin >= 0.0 && c.margin <= 0.5 * (a.radius + b.radius + 5.0) + 1e-9);
+        }
+
+        /// Two vehicles running the robust law against each other push the
+        /// closest point apart: B's sense is the opposite of A's (the
+        /// reference plane's push ŷ + m·ĉ is odd in (r, v)).
+        #[test]
+        fn two_vehicles_push_apart((a, b) in threat_pair(), floor in 0.0..20.0f64) {
+            let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 5.0));
+            o.margin.floor = floor;
+            o.margin.max_fraction = 1.0;
+            o.activation = evade_core::Activation::Zone;
+            o.plane = evade_core::PlaneChoice::Unique;
+            o.law.zone = evade_core::EvasionZone::Radius(1e9);
+            let law = RobustLaw::new(o).unwrap();
+            let ca = law.command(&a, &b, None, &Capability::UNLIMITED, Memory::default());
+            let cb = law.command(&b, &a, None, &Capability::UNLIMITED, Memory::default());
+            prop_assume!(ca.command.is_active() && cb.command.is_active());
+            let w = (a.velocity - b.velocity).normalize();
+            let sa = ca.command.axis.cross(w);
+            let sb = cb.command.axis.cross(-w);
+            prop_assert!((sa + sb).length() < 1e-6, "A {} B {}", sa, sb);
         }
     }
 }

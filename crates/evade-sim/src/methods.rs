@@ -6,6 +6,7 @@
 //! front ends fly (scenario files, campaigns, replays, swarms).
 
 use crate::control::{Controller, Decision, Demand, Perceived, Quiet, View};
+use crate::files::{non_negative, positive, FieldError};
 use crate::vehicle::VehicleLimits;
 use evade_core::{
     screen, Body, Capability, Covariance, DVec3, EvasionZone, Law, LawOptions, Memory,
@@ -25,6 +26,12 @@ pub struct OrcaSettings {
 }
 
 impl OrcaSettings {
+    /// Checks the values of `[orca]` (errors name `orca.<field>`).
+    pub fn validate(&self) -> Result<(), FieldError> {
+        positive("orca.time_horizon", self.time_horizon)?;
+        non_negative("orca.radius_margin", self.radius_margin)
+    }
+
     /// Aircraft scale (DAIDALUS and MIT LL encounters): a 60 s horizon.
     pub fn aircraft() -> Self {
         Self {
@@ -58,6 +65,15 @@ pub struct CbfSettings {
     pub unlimited_acceleration: f64,
 }
 
+impl CbfSettings {
+    /// Checks the values of `[cbf]` (errors name `cbf.<field>`).
+    pub fn validate(&self) -> Result<(), FieldError> {
+        positive("cbf.gamma", self.gamma)?;
+        non_negative("cbf.radius_margin", self.radius_margin)?;
+        positive("cbf.unlimited_acceleration", self.unlimited_acceleration)
+    }
+}
+
 impl Default for CbfSettings {
     fn default() -> Self {
         Self {
@@ -79,6 +95,12 @@ pub struct VoSettings {
 }
 
 impl VoSettings {
+    /// Checks the values of `[vo]` (errors name `vo.<field>`).
+    pub fn validate(&self) -> Result<(), FieldError> {
+        positive("vo.time_horizon", self.time_horizon)?;
+        non_negative("vo.radius_margin", self.radius_margin)
+    }
+
     /// Aircraft scale: conflicts within 60 s.
     pub fn aircraft() -> Self {
         Self {
@@ -110,6 +132,14 @@ pub struct PotentialFieldSettings {
 }
 
 impl PotentialFieldSettings {
+    /// Checks the values of `[potential_field]` (errors name
+    /// `potential_field.<field>`; that the influence radius exceeds R is
+    /// the caller's to check, R being its own).
+    pub fn validate(&self) -> Result<(), FieldError> {
+        positive("potential_field.influence_radius", self.influence_radius)?;
+        non_negative("potential_field.repulsion_gain", self.repulsion_gain)
+    }
+
     /// The defaults (made for R = 25 m) scaled to protected radius `r_m`:
     /// influence radius 4R and the gain scaled by (R/25 m)³, so the
     /// repulsion at the same fraction of R is the same acceleration.
@@ -328,20 +358,14 @@ impl Controller for RobustController {
                 target: Some(id),
                 status: Some(c.command.status),
                 margin: c.margin,
-                memo: u64::from(c.plane),
+                memo: 0,
             },
         }
     }
 
     fn commit(&mut self, _view: &View<'_>, decision: &Decision) {
         self.engaged = match (decision.active, decision.target) {
-            (true, Some(id)) => Some((
-                id,
-                Memory {
-                    engaged: true,
-                    plane: decision.memo as u32,
-                },
-            )),
+            (true, Some(id)) => Some((id, Memory { engaged: true })),
             _ => None,
         };
     }

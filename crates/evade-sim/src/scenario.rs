@@ -495,24 +495,10 @@ impl Scenario {
                 ));
             }
         }
-        positive("orca.time_horizon", self.orca.time_horizon)?;
-        non_negative("orca.radius_margin", self.orca.radius_margin)?;
-        positive("vo.time_horizon", self.vo.time_horizon)?;
-        non_negative("vo.radius_margin", self.vo.radius_margin)?;
-        positive(
-            "potential_field.influence_radius",
-            self.potential_field.influence_radius,
-        )?;
-        non_negative(
-            "potential_field.repulsion_gain",
-            self.potential_field.repulsion_gain,
-        )?;
-        positive("cbf.gamma", self.cbf.gamma)?;
-        non_negative("cbf.radius_margin", self.cbf.radius_margin)?;
-        positive(
-            "cbf.unlimited_acceleration",
-            self.cbf.unlimited_acceleration,
-        )?;
+        self.orca.validate()?;
+        self.vo.validate()?;
+        self.potential_field.validate()?;
+        self.cbf.validate()?;
         let l = &self.law;
         non_negative("law.clearance", l.clearance)?;
         positive("law.max_turn_rate", l.max_turn_rate)?;
