@@ -50,9 +50,9 @@ enum Command {
     /// Minimum detection range that still avoids a head-on and a 90°
     /// crossing intruder, by closing speed, under a preset's vehicle limits.
     Envelope(envelope::EnvelopeArgs),
-    /// Monte Carlo safety campaign: sampled encounters, our law against
-    /// baselines (none, cts, cts-coop, orca, vo, potential-field), risk
-    /// ratio, alert rate, induced risk.
+    /// Monte Carlo safety campaign: sampled encounters, our law (cts: its
+    /// robust profile; cts-paper; cts-coop) against baselines (none, orca,
+    /// vo, potential-field, cbf), risk ratio, alert rate, induced risk.
     Campaign(campaign::CampaignArgs),
     /// Merge the shard directories of a campaign run in parts
     /// (`evade campaign --shard i/K`) into the campaign they make.

@@ -25,6 +25,11 @@ pub struct SwarmArgs {
     /// Multi-intruder rule of `cts`: `threat-sum` or `greatest-threat` (the paper's).
     #[arg(long, default_value = "threat-sum")]
     pub rule: String,
+    /// Profile of the law in `cts`: `robust` (MODEL §9.1: time-based
+    /// activation and the limit-aware plane; in a crowd its margin is zero
+    /// and its hysteresis the crowd's own) or `paper`.
+    #[arg(long, default_value = "robust")]
+    pub profile: String,
     /// Seed of the random scene.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -52,12 +57,20 @@ pub fn swarm(args: SwarmArgs) -> Result<()> {
         ("random", n) => random(n.unwrap_or(1000), args.seed),
         (s, _) => bail!("unknown scene {s:?}: use sphere or random"),
     };
+    let Some(profile) = evade_sim::Profile::from_name(&args.profile) else {
+        bail!(
+            "--profile: unknown profile {:?}: use robust or paper",
+            args.profile
+        );
+    };
     let cts = |rule: &str| -> Result<Method> {
-        Ok(Method::Cts(CtsParams::new(match rule {
+        let mut p = CtsParams::new(match rule {
             "threat-sum" => Composition::ThreatSum,
             "greatest-threat" => Composition::GreatestThreat,
             r => bail!("unknown rule {r:?}: use threat-sum or greatest-threat"),
-        })))
+        });
+        p.profile = profile;
+        Ok(Method::Cts(p))
     };
     let methods = match args.method.as_str() {
         "cts" => vec![cts(&args.rule)?],

@@ -495,6 +495,12 @@ pub struct CrowdParams {
     pub exit_margin: f64,
     /// Time constant of the tracking controller, s.
     pub tracking_time_constant: f64,
+    /// The profile of the per-intruder command: the robust law (MODEL
+    /// §9.1, the default) with time-based activation and the limit-aware
+    /// plane under `max_accel`, or the paper's. Its margin is zero here (the
+    /// crowd perceives its neighbours exactly and acts at every stage) and
+    /// its hysteresis is the crowd's own (`exit_margin`, `hold_steps`).
+    pub profile: crate::scenario::Profile,
 }
 
 impl CrowdParams {
@@ -518,6 +524,7 @@ impl CrowdParams {
             hold_steps: 4,
             exit_margin: 0.5,
             tracking_time_constant: 0.25,
+            profile: crate::scenario::Profile::Robust,
         }
     }
 
@@ -578,6 +585,19 @@ pub fn crowd_avoidance(own: &Body, intruders: &[Perceived], params: &CrowdParams
             }
         }
     };
+    let robust = match params.profile {
+        crate::scenario::Profile::Paper => None,
+        crate::scenario::Profile::Robust => {
+            let mut o = evade_core::RobustOptions::new(law.options().to_owned());
+            o.margin = evade_core::MarginOptions::NONE;
+            o.hysteresis = 0.0;
+            let cap = Capability {
+                max_acceleration: params.max_accel,
+                ..Capability::UNLIMITED
+            };
+            RobustLaw::new(o).ok().map(|r| (r, cap))
+        }
+    };
     let wide_clearance = params.clearance + params.exit_margin;
     let mut near_threat = false;
     let mut separation = DVec3::ZERO;
@@ -635,7 +655,10 @@ pub fn crowd_avoidance(own: &Body, intruders: &[Perceived], params: &CrowdParams
             continue;
         }
         let threat = screen(own, &b, params.clearance);
-        let c = law.command_screen(own.velocity, &threat);
+        let c = match &robust {
+            None => law.command_screen(own.velocity, &threat),
+            Some((r, cap)) => r.command(own, &b, None, cap, Memory::default()).command,
+        };
         if !c.is_active() {
             continue;
         }
