@@ -11,6 +11,7 @@ use evade_sim::{Demand, Engine, Observer};
 struct Trace {
     every: u64,
     steps: u64,
+    law: Option<evade_core::RobustLaw>,
 }
 
 impl Observer<evade_sim::Method> for Trace {
@@ -40,6 +41,39 @@ impl Observer<evade_sim::Method> for Trace {
             d.status,
             f.x, f.y, f.z,
         );
+        // What the robust law made of the ownship's track at this instant.
+        let (Some(law), Some(o)) = (&self.law, e.onboard(0)) else {
+            return;
+        };
+        let t = e.time();
+        let Some(seen) = o.perceive(1, t, a, b) else {
+            return;
+        };
+        let block = |k: usize| {
+            o.estimate(1, t, a).map(|est| {
+                let mut m = [[0.0; 3]; 3];
+                for (r, row) in m.iter_mut().enumerate() {
+                    for (c, x) in row.iter_mut().enumerate() {
+                        *x = est.covariance[k + r][k + c];
+                    }
+                }
+                m
+            })
+        };
+        let cov = match (block(0), block(3)) {
+            (Some(position), Some(velocity)) => Some(evade_core::Covariance { position, velocity }),
+            _ => None,
+        };
+        let engaged = match e.controller(0) {
+            evade_sim::Method::Robust(r) => r.engaged.is_some(),
+            _ => false,
+        };
+        let cap = evade_sim::methods::capability(e.limits(0));
+        let c = law.command(a, &seen, cov.as_ref(), &cap, evade_core::Memory { engaged });
+        println!(
+            "        law: margin {:5.2} aim {:6.2} t_cpa {:6.2} t_c {:6.2} needed {:6.2} plane {} status {:?} engaged {}",
+            c.margin, c.aim_radius, c.time_to_cpa, c.time_to_collide, c.time_needed, c.plane, c.command.status, engaged
+        );
     }
 }
 
@@ -59,7 +93,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("{enc:?}");
     let flyer = Flyer::new(&c);
     let every = ((every_s / c.simulation.dt).round() as u64).max(1);
-    let out = flyer.fly_observed(&enc, method, &mut Trace { every, steps: 0 });
+    let law = c.sensor.spec().and_then(|spec| {
+        evade_core::RobustLaw::new(
+            c.cts
+                .robust(*flyer.law_options(), spec.latency_s + spec.period_s),
+        )
+        .ok()
+    });
+    let out = flyer.fly_observed(
+        &enc,
+        method,
+        &mut Trace {
+            every,
+            steps: 0,
+            law,
+        },
+    );
     println!("{out:?}");
     Ok(())
 }

@@ -26,7 +26,7 @@
 //!   approach, the closest-approach point moves by D = ½·a·t_go² (less once
 //!   the vehicle reaches a boundary of its velocity envelope, see
 //!   [`Capability`]); the time needed T to move it from y to R + m is the
-//!   inverse. The law starts when `factor`·(T + τ) ≥ t_c, the time to
+//!   inverse, the least over the planes compared (see below). The law starts when `factor`·(T + τ) ≥ t_c, the time to
 //!   collide with the sphere of radius R + m on the straight line (ETC
 //!   \[13\] of that sphere; t_cpa when the line misses it), instead of at a
 //!   fixed D_zone, and once started commands at least the rate that opens
@@ -634,6 +634,10 @@ impl RobustLaw {
         };
         let rate = command.rate;
         let (mut best_k, mut best) = (0u32, evaluate(0, rate));
+        // The time needed is the least over the planes compared: the
+        // vehicle can open the miss in whichever plane its limits favour,
+        // so the law need not start before the fastest of them requires.
+        let mut time_needed = best.3;
         if limit_aware && !(best.2 >= aim) {
             // The reference plane does not reach the aim: compare the others.
             // Another plane must open the miss clearly further (1 % of the
@@ -641,6 +645,7 @@ impl RobustLaw {
             let mut best_score = best.4 + 0.01 * aim;
             for k in 1..candidates {
                 let e = evaluate(k, rate);
+                time_needed = time_needed.min(e.3);
                 if e.4 > best_score {
                     best_score = e.4;
                     best = e;
@@ -648,10 +653,10 @@ impl RobustLaw {
                 }
             }
         }
-        out.time_needed = best.3;
+        out.time_needed = time_needed;
         out.time_to_collide = t_collide;
         if let Activation::Time { factor } = o.activation {
-            if !engaged && factor * (best.3 + o.delay_s) < t_collide {
+            if !engaged && factor * (time_needed + o.delay_s) < t_collide {
                 out.command = Command {
                     status: CommandStatus::Idle(IdleReason::NotYet),
                     rate: 0.0,
@@ -872,5 +877,38 @@ mod tests {
         let paper = law(RobustOptions::paper(o.law));
         let (up, down) = (sense(&paper, 0.05), sense(&paper, -0.05));
         assert!(up.dot(down) < -0.99, "{up} {down}");
+    }
+
+    /// The time needed is that of the fastest plane: with the climb removed
+    /// the paper's plane (a climb) can never open a vertical miss, and a
+    /// level turn can, in √(2·D/a) with D = √((R)² − y²) (R = 25 m, y = 3 m,
+    /// a = 5 m/s²: 3.151 s); the law waits until 1.5 × that reaches t_c.
+    #[test]
+    fn time_needed_is_that_of_the_fastest_plane() {
+        let own = Body::new(
+            DVec3::new(0.0, -100.0, 0.0),
+            DVec3::new(0.0, 10.0, 0.0),
+            0.5,
+        );
+        let b = Body::new(DVec3::new(0.0, 0.0, -3.0), DVec3::ZERO, 0.5);
+        let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 24.0));
+        o.law.zone = crate::law::EvasionZone::Radius(150.0);
+        o.margin = MarginOptions::NONE;
+        o.hysteresis = 0.0;
+        let cap = Capability {
+            max_acceleration: 5.0,
+            max_climb_rate: 0.0,
+            ..Capability::UNLIMITED
+        };
+        let c = law(o).command(&own, &b, None, &cap, Memory::default());
+        let d: Real = (625.0_f64 - 9.0).sqrt();
+        assert!(
+            (c.time_needed - (2.0 * d / 5.0).sqrt()).abs() < 1e-9,
+            "{}",
+            c.time_needed
+        );
+        // t_c = t_cpa − √(R² − y²)/|v| = 10 − 2.482 s > 1.5 · 3.151 s.
+        assert!((c.time_to_collide - (10.0 - d / 10.0)).abs() < 1e-9);
+        assert_eq!(c.command.status, CommandStatus::Idle(IdleReason::NotYet));
     }
 }
