@@ -447,6 +447,34 @@ impl RobustLaw {
         &self.law
     }
 
+    /// The intruder of greatest threat state ξ among those the robust law
+    /// acts on, and the command against it (MODEL §6 "Multiple
+    /// intruders", ties to the earlier one); `None` when it acts on none.
+    /// Each intruder comes with the caller's id for it, the tracker's
+    /// uncertainty and the memory kept of it. An intruder the law refuses
+    /// (not finite, bad radius) gets an inactive command and is passed
+    /// over. No allocation.
+    pub fn select_priority<I>(
+        &self,
+        own: &Body,
+        capability: &Capability,
+        intruders: I,
+    ) -> Option<(usize, RobustCommand)>
+    where
+        I: IntoIterator<Item = (usize, Body, Option<Covariance>, Memory)>,
+    {
+        let mut best: Option<(usize, RobustCommand)> = None;
+        for (id, intruder, uncertainty, memory) in intruders {
+            let c = self.command(own, &intruder, uncertainty.as_ref(), capability, memory);
+            if c.command.is_active()
+                && best.is_none_or(|(_, b)| c.command.threat_state > b.command.threat_state)
+            {
+                best = Some((id, c));
+            }
+        }
+        best
+    }
+
     /// The margin m for relative state `rel` (MODEL §9), m, before the cap.
     pub fn margin(&self, rel: &Relative, uncertainty: Option<&Covariance>) -> Real {
         let m = &self.options.margin;

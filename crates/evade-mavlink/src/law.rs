@@ -212,22 +212,19 @@ pub fn decide(own: &Body, intruders: &[Body], s: &LawSettings) -> Option<(usize,
     .ok()?;
     let capability = evade_sim::methods::capability(Some(&s.limits));
     // Tracks are finite by construction (non-finite message fields are
-    // refused upstream); a body that is not would be left out here rather
-    // than allowed to hide the valid ones. Greatest threat state first,
-    // ties to the earlier intruder (MODEL §6 "Multiple intruders").
-    let mut best: Option<(usize, Command)> = None;
-    for (i, b) in intruders.iter().enumerate() {
-        if !b.is_valid() || !own.is_valid() {
-            continue;
-        }
-        let c = law
-            .command(own, b, None, &capability, Memory::default())
-            .command;
-        if c.is_active() && best.is_none_or(|(_, k)| c.threat_state > k.threat_state) {
-            best = Some((i, c));
-        }
+    // refused upstream); a body that is not gets an inactive command and
+    // is passed over rather than allowed to hide the valid ones. Greatest
+    // threat state first, ties to the earlier intruder (MODEL §6 "Multiple
+    // intruders").
+    if !own.is_valid() {
+        return None;
     }
-    best
+    let candidates = intruders
+        .iter()
+        .enumerate()
+        .map(|(i, b)| (i, *b, None, Memory::default()));
+    law.select_priority(own, &capability, candidates)
+        .map(|(i, c)| (i, c.command))
 }
 
 /// True when nothing calls for avoidance any more with hysteresis: every

@@ -9,8 +9,8 @@ use crate::control::{Controller, Decision, Demand, Perceived, Quiet, View};
 use crate::files::{non_negative, positive, FieldError};
 use crate::vehicle::VehicleLimits;
 use evade_core::{
-    screen, Body, Capability, Covariance, DVec3, EvasionZone, Law, LawOptions, Memory,
-    RobustCommand, RobustLaw, Screen,
+    screen, Body, Capability, Covariance, DVec3, EvasionZone, Law, LawOptions, Memory, RobustLaw,
+    Screen,
 };
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
@@ -326,29 +326,24 @@ impl Controller for RobustController {
         }
         let own = Body::new(view.position, view.velocity, view.radius);
         let cap = capability(view.limits);
-        let mut best: Option<(usize, RobustCommand)> = None;
-        for p in view.intruders {
-            if !may_threaten(
-                own.position - p.position,
-                own.velocity - p.velocity,
-                self.reach(view.radius, p),
-            ) {
-                continue;
-            }
-            let cov = p.uncertainty.map(|u| Covariance {
-                position: u.position,
-                velocity: u.velocity,
+        let candidates = view
+            .intruders
+            .iter()
+            .filter(|p| {
+                may_threaten(
+                    own.position - p.position,
+                    own.velocity - p.velocity,
+                    self.reach(view.radius, p),
+                )
+            })
+            .map(|p| {
+                let cov = p.uncertainty.map(|u| Covariance {
+                    position: u.position,
+                    velocity: u.velocity,
+                });
+                (p.id, body(p), cov, self.memory_of(p.id))
             });
-            let c = self
-                .law
-                .command(&own, &body(p), cov.as_ref(), &cap, self.memory_of(p.id));
-            if !c.command.is_active() {
-                continue;
-            }
-            if best.is_none_or(|(_, b)| c.command.threat_state > b.command.threat_state) {
-                best = Some((p.id, c));
-            }
-        }
+        let best = self.law.select_priority(&own, &cap, candidates);
         match best {
             None => Decision::IDLE,
             Some((id, c)) => Decision {
