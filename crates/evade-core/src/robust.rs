@@ -427,6 +427,21 @@ fn needed_shift(y: DVec3, s: DVec3, aim: Real) -> Real {
     -b + sqrt(b * b - c)
 }
 
+/// One plane containing v as the robust law compares it.
+#[derive(Clone, Copy, Debug)]
+struct Candidate {
+    /// Its axis n (unit, world frame).
+    axis: DVec3,
+    /// The own acceleration the command asks for in it.
+    acceleration: DVec3,
+    /// Miss reached at closest approach with that command, m.
+    reached: Real,
+    /// Time needed to open the miss to the aim at full authority, s.
+    time_needed: Real,
+    /// `reached` with the right-of-heading tie-break.
+    score: Real,
+}
+
 impl RobustLaw {
     /// The robust law with `options`, checked once.
     pub fn new(options: RobustOptions) -> Result<Self, OptionError> {
@@ -641,13 +656,25 @@ impl RobustLaw {
             let (acc, _) = actuate(own.velocity, v, &plane, rate, o.law.actuation);
             let a_norm = norm(acc);
             if !(a_norm > 0.0) {
-                return (axis, acc, 0.0, Real::INFINITY, Real::NEG_INFINITY);
+                return Candidate {
+                    axis,
+                    acceleration: acc,
+                    reached: 0.0,
+                    time_needed: Real::INFINITY,
+                    score: Real::NEG_INFINITY,
+                };
             }
             let dir = acc / a_norm;
             let across = dir - w * dir.dot(w);
             let across_len = norm(across);
             if !(across_len > 0.0) {
-                return (axis, acc, 0.0, Real::INFINITY, Real::NEG_INFINITY);
+                return Candidate {
+                    axis,
+                    acceleration: acc,
+                    reached: 0.0,
+                    time_needed: Real::INFINITY,
+                    score: Real::NEG_INFINITY,
+                };
             }
             let s = across / across_len;
             let room = capability.velocity_room(own.velocity, dir, preserves_speed) * across_len;
@@ -658,24 +685,30 @@ impl RobustLaw {
             let reached = norm(y + s * displacement(a_cmd, room, t_go));
             let need = time_for(a_max, room, needed_shift(y, s, aim));
             let tie = 1e-9 * aim * dir.dot(right) / (norm(right) + Real::MIN_POSITIVE);
-            (axis, acc, reached, need, reached + tie)
+            Candidate {
+                axis,
+                acceleration: acc,
+                reached,
+                time_needed: need,
+                score: reached + tie,
+            }
         };
         let rate = command.rate;
         let (mut best_k, mut best) = (0u32, evaluate(0, rate));
         // The time needed is the least over the planes compared: the
         // vehicle can open the miss in whichever plane its limits favour,
         // so the law need not start before the fastest of them requires.
-        let mut time_needed = best.3;
-        if limit_aware && !(best.2 >= aim) {
+        let mut time_needed = best.time_needed;
+        if limit_aware && !(best.reached >= aim) {
             // The reference plane does not reach the aim: compare the others.
             // Another plane must open the miss clearly further (1 % of the
             // aim) to replace it.
-            let mut best_score = best.4 + 0.01 * aim;
+            let mut best_score = best.score + 0.01 * aim;
             for k in 1..candidates {
                 let e = evaluate(k, rate);
-                time_needed = time_needed.min(e.3);
-                if e.4 > best_score {
-                    best_score = e.4;
+                time_needed = time_needed.min(e.time_needed);
+                if e.score > best_score {
+                    best_score = e.score;
                     best = e;
                     best_k = k;
                 }
@@ -698,36 +731,36 @@ impl RobustLaw {
             }
             // At least the rate that opens the miss in the time left.
             if t_go > 0.0 {
-                let dir = best.1 / norm(best.1).max(Real::MIN_POSITIVE);
+                let dir = best.acceleration / norm(best.acceleration).max(Real::MIN_POSITIVE);
                 let across = norm(dir - w * dir.dot(w)).max(1e-3);
                 let s_need = {
                     let s = (dir - w * dir.dot(w)) / across;
                     needed_shift(y, s, aim)
                 };
                 let a_need = 2.0 * s_need / (t_go * t_go) / across;
-                let per_rate = norm(best.1) / rate.max(Real::MIN_POSITIVE);
+                let per_rate = norm(best.acceleration) / rate.max(Real::MIN_POSITIVE);
                 if per_rate > 0.0 {
                     let rate_need = a_need / per_rate;
                     if rate_need > command.rate {
                         let capped = rate_need.min(o.law.max_turn_rate);
                         command.saturated |= rate_need > o.law.max_turn_rate;
                         command.rate = capped;
-                        best.1 *= capped / rate;
+                        best.acceleration *= capped / rate;
                     }
                 }
             }
         }
         let plane = EvasionPlane {
-            axis: best.0,
+            axis: best.axis,
             kind: paper_plane.kind,
         };
         if best_k != 0 || reference != paper_plane.axis || command.rate != rate {
             let (acc, _) = actuate(own.velocity, v, &plane, command.rate, o.law.actuation);
-            command.axis = best.0;
+            command.axis = best.axis;
             command.acceleration = acc;
             command.delivered_rate = match o.law.actuation {
                 Actuation::Relative => command.rate,
-                _ => acc.dot(best.0.cross(v)) / speed2,
+                _ => acc.dot(best.axis.cross(v)) / speed2,
             };
         }
         out.command = command;
