@@ -123,6 +123,31 @@ impl Capability {
         room
     }
 
+    /// What of acceleration `a` the vehicle flying `velocity` delivers at
+    /// a boundary of its velocity envelope: the component that would take
+    /// the velocity across the vertical-rate slab, then across the speed
+    /// shell, is removed (as the vehicle's saturation does); unchanged
+    /// inside the envelope.
+    pub fn deliverable(&self, velocity: DVec3, a: DVec3) -> DVec3 {
+        let mut a = a;
+        if (a.z > 0.0 && velocity.z >= self.max_climb_rate)
+            || (a.z < 0.0 && -velocity.z >= self.max_descent_rate)
+        {
+            a.z = 0.0;
+        }
+        let speed = norm(velocity);
+        if speed > 0.0 {
+            let u = velocity / speed;
+            let along = a.dot(u);
+            if (along > 0.0 && speed >= self.max_speed)
+                || (along < 0.0 && self.min_speed > 0.0 && speed <= self.min_speed)
+            {
+                a -= u * along;
+            }
+        }
+        a
+    }
+
     /// The largest acceleration the vehicle flying `velocity` can apply
     /// along unit `dir` (its magnitude limit, and its turn-rate limit for
     /// the part across the velocity), m/s².
@@ -653,7 +678,9 @@ impl RobustLaw {
                 axis,
                 kind: paper_plane.kind,
             };
+            // The acceleration the vehicle delivers of this plane's command.
             let (acc, _) = actuate(own.velocity, v, &plane, rate, o.law.actuation);
+            let acc = capability.deliverable(own.velocity, acc);
             let a_norm = norm(acc);
             if !(a_norm > 0.0) {
                 return Candidate {
@@ -757,10 +784,11 @@ impl RobustLaw {
         if best_k != 0 || reference != paper_plane.axis || command.rate != rate {
             let (acc, _) = actuate(own.velocity, v, &plane, command.rate, o.law.actuation);
             command.axis = best.axis;
-            command.acceleration = acc;
+            let delivered = capability.deliverable(own.velocity, acc);
+            command.acceleration = delivered;
             command.delivered_rate = match o.law.actuation {
-                Actuation::Relative => command.rate,
-                _ => acc.dot(best.axis.cross(v)) / speed2,
+                Actuation::Relative if delivered == acc => command.rate,
+                _ => delivered.dot(best.axis.cross(v)) / speed2,
             };
         }
         out.command = command;
@@ -971,5 +999,70 @@ mod tests {
         // t_c = t_cpa − √(R² − y²)/|v| = 10 − 2.482 s > 1.5 · 3.151 s.
         assert!((c.time_to_collide - (10.0 - d / 10.0)).abs() < 1e-9);
         assert_eq!(c.command.status, CommandStatus::Idle(IdleReason::NotYet));
+    }
+
+    #[test]
+    fn deliverable_removes_what_crosses_the_envelope() {
+        let c = Capability {
+            max_climb_rate: 5.0,
+            max_descent_rate: 3.0,
+            max_speed: 15.0,
+            ..Capability::UNLIMITED
+        };
+        let a = DVec3::new(1.0, 2.0, 3.0);
+        // Inside the envelope: unchanged.
+        assert_eq!(c.deliverable(DVec3::new(0.0, 10.0, 0.0), a), a);
+        // At the climb limit the climb goes, a descent stays.
+        assert_eq!(
+            c.deliverable(DVec3::new(0.0, 10.0, 5.0), a),
+            DVec3::new(1.0, 2.0, 0.0)
+        );
+        assert_eq!(c.deliverable(DVec3::new(0.0, 10.0, 5.0), -a), -a);
+        // At the maximum speed (15 m/s along y) the push along v goes.
+        assert_eq!(
+            c.deliverable(DVec3::new(0.0, 15.0, 0.0), a),
+            DVec3::new(1.0, 0.0, 3.0)
+        );
+    }
+
+    /// The evasion-plane test of the MAVLink companion with its 5 m margin:
+    /// the intruder passes below, the own vehicle climbs at its limit. The
+    /// reference plane (ŷ + m·ĉ, 74° above level) and its 30° rotations all
+    /// have a climb in them except those that push down; judged by what
+    /// the vehicle delivers (the climb removed), a level turn opens the
+    /// miss and is chosen, and the command asks for no climb.
+    #[test]
+    fn a_removed_climb_with_a_margin_turns_level() {
+        let own = Body::new(DVec3::ZERO, DVec3::new(0.0, 10.0, 5.0), 0.5);
+        let b = Body::new(
+            DVec3::new(0.0, 60.0, -3.0),
+            DVec3::new(0.0, -10.0, 0.0),
+            0.5,
+        );
+        let mut o = RobustOptions::new(LawOptions::with_gain(3.0, 24.0));
+        o.law.zone = crate::law::EvasionZone::Radius(150.0);
+        o.margin = MarginOptions {
+            floor: 5.0,
+            max_fraction: 1e9,
+            ..MarginOptions::NONE
+        };
+        o.activation = Activation::Zone;
+        o.hysteresis = 0.0;
+        let cap = Capability {
+            max_acceleration: 5.0,
+            max_turn_rate: 1.5,
+            max_speed: 15.0,
+            max_climb_rate: 5.0,
+            max_descent_rate: 3.0,
+            ..Capability::UNLIMITED
+        };
+        let c = law(o).command(&own, &b, None, &cap, Memory::default());
+        assert_ne!(c.plane, 0);
+        assert_eq!(c.command.acceleration.z, 0.0, "{}", c.command.acceleration);
+        assert!(
+            c.command.acceleration.x.abs() > 0.1,
+            "{}",
+            c.command.acceleration
+        );
     }
 }

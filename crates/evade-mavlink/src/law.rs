@@ -199,12 +199,25 @@ pub fn screen(own: &Body, intruder: &Body, s: &LawSettings) -> Screened {
 /// the paper's law: the paper's plane whenever the vehicle's limits let it
 /// deliver the command, another plane containing the relative velocity when
 /// they would remove it (a climb at the climb-rate limit, a push along a
-/// velocity at the maximum speed). The margin, the zone and the hysteresis
-/// stay the companion's own (`margin_m`, `zone_radius_m`, the recovery
-/// test), so the activation is the zone's.
+/// velocity at the maximum speed). The companion's `margin_m` is the
+/// robust profile's margin (a fixed floor: R_law = R + margin_m), so the
+/// push near a collision course follows the profile's convention ŷ + m·ĉ
+/// rather than the noisy direction of ŷ; the zone and the hysteresis stay
+/// the companion's own (`zone_radius_m`, the recovery test), so the
+/// activation is the zone's.
 pub fn decide(own: &Body, intruders: &[Body], s: &LawSettings) -> Option<(usize, Command)> {
     let law = RobustLaw::new(RobustOptions {
-        margin: MarginOptions::NONE,
+        law: LawOptions {
+            clearance: s.clearance_m() - s.margin_m,
+            ..s.options()
+        },
+        margin: MarginOptions {
+            floor: s.margin_m,
+            // No cap: the margin is the companion's setting, not an
+            // uncertainty to bound.
+            max_fraction: 1e9,
+            ..MarginOptions::NONE
+        },
         activation: Activation::Zone,
         hysteresis: 0.0,
         ..RobustOptions::new(s.options())
