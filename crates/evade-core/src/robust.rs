@@ -26,7 +26,8 @@
 //!   approach, the closest-approach point moves by D = ½·a·t_go² (less once
 //!   the vehicle reaches a boundary of its velocity envelope, see
 //!   [`Capability`]); the time needed T to move it from y to R + m is the
-//!   inverse, the least over the planes compared (see below). The law starts when `factor`·(T + τ) ≥ t_c, the time to
+//!   inverse, the least over the planes compared (see below). The law
+//!   starts when `factor`·(T + τ) ≥ t_c, the time to
 //!   collide with the sphere of radius R + m on the straight line (ETC
 //!   \[13\] of that sphere; t_cpa when the line misses it), instead of at a
 //!   fixed D_zone, and once started commands at least the rate that opens
@@ -373,8 +374,9 @@ pub struct RobustCommand {
     /// Time the vehicle needs to open the miss to the aim radius under its
     /// limits, s (+∞ when it cannot; 0 when it need not).
     pub time_needed: Real,
-    /// The plane turned in (rotation of the paper's axis about v, in
-    /// candidates; 0 the paper's).
+    /// The plane turned in: 0 the reference plane (the paper's; with a
+    /// margin, the one pushing along ŷ + m·ĉ), k its rotation about v by
+    /// k candidate steps.
     pub plane: u32,
 }
 
