@@ -49,21 +49,13 @@ impl Observer<evade_sim::Method> for Trace {
         let Some(seen) = o.perceive(1, t, a, b) else {
             return;
         };
-        let block = |k: usize| {
-            o.estimate(1, t, a).map(|est| {
-                let mut m = [[0.0; 3]; 3];
-                for (r, row) in m.iter_mut().enumerate() {
-                    for (c, x) in row.iter_mut().enumerate() {
-                        *x = est.covariance[k + r][k + c];
-                    }
-                }
-                m
-            })
-        };
-        let cov = match (block(0), block(3)) {
-            (Some(position), Some(velocity)) => Some(evade_core::Covariance { position, velocity }),
-            _ => None,
-        };
+        let cov = o.estimate(1, t, a).map(|est| {
+            let u = est.uncertainty();
+            evade_core::Covariance {
+                position: u.position,
+                velocity: u.velocity,
+            }
+        });
         let engaged = match e.controller(0) {
             evade_sim::Method::Robust(r) => r.engaged.is_some(),
             _ => false,

@@ -684,19 +684,11 @@ impl RobustLaw {
             let (acc, _) = actuate(own.velocity, v, &plane, rate, o.law.actuation);
             let acc = capability.deliverable(own.velocity, acc);
             let a_norm = norm(acc);
-            if !(a_norm > 0.0) {
-                return Candidate {
-                    axis,
-                    acceleration: acc,
-                    reached: 0.0,
-                    time_needed: Real::INFINITY,
-                    score: Real::NEG_INFINITY,
-                };
-            }
             let dir = acc / a_norm;
             let across = dir - w * dir.dot(w);
             let across_len = norm(across);
-            if !(across_len > 0.0) {
+            if !(a_norm > 0.0) || !(across_len > 0.0) {
+                // Nothing delivered, or nothing across v: opens nothing.
                 return Candidate {
                     axis,
                     acceleration: acc,
@@ -707,8 +699,9 @@ impl RobustLaw {
             }
             let s = across / across_len;
             let room = capability.velocity_room(own.velocity, dir, preserves_speed) * across_len;
-            let a_max = capability.acceleration_along(own.velocity, dir) * across_len;
-            let a_cmd = a_norm.min(capability.acceleration_along(own.velocity, dir)) * across_len;
+            let along = capability.acceleration_along(own.velocity, dir);
+            let a_max = along * across_len;
+            let a_cmd = a_norm.min(along) * across_len;
             // Miss reached with the command as it is, and time needed at the
             // vehicle's full authority in this plane.
             let reached = norm(y + s * displacement(a_cmd, room, t_go));

@@ -29,7 +29,7 @@
 //! or delivery, a vehicle coming into sensing range, a manoeuvre's start):
 //! exact for unaccelerated flight.
 
-use crate::control::{Controller, Decision, Demand, Perceived, Quiet, Uncertainty, View};
+use crate::control::{Controller, Decision, Demand, Perceived, Quiet, View};
 use crate::grid::Grid;
 use crate::guidance::{Guidance, Route, WhenIdle};
 use crate::rng::Rng;
@@ -614,10 +614,7 @@ impl<C: Controller> Engine<C> {
                 Some(o) => {
                     if let Some(b) = o.perceive(j, t, own, truth) {
                         let u = if uncertainty {
-                            o.estimate(j, t, own).map(|e| Uncertainty {
-                                position: block(&e.covariance, 0),
-                                velocity: block(&e.covariance, 3),
-                            })
+                            o.estimate(j, t, own).map(|e| e.uncertainty())
                         } else {
                             None
                         };
@@ -1200,17 +1197,6 @@ fn present<C>(v: &Vehicle<C>, t: f64) -> bool {
         Route::Recording(track) => t >= track.start() && t <= track.end(),
         _ => true,
     }
-}
-
-/// The 3×3 block of a 6×6 covariance starting at row and column `k`.
-fn block(m: &crate::tracker::Mat<6, 6>, k: usize) -> [[f64; 3]; 3] {
-    let mut out = [[0.0; 3]; 3];
-    for (r, row) in out.iter_mut().enumerate() {
-        for (c, x) in row.iter_mut().enumerate() {
-            *x = m[k + r][k + c];
-        }
-    }
-    out
 }
 
 /// Time until a pair at relative position `r` closing with relative

@@ -280,6 +280,24 @@ impl Estimate {
     pub fn position_std(&self) -> f64 {
         libm::sqrt(self.covariance[0][0] + self.covariance[1][1] + self.covariance[2][2])
     }
+
+    /// Its covariance as the controllers see it: the relative position
+    /// and velocity blocks (the cross terms left out).
+    pub fn uncertainty(&self) -> crate::control::Uncertainty {
+        let block = |k: usize| {
+            let mut out = [[0.0; 3]; 3];
+            for (r, row) in out.iter_mut().enumerate() {
+                for (c, x) in row.iter_mut().enumerate() {
+                    *x = self.covariance[k + r][k + c];
+                }
+            }
+            out
+        };
+        crate::control::Uncertainty {
+            position: block(0),
+            velocity: block(3),
+        }
+    }
 }
 
 /// The constant-velocity prediction of the mean over `dt`.
