@@ -53,9 +53,10 @@
 
 use crate::kinematics::{Body, Relative};
 use crate::law::{actuate, check, Actuation, Command, CommandStatus, IdleReason, Law, OptionError};
+use crate::math::is_finite;
 use crate::math::{norm, rotate_about, sqrt, DVec3, Real};
 use crate::plane::{evasion_plane_of, EvasionPlane};
-use crate::threat::screen;
+use crate::threat::{screen, screen_pair, InvalidInput, Screen};
 
 /// What a vehicle can deliver: the limits a command is saturated to (the
 /// simulator's vehicle limits, in the core's terms). `Real::INFINITY`
@@ -558,10 +559,70 @@ impl RobustLaw {
         capability: &Capability,
         memory: Memory,
     ) -> RobustCommand {
+        self.command_of(
+            Relative::between(own, intruder),
+            own.velocity,
+            own.radius + intruder.radius,
+            uncertainty,
+            capability,
+            memory,
+            |clearance| screen(own, intruder, clearance),
+        )
+    }
+
+    /// [`RobustLaw::command`] from the relative state a tracker gives:
+    /// r = p_A − p_B \[3\] (`own_in_intruder`), v = v_A − v_B \[7\]
+    /// (`own_velocity_in_intruder`), the own world-frame velocity (for the
+    /// actuation and the limits) and the hit radius r_A + r_B; the
+    /// protected radius is that plus the law's clearance. The input is
+    /// checked as [`crate::screen_pair`] checks it (and the own velocity
+    /// must be finite).
+    #[allow(clippy::too_many_arguments)]
+    pub fn command_relative(
+        &self,
+        own_in_intruder: DVec3,
+        own_velocity_in_intruder: DVec3,
+        own_velocity: DVec3,
+        hit_radius: Real,
+        uncertainty: Option<&Covariance>,
+        capability: &Capability,
+        memory: Memory,
+    ) -> RobustCommand {
+        let (r, v) = (own_in_intruder, own_velocity_in_intruder);
+        self.command_of(
+            Relative::from_vectors(r, v),
+            own_velocity,
+            hit_radius,
+            uncertainty,
+            capability,
+            memory,
+            |clearance| {
+                if is_finite(own_velocity) {
+                    screen_pair(r, v, hit_radius, clearance)
+                } else {
+                    Screen::invalid(InvalidInput::NonFiniteState)
+                }
+            },
+        )
+    }
+
+    /// The command for relative state `rel`, the own velocity, the hit
+    /// radius, and `screen_with(clearance)` the screen against the sphere
+    /// of radius hit + clearance (which checks the input).
+    #[allow(clippy::too_many_arguments)]
+    fn command_of(
+        &self,
+        rel: Relative,
+        own_velocity: DVec3,
+        hit_radius: Real,
+        uncertainty: Option<&Covariance>,
+        capability: &Capability,
+        memory: Memory,
+        screen_with: impl Fn(Real) -> Screen,
+    ) -> RobustCommand {
         let o = &self.options;
         let base_clearance = o.law.clearance;
-        let rel = Relative::between(own, intruder);
-        let r_p = own.radius + intruder.radius + base_clearance;
+        let r_p = hit_radius + base_clearance;
         let speed2 = rel.speed * rel.speed;
         let closing_dot = rel.own_in_intruder.dot(rel.own_velocity_in_intruder);
         let t_cpa = if closing_dot < 0.0 && speed2 > 0.0 {
@@ -585,8 +646,8 @@ impl RobustLaw {
             r_p + margin
         };
         let clearance = base_clearance + (aim - r_p);
-        let threat = screen(own, intruder, clearance);
-        let mut command = self.law.command_screen(own.velocity, &threat);
+        let threat = screen_with(clearance);
+        let mut command = self.law.command_screen(own_velocity, &threat);
         let mut out = RobustCommand {
             command,
             margin,
@@ -665,7 +726,7 @@ impl RobustLaw {
         };
         // Right of the own heading (ENU: v × up), the tie-break that makes
         // two vehicles running this law pick complementary planes.
-        let right = DVec3::new(own.velocity.y, -own.velocity.x, 0.0);
+        let right = DVec3::new(own_velocity.y, -own_velocity.x, 0.0);
         let preserves_speed = !matches!(o.law.actuation, Actuation::Relative);
         // Per candidate plane: the direction of its acceleration, the
         // displacement it delivers by closest approach, the miss reached.
@@ -681,8 +742,8 @@ impl RobustLaw {
                 kind: paper_plane.kind,
             };
             // The acceleration the vehicle delivers of this plane's command.
-            let (acc, _) = actuate(own.velocity, v, &plane, rate, o.law.actuation);
-            let acc = capability.deliverable(own.velocity, acc);
+            let (acc, _) = actuate(own_velocity, v, &plane, rate, o.law.actuation);
+            let acc = capability.deliverable(own_velocity, acc);
             let a_norm = norm(acc);
             let dir = acc / a_norm;
             let across = dir - w * dir.dot(w);
@@ -698,8 +759,8 @@ impl RobustLaw {
                 };
             }
             let s = across / across_len;
-            let room = capability.velocity_room(own.velocity, dir, preserves_speed) * across_len;
-            let along = capability.acceleration_along(own.velocity, dir);
+            let room = capability.velocity_room(own_velocity, dir, preserves_speed) * across_len;
+            let along = capability.acceleration_along(own_velocity, dir);
             let a_max = along * across_len;
             let a_cmd = a_norm.min(along) * across_len;
             // Miss reached with the command as it is, and time needed at the
@@ -777,9 +838,9 @@ impl RobustLaw {
             kind: paper_plane.kind,
         };
         if best_k != 0 || reference != paper_plane.axis || command.rate != rate {
-            let (acc, _) = actuate(own.velocity, v, &plane, command.rate, o.law.actuation);
+            let (acc, _) = actuate(own_velocity, v, &plane, command.rate, o.law.actuation);
             command.axis = best.axis;
-            let delivered = capability.deliverable(own.velocity, acc);
+            let delivered = capability.deliverable(own_velocity, acc);
             command.acceleration = delivered;
             command.delivered_rate = match o.law.actuation {
                 Actuation::Relative if delivered == acc => command.rate,

@@ -138,7 +138,7 @@ impl Screen {
         }
     }
 
-    fn invalid(reason: InvalidInput) -> Self {
+    pub(crate) fn invalid(reason: InvalidInput) -> Self {
         let nan = Real::NAN;
         let nan3 = DVec3::splat(nan);
         Self {

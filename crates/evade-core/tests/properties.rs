@@ -230,6 +230,33 @@ mod robust_profile {
             prop_assert!(c.margin >= 0.0 && c.margin <= 0.5 * (a.radius + b.radius + 5.0) + 1e-9);
         }
 
+        /// The command from the relative state (as a tracker gives it) is
+        /// the command of the two bodies, bit for bit, with every piece on.
+        #[test]
+        fn command_relative_is_the_command_of_the_bodies((a, b) in threat_pair(), engaged in any::<bool>(), floor in 0.0..10.0f64) {
+            let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 5.0));
+            o.delay_s = 0.1;
+            o.margin.floor = floor;
+            let law = RobustLaw::new(o).unwrap();
+            let cap = Capability { max_acceleration: 5.0, max_climb_rate: 1.0, max_descent_rate: 1.0, max_speed: 15.0, ..Capability::UNLIMITED };
+            let cov = evade_core::Covariance {
+                position: [[4.0, 0.5, 0.0], [0.5, 3.0, 0.0], [0.0, 0.0, 1.0]],
+                velocity: [[0.2, 0.0, 0.0], [0.0, 0.3, 0.1], [0.0, 0.1, 0.1]],
+            };
+            let memory = Memory { engaged };
+            let bodies = law.command(&a, &b, Some(&cov), &cap, memory);
+            let relative = law.command_relative(
+                a.position - b.position,
+                a.velocity - b.velocity,
+                a.velocity,
+                a.radius + b.radius,
+                Some(&cov),
+                &cap,
+                memory,
+            );
+            prop_assert_eq!(format!("{bodies:?}"), format!("{relative:?}"));
+        }
+
         /// Two vehicles running the robust law against each other push the
         /// closest point apart: B's sense is the opposite of A's (the
         /// reference plane's push ŷ + m·ĉ is odd in (r, v)).

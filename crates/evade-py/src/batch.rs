@@ -5,8 +5,9 @@
 
 use evade_core::math::is_finite;
 use evade_core::{
-    screen_pair, Actuation, Assessment, Command, CommandStatus, DVec3, DegenerateTurn, EvasionZone,
-    IdleReason, InvalidInput, Law, LawOptions, OptionError, Relative, Screen, ThreatStatus,
+    screen_pair, Actuation, Assessment, Capability, Command, CommandStatus, Covariance, DVec3,
+    DegenerateTurn, EvasionZone, IdleReason, InvalidInput, Law, LawOptions, Memory, OptionError,
+    Relative, RobustCommand, RobustLaw, RobustOptions, Screen, ThreatStatus,
 };
 
 /// Names of the threat status codes of [`AssessColumns::status`], by code.
@@ -602,6 +603,290 @@ pub fn command_batch(
     Ok(out)
 }
 
+/// The robust commands of N pairs (MODEL §9): the command columns and what
+/// each command was made from.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RobustColumns {
+    /// The commands, as for the paper's law.
+    pub command: CommandColumns,
+    /// Margin m beyond R the law aimed at, units.
+    pub margin: Vec<f64>,
+    /// Radius aimed at, (R + m)·(1 + h) when engaged, units.
+    pub aim_radius: Vec<f64>,
+    /// Time to closest approach, s (+∞ when not closing).
+    pub time_to_cpa: Vec<f64>,
+    /// Time to collide with the aim sphere on the straight line, s.
+    pub time_to_collide: Vec<f64>,
+    /// Time the vehicle needs to open the miss to the aim radius, s.
+    pub time_needed: Vec<f64>,
+    /// The plane turned in (0 the reference plane, k its k-th rotation
+    /// about v).
+    pub plane: Vec<u64>,
+}
+
+impl RobustColumns {
+    /// Appends one robust command.
+    pub fn push(&mut self, c: &RobustCommand) {
+        self.command.push(&c.command);
+        self.margin.push(c.margin);
+        self.aim_radius.push(c.aim_radius);
+        self.time_to_cpa.push(c.time_to_cpa);
+        self.time_to_collide.push(c.time_to_collide);
+        self.time_needed.push(c.time_needed);
+        self.plane.push(u64::from(c.plane));
+    }
+}
+
+/// What the robust law is told of each pair beyond its state: the
+/// tracker's covariance of r and of v ((N, 3, 3) row-major each, or None:
+/// no uncertainty term) and whether the law was engaged with it at the last
+/// accepted instant (None: never).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RobustInputs<'a> {
+    /// Relative position covariances, 9 numbers per pair.
+    pub position_covariance: Option<&'a [f64]>,
+    /// Relative velocity covariances, 9 numbers per pair.
+    pub velocity_covariance: Option<&'a [f64]>,
+    /// Engaged at the last accepted instant, one per pair.
+    pub engaged: Option<&'a [bool]>,
+}
+
+fn matrix_at(x: &[f64], i: usize) -> [[f64; 3]; 3] {
+    let m = &x[9 * i..9 * i + 9];
+    [[m[0], m[1], m[2]], [m[3], m[4], m[5]], [m[6], m[7], m[8]]]
+}
+
+/// The robust command of one relative state: `options` with the law's
+/// clearance set to R − (r_A + r_B) of this pair, the vehicle's
+/// `capability`, the tracker's `uncertainty` and the `memory` of the pair;
+/// [`RobustLaw::command_relative`], which checks the input as
+/// [`command_one`] does; R below the hit radius is refused the same way
+/// (no margin, infinite times).
+#[allow(clippy::too_many_arguments)]
+pub fn robust_one(
+    options: &RobustOptions,
+    capability: &Capability,
+    r: DVec3,
+    v: DVec3,
+    own_velocity: DVec3,
+    hit_radius: f64,
+    protected_radius: f64,
+    uncertainty: Option<&Covariance>,
+    memory: Memory,
+) -> RobustCommand {
+    let mut o = *options;
+    o.law.clearance = protected_radius - hit_radius;
+    match RobustLaw::new(o) {
+        // The core checks the state, the hit radius and the own velocity.
+        Ok(law) => law.command_relative(
+            r,
+            v,
+            own_velocity,
+            hit_radius,
+            uncertainty,
+            capability,
+            memory,
+        ),
+        // R below the hit radius, or not finite: refused as the core
+        // refuses an input (no margin, no time).
+        Err(_) => {
+            let s = screen_one(r, v, hit_radius, protected_radius);
+            let reason = match s.status {
+                ThreatStatus::InvalidInput(reason) => reason,
+                _ => InvalidInput::BadClearance,
+            };
+            RobustCommand {
+                command: Command {
+                    status: CommandStatus::InvalidInput(reason),
+                    rate: 0.0,
+                    saturated: false,
+                    axis: DVec3::ZERO,
+                    acceleration: DVec3::ZERO,
+                    delivered_rate: 0.0,
+                    threat_state: s.threat_state,
+                },
+                margin: 0.0,
+                aim_radius: protected_radius,
+                time_to_cpa: f64::INFINITY,
+                time_to_collide: f64::INFINITY,
+                time_needed: 0.0,
+                plane: 0,
+            }
+        }
+    }
+}
+
+/// Robust commands for N pairs (see [`robust_one`]); the arguments as for
+/// [`command_batch`], with the robust `options` (checked by the caller),
+/// the vehicle's `capability` and the per-pair [`RobustInputs`].
+#[allow(clippy::too_many_arguments)]
+pub fn robust_batch(
+    options: &RobustOptions,
+    capability: &Capability,
+    r: &[f64],
+    v: &[f64],
+    own_velocity: Option<&[f64]>,
+    protected_radius: Radii<'_>,
+    hit_radius: Option<Radii<'_>>,
+    inputs: RobustInputs<'_>,
+    threads: Option<usize>,
+) -> Result<RobustColumns, ShapeError> {
+    use rayon::prelude::*;
+    let hit = hit_radius.unwrap_or(protected_radius);
+    let n = check_shapes(
+        r,
+        v,
+        &[("protected_radius", protected_radius), ("hit_radius", hit)],
+        own_velocity.map(|o| ("own_velocity", o)),
+    )?;
+    for (name, m) in [
+        ("position_covariance", inputs.position_covariance),
+        ("velocity_covariance", inputs.velocity_covariance),
+    ] {
+        if m.is_some_and(|m| m.len() != 9 * n) {
+            return Err(ShapeError(format!(
+                "{name} must have shape (N, 3, 3) with N = {n}"
+            )));
+        }
+    }
+    if inputs.engaged.is_some_and(|e| e.len() != n) {
+        return Err(ShapeError(format!("engaged must be N = {n} booleans")));
+    }
+    let own = own_velocity.unwrap_or(v);
+    let zero = [[0.0; 3]; 3];
+    let one = |i: usize| {
+        let uncertainty = match (inputs.position_covariance, inputs.velocity_covariance) {
+            (None, None) => None,
+            (p, q) => Some(Covariance {
+                position: p.map_or(zero, |p| matrix_at(p, i)),
+                velocity: q.map_or(zero, |q| matrix_at(q, i)),
+            }),
+        };
+        let memory = Memory {
+            engaged: inputs.engaged.is_some_and(|e| e[i]),
+        };
+        robust_one(
+            options,
+            capability,
+            vec_at(r, i),
+            vec_at(v, i),
+            vec_at(own, i),
+            hit.at(i),
+            protected_radius.at(i),
+            uncertainty.as_ref(),
+            memory,
+        )
+    };
+    let commands: Vec<RobustCommand> = on_threads(threads, || {
+        (0..n)
+            .into_par_iter()
+            .with_min_len(GRAIN)
+            .map(one)
+            .collect()
+    })?;
+    let mut out = RobustColumns::default();
+    for c in &commands {
+        out.push(c);
+    }
+    Ok(out)
+}
+
+/// The robust profile's pieces, named as in campaign files' `[cts]` table
+/// (MODEL §9), and the delay τ between a measurement and the command
+/// acting on it, s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobustSettings {
+    /// Confidence multiple of the uncertainty of the miss (0: off).
+    pub margin_sigmas: f64,
+    /// Add v_t·τ to the margin.
+    pub delay_margin: bool,
+    /// Fixed part of the margin, units.
+    pub margin_floor: f64,
+    /// Largest margin as a multiple of R.
+    pub margin_max_fraction: f64,
+    /// Limit-aware plane (12 candidates) instead of the paper's only.
+    pub limit_aware_plane: bool,
+    /// Time-based activation instead of the zone's.
+    pub time_activation: bool,
+    /// Safety factor of the time-based activation (≥ 1).
+    pub activation_factor: f64,
+    /// Hysteresis h (≥ 0).
+    pub hysteresis: f64,
+    /// Delay τ, s (≥ 0).
+    pub delay: f64,
+}
+
+impl Default for RobustSettings {
+    /// Every piece on with its default (as campaigns fly it), no delay.
+    fn default() -> Self {
+        let c = evade_campaign::config::CtsSettings::default();
+        Self {
+            margin_sigmas: c.margin_sigmas,
+            delay_margin: c.delay_margin,
+            margin_floor: c.margin_floor,
+            margin_max_fraction: c.margin_max_fraction,
+            limit_aware_plane: c.limit_aware_plane,
+            time_activation: c.time_activation,
+            activation_factor: c.activation_factor,
+            hysteresis: c.hysteresis,
+            delay: 0.0,
+        }
+    }
+}
+
+/// The robust options around the paper's `law` options, checked: the
+/// error names the option.
+pub fn robust_options(law: &LawOptions, s: RobustSettings) -> Result<RobustOptions, String> {
+    let cts = evade_campaign::config::CtsSettings {
+        margin_sigmas: s.margin_sigmas,
+        delay_margin: s.delay_margin,
+        margin_floor: s.margin_floor,
+        margin_max_fraction: s.margin_max_fraction,
+        limit_aware_plane: s.limit_aware_plane,
+        time_activation: s.time_activation,
+        activation_factor: s.activation_factor,
+        hysteresis: s.hysteresis,
+        ..Default::default()
+    };
+    let o = cts.robust(*law, s.delay);
+    o.validate().map_err(|e| e.to_string())?;
+    Ok(o)
+}
+
+/// What the vehicle can deliver: a preset's limits (`multirotor`,
+/// `fixed-wing`) or six numbers (max_acceleration, max_turn_rate,
+/// min_speed, max_speed, max_climb_rate, max_descent_rate), checked as
+/// scenario files check them: the error names the limit.
+pub fn capability_from(
+    preset: Option<&str>,
+    numbers: Option<[f64; 6]>,
+) -> Result<Capability, String> {
+    use evade_sim::{Preset, VehicleLimits};
+    let limits = match (preset, numbers) {
+        (Some(name), None) => Preset::from_name(name)
+            .ok_or_else(|| {
+                format!(
+                    "limits: expected multirotor, fixed-wing or a dict of limits, found {name:?}"
+                )
+            })?
+            .limits(),
+        (None, Some([a, t, lo, hi, up, down])) => VehicleLimits {
+            max_acceleration: a,
+            max_turn_rate: t,
+            min_speed: lo,
+            max_speed: hi,
+            max_climb_rate: up,
+            max_descent_rate: down,
+        },
+        (None, None) => return Ok(Capability::UNLIMITED),
+        (Some(_), Some(_)) => return Err("limits: a preset name or numbers, not both".into()),
+    };
+    limits
+        .validate()
+        .map_err(|(field, message)| format!("limits.{field} {message}"))?;
+    Ok(evade_sim::methods::capability(Some(&limits)))
+}
+
 /// The law's options from their names as scenario files spell them
 /// (`actuation`: relative, gyroscopic, speed-preserving;
 /// `degenerate_turn`: right, left, climb, descend), checked: the error names
@@ -676,6 +961,60 @@ mod tests {
             && same(a.encounter_angle, b.encounter_angle)
             && same(a.miss_angle, b.miss_angle)
             && same(a.to_evade_angle, b.to_evade_angle)
+    }
+
+    /// The robust margin without a covariance is the delay term alone:
+    /// case 7 at t = 0 (r = (−5, −100, 0), v = (0, 12, 0), R = 25),
+    /// τ = 0.1 s: v_t = |r × v|/d = 60/√10025 = 0.599251…, m = v_t·τ =
+    /// 0.05992514… (MODEL §9); engaged, the aim is (R + m)·1.1.
+    #[test]
+    fn robust_margin_of_case7_by_hand() {
+        let r = [-5.0, -100.0, 0.0, -5.0, -100.0, 0.0];
+        let v = [0.0, 12.0, 0.0, 0.0, 12.0, 0.0];
+        let law = law_from(1.0, 2.0, Some(150.0), "relative", 0.1, "right", 100.0, 1e-6).unwrap();
+        let settings = RobustSettings {
+            delay: 0.1,
+            ..RobustSettings::default()
+        };
+        let options = robust_options(law.options(), settings).unwrap();
+        let engaged = [false, true];
+        let inputs = RobustInputs {
+            engaged: Some(&engaged),
+            ..RobustInputs::default()
+        };
+        let c = robust_batch(
+            &options,
+            &Capability::UNLIMITED,
+            &r,
+            &v,
+            None,
+            Radii::One(25.0),
+            Some(Radii::One(20.0)),
+            inputs,
+            None,
+        )
+        .unwrap();
+        let m = 0.059_925_140_332_670_7;
+        assert!((c.margin[0] - m).abs() < 1e-15, "{}", c.margin[0]);
+        assert!((c.aim_radius[0] - (25.0 + m)).abs() < 1e-12);
+        assert!((c.aim_radius[1] - (25.0 + m) * 1.1).abs() < 1e-12);
+        // t_cpa = −r·v/|v|² = 1200/144.
+        assert!((c.time_to_cpa[0] - 1200.0 / 144.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn robust_options_and_limits_name_what_they_refuse() {
+        let law = law_from(1.0, 2.0, None, "relative", 0.1, "right", 100.0, 1e-6).unwrap();
+        let bad = RobustSettings {
+            activation_factor: 0.5,
+            ..RobustSettings::default()
+        };
+        let e = robust_options(law.options(), bad).unwrap_err();
+        assert!(e.contains("activation_factor"), "{e}");
+        let e = capability_from(Some("helicopter"), None).unwrap_err();
+        assert!(e.contains("limits") && e.contains("helicopter"), "{e}");
+        let e = capability_from(None, Some([5.0, -1.0, 0.0, 15.0, 5.0, 3.0])).unwrap_err();
+        assert!(e.contains("limits.max_turn_rate"), "{e}");
     }
 
     /// Paper case 7 at t = 0 by hand (as in evade-core's threat tests):
@@ -830,6 +1169,58 @@ mod tests {
                     prop_assert!(same(cmd.axis[3 * i + k], one.axis[k]));
                 }
                 prop_assert!(same(cmd.threat_state[i], one.threat_state[0]));
+            }
+        }
+
+        /// Each element of a robust batch is, to the bit, the core's
+        /// `RobustLaw::command` of two bodies (A at r with velocity v, B at
+        /// rest at the origin, radii 10 + 10, clearance 5: R = 25), with the
+        /// multirotor's limits, a covariance per pair and the engaged flag,
+        /// on two threads.
+        #[test]
+        fn robust_batch_equals_the_core_per_pair(
+            pairs in proptest::collection::vec(
+                (component(), component(), component(), component(), component(), component(),
+                 0.0..30.0f64, any::<bool>()),
+                1..40,
+            ),
+            floor in 0.0..5.0f64,
+        ) {
+            let r: Vec<f64> = pairs.iter().flat_map(|p| [p.0, p.1, p.2]).collect();
+            let v: Vec<f64> = pairs.iter().flat_map(|p| [p.3, p.4, p.5]).collect();
+            // A diagonal position covariance σ² per pair, velocity σ²/100.
+            let pc: Vec<f64> = pairs.iter().flat_map(|p| [p.6, 0.0, 0.0, 0.0, p.6, 0.0, 0.0, 0.0, p.6]).collect();
+            let vc: Vec<f64> = pc.iter().map(|x| x / 100.0).collect();
+            let engaged: Vec<bool> = pairs.iter().map(|p| p.7).collect();
+            let law = law_from(2.0, 2.0, Some(150.0), "relative", 0.1, "right", 100.0, 1e-6).unwrap();
+            let settings = RobustSettings { margin_floor: floor, delay: 0.1, ..RobustSettings::default() };
+            let options = robust_options(law.options(), settings).unwrap();
+            let cap = capability_from(Some("multirotor"), None).unwrap();
+            let inputs = RobustInputs {
+                position_covariance: Some(&pc),
+                velocity_covariance: Some(&vc),
+                engaged: Some(&engaged),
+            };
+            let got = robust_batch(&options, &cap, &r, &v, None, Radii::One(25.0), Some(Radii::One(20.0)), inputs, Some(2)).unwrap();
+            let core = RobustLaw::new(RobustOptions { law: LawOptions { clearance: 5.0, ..options.law }, ..options }).unwrap();
+            for (i, p) in pairs.iter().enumerate() {
+                let own = Body::new(vec_at(&r, i), vec_at(&v, i), 10.0);
+                let intruder = Body::new(DVec3::ZERO, DVec3::ZERO, 10.0);
+                let cov = Covariance { position: matrix_at(&pc, i), velocity: matrix_at(&vc, i) };
+                let want = core.command(&own, &intruder, Some(&cov), &cap, Memory { engaged: p.7 });
+                let mut one = RobustColumns::default();
+                one.push(&want);
+                prop_assert_eq!(got.command.status[i], one.command.status[0]);
+                prop_assert!(same(got.command.rate[i], one.command.rate[0]));
+                for k in 0..3 {
+                    prop_assert!(same(got.command.acceleration[3 * i + k], one.command.acceleration[k]));
+                    prop_assert!(same(got.command.axis[3 * i + k], one.command.axis[k]));
+                }
+                prop_assert!(same(got.margin[i], one.margin[0]));
+                prop_assert!(same(got.aim_radius[i], one.aim_radius[0]));
+                prop_assert!(same(got.time_needed[i], one.time_needed[0]));
+                prop_assert!(same(got.time_to_collide[i], one.time_to_collide[0]));
+                prop_assert_eq!(got.plane[i], one.plane[0]);
             }
         }
     }

@@ -6,7 +6,8 @@
 use crate::api::{self, Column, Columns, ReplaySettings, Source};
 use crate::batch::{self, Radii};
 use numpy::{
-    IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+    IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3,
+    PyUntypedArrayMethods,
 };
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
@@ -196,6 +197,130 @@ fn command<'py>(
             ("acceleration".into(), Column::Vec3(c.acceleration)),
             ("delivered_rate".into(), Column::F64(c.delivered_rate)),
             ("threat_state".into(), Column::F64(c.threat_state)),
+        ],
+    )
+}
+
+fn matrices<'a>(
+    name: &str,
+    a: &'a Option<PyReadonlyArray3<'_, f64>>,
+) -> PyResult<Option<&'a [f64]>> {
+    let Some(a) = a else { return Ok(None) };
+    if a.shape()[1] != 3 || a.shape()[2] != 3 {
+        return Err(PyValueError::new_err(format!(
+            "{name} must have shape (N, 3, 3), found {:?}",
+            a.shape()
+        )));
+    }
+    a.as_slice()
+        .map(Some)
+        .map_err(|_| PyValueError::new_err(format!("{name} must be C-contiguous")))
+}
+
+/// Batch robust commands (see `evade.command` with `profile="robust"`).
+#[pyfunction]
+#[pyo3(signature = (r, v, protected_radius, hit_radius, own_velocity, law, robust, limits, position_covariance=None, velocity_covariance=None, engaged=None, threads=None))]
+#[allow(clippy::too_many_arguments)]
+fn command_robust<'py>(
+    py: Python<'py>,
+    r: PyReadonlyArray2<'py, f64>,
+    v: PyReadonlyArray2<'py, f64>,
+    protected_radius: PyReadonlyArray1<'py, f64>,
+    hit_radius: Option<PyReadonlyArray1<'py, f64>>,
+    own_velocity: Option<PyReadonlyArray2<'py, f64>>,
+    law: (f64, f64, Option<f64>, String, f64, String, f64, f64),
+    robust: Bound<'py, PyDict>,
+    limits: Option<(Option<String>, Option<[f64; 6]>)>,
+    position_covariance: Option<PyReadonlyArray3<'py, f64>>,
+    velocity_covariance: Option<PyReadonlyArray3<'py, f64>>,
+    engaged: Option<PyReadonlyArray1<'py, bool>>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (gain, zone_factor, zone_radius, actuation, min_efficiency, turn, max_rate, pole) = law;
+    let paper = batch::law_from(
+        gain,
+        zone_factor,
+        zone_radius,
+        &actuation,
+        min_efficiency,
+        &turn,
+        max_rate,
+        pole,
+    )
+    .map_err(err)?;
+    let mut settings = batch::RobustSettings::default();
+    for (key, value) in robust.iter() {
+        let key: String = key.extract()?;
+        let number = |v: &Bound<'py, PyAny>| -> PyResult<f64> {
+            v.extract::<f64>()
+                .map_err(|_| err(format!("{key}: expected a number")))
+        };
+        let flag = |v: &Bound<'py, PyAny>| -> PyResult<bool> {
+            v.extract::<bool>()
+                .map_err(|_| err(format!("{key}: expected True or False")))
+        };
+        match key.as_str() {
+            "margin_sigmas" => settings.margin_sigmas = number(&value)?,
+            "delay_margin" => settings.delay_margin = flag(&value)?,
+            "margin_floor" => settings.margin_floor = number(&value)?,
+            "margin_max_fraction" => settings.margin_max_fraction = number(&value)?,
+            "limit_aware_plane" => settings.limit_aware_plane = flag(&value)?,
+            "time_activation" => settings.time_activation = flag(&value)?,
+            "activation_factor" => settings.activation_factor = number(&value)?,
+            "hysteresis" => settings.hysteresis = number(&value)?,
+            "delay" => settings.delay = number(&value)?,
+            _ => return Err(err(format!("unknown robust option {key:?}"))),
+        }
+    }
+    let options = batch::robust_options(paper.options(), settings).map_err(err)?;
+    let capability = match limits {
+        None => evade_core::Capability::UNLIMITED,
+        Some((preset, numbers)) => {
+            batch::capability_from(preset.as_deref(), numbers).map_err(err)?
+        }
+    };
+    let (rs, vs) = (slice("r", &r)?, slice("v", &v)?);
+    let own = match &own_velocity {
+        Some(o) => Some(slice("own_velocity", o)?),
+        None => None,
+    };
+    let pr = radii(&protected_radius, "protected_radius")?;
+    let hr = match &hit_radius {
+        Some(h) => Some(radii(h, "hit_radius")?),
+        None => None,
+    };
+    let engaged = match &engaged {
+        Some(e) => Some(
+            e.as_slice()
+                .map_err(|_| PyValueError::new_err("engaged must be contiguous"))?,
+        ),
+        None => None,
+    };
+    let inputs = batch::RobustInputs {
+        position_covariance: matrices("position_covariance", &position_covariance)?,
+        velocity_covariance: matrices("velocity_covariance", &velocity_covariance)?,
+        engaged,
+    };
+    let c = py
+        .detach(|| batch::robust_batch(&options, &capability, rs, vs, own, pr, hr, inputs, threads))
+        .map_err(|e| PyValueError::new_err(e.0))?;
+    let k = c.command;
+    columns(
+        py,
+        vec![
+            ("status".into(), Column::U8(k.status)),
+            ("rate".into(), Column::F64(k.rate)),
+            ("saturated".into(), Column::Bool(k.saturated)),
+            ("axis".into(), Column::Vec3(k.axis)),
+            ("acceleration".into(), Column::Vec3(k.acceleration)),
+            ("delivered_rate".into(), Column::F64(k.delivered_rate)),
+            ("threat_state".into(), Column::F64(k.threat_state)),
+            ("margin".into(), Column::F64(c.margin)),
+            ("aim_radius".into(), Column::F64(c.aim_radius)),
+            ("time_to_cpa".into(), Column::F64(c.time_to_cpa)),
+            ("time_to_collide".into(), Column::F64(c.time_to_collide)),
+            ("time_needed".into(), Column::F64(c.time_needed)),
+            ("plane".into(), Column::U64(c.plane)),
         ],
     )
 }
@@ -481,6 +606,7 @@ fn _evade(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(assess, m)?)?;
     m.add_function(wrap_pyfunction!(command, m)?)?;
+    m.add_function(wrap_pyfunction!(command_robust, m)?)?;
     m.add_function(wrap_pyfunction!(reference_per_pair, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(paper, m)?)?;

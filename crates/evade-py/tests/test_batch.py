@@ -149,3 +149,89 @@ def test_million_pairs_equal_rust_bit_for_bit_and_timed_beside_numpy(capsys, rec
     # The aim is 5x (see the README for what was measured); the check only
     # asks evade to be faster, leaving room for a loaded machine.
     assert ratio > 1.2, line
+
+
+# ------------------------------------------------------------ robust profile
+
+OFF = dict(margin_sigmas=0.0, delay_margin=False, limit_aware_plane=False,
+           time_activation=False, hysteresis=0.0)
+
+
+def test_robust_with_every_piece_off_is_the_paper_law():
+    # MODEL §9: with no margin, the zone's activation, the paper's plane and
+    # no hysteresis the robust profile is the paper's law, bit for bit.
+    r, v = pairs(20_000, seed=5)
+    paper = evade.command(r, v, 25.0, 20.0, gain=2.0, zone_radius=150.0)
+    robust = evade.command(r, v, 25.0, 20.0, gain=2.0, zone_radius=150.0, profile="robust", **OFF)
+    for k in paper:
+        assert bits_equal(robust[k], paper[k]), k
+    active = np.isin(robust["status"], [4, 5])
+    assert active.sum() > 1000
+    assert (robust["margin"] == 0).all() and (robust["plane"] == 0).all()
+
+
+def test_robust_margin_and_aim_of_case7_by_hand():
+    # Case 7 at t = 0: r = (−5, −100, 0), v = (0, 12, 0), R = 25, τ = 0.1 s,
+    # no covariance: m = v_t·τ, v_t = |r × v|/d = 60/√10025 [19]; engaged,
+    # the aim is (R + m)(1 + h), h = 0.1. With isotropic covariances σ_r² = 4
+    # m², σ_v² = 0.01 (m/s)², the uncertainty of the miss is σ_y² = σ_r² +
+    # t_cpa²·σ_v², t_cpa = −r·v/|v|² = 1200/144 s, and m gains 2σ_y.
+    r = [[-5.0, -100.0, 0.0]] * 3
+    v = [[0.0, 12.0, 0.0]] * 3
+    pc = np.zeros((3, 3, 3))
+    pc[2] = 4.0 * np.eye(3)
+    vc = np.zeros((3, 3, 3))
+    vc[2] = 0.01 * np.eye(3)
+    c = evade.command(r, v, 25.0, 20.0, zone_radius=150.0, profile="robust", delay=0.1,
+                      engaged=[False, True, False], position_covariance=pc,
+                      velocity_covariance=vc)
+    m = 60.0 / np.sqrt(10025.0) * 0.1
+    assert c["margin"][0] == pytest.approx(m, rel=1e-15)
+    assert c["aim_radius"][0] == pytest.approx(25.0 + m, rel=1e-15)
+    assert c["aim_radius"][1] == pytest.approx((25.0 + m) * 1.1, rel=1e-15)
+    t_cpa = 1200.0 / 144.0
+    sigma = np.sqrt(4.0 + t_cpa**2 * 0.01)
+    assert c["time_to_cpa"][0] == pytest.approx(t_cpa, rel=1e-15)
+    assert c["margin"][2] == pytest.approx(m + 2.0 * sigma, rel=1e-14)
+
+
+def test_robust_limits_change_the_plane_and_are_never_exceeded():
+    # A vertical miss (the intruder passes above): the paper's plane asks
+    # for a descent. At the multirotor's descent limit (3 m/s down already)
+    # the limit-aware plane turns instead, and the acceleration it asks for
+    # has no downward part.
+    r = [[0.0, -60.0, -4.0]]
+    v = [[0.0, 10.0, 0.0]]
+    own = [[0.0, 10.0, -3.0]]
+    free = evade.command(r, v, 25.0, 20.0, own_velocity=own, zone_radius=150.0,
+                         profile="robust")
+    limited = evade.command(r, v, 25.0, 20.0, own_velocity=own, zone_radius=150.0,
+                            profile="robust", limits="multirotor")
+    assert free["acceleration"][0, 2] < 0
+    assert limited["plane"][0] != 0
+    assert limited["acceleration"][0, 2] >= 0
+    assert np.linalg.norm(limited["acceleration"][0]) <= 5.0 + 1e-9
+    custom = evade.command(r, v, 25.0, 20.0, own_velocity=own, zone_radius=150.0,
+                           profile="robust",
+                           limits=dict(max_acceleration=5.0, max_turn_rate=1.5, max_speed=15.0,
+                                       max_climb_rate=5.0, max_descent_rate=3.0))
+    for k in limited:
+        assert bits_equal(custom[k], limited[k]), k
+
+
+def test_robust_options_are_checked_by_name():
+    r, v = [0.0, -60.0, 0.0], [0.0, 10.0, 0.0]
+    with pytest.raises(evade.EvadeError, match="activation_factor"):
+        evade.command(r, v, 25.0, profile="robust", activation_factor=0.5)
+    with pytest.raises(evade.EvadeError, match="unknown robust option"):
+        evade.command(r, v, 25.0, profile="robust", margin_sigma=2.0)
+    with pytest.raises(evade.EvadeError, match="limits.max_turn_rate"):
+        evade.command(r, v, 25.0, profile="robust", limits=dict(max_turn_rate=-1.0))
+    with pytest.raises(evade.EvadeError, match="limits"):
+        evade.command(r, v, 25.0, profile="robust", limits="helicopter")
+    with pytest.raises(evade.EvadeError, match="profile"):
+        evade.command(r, v, 25.0, profile="fast")
+    with pytest.raises(evade.EvadeError, match="limits"):
+        evade.command(r, v, 25.0, limits="multirotor")
+    with pytest.raises(ValueError, match="position_covariance"):
+        evade.command([r, r], [v, v], 25.0, profile="robust", position_covariance=np.zeros((3, 3, 2)))

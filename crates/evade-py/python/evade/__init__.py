@@ -51,6 +51,45 @@ def _radius(name: str, x: Any, n: int) -> np.ndarray:
     return a
 
 
+_LIMITS = ("max_acceleration", "max_turn_rate", "min_speed", "max_speed", "max_climb_rate",
+           "max_descent_rate")
+
+
+def _limits(x: Any) -> Optional[Tuple[Optional[str], Optional[Tuple[float, ...]]]]:
+    """None, a preset name, or a dict of limits (missing ones: no limit)."""
+    if x is None:
+        return None
+    if isinstance(x, str):
+        return (x, None)
+    if isinstance(x, dict):
+        unknown = sorted(set(x) - set(_LIMITS))
+        if unknown:
+            raise EvadeError(f"limits.{unknown[0]}: unknown limit (expected one of {', '.join(_LIMITS)})")
+        default = {"min_speed": 0.0}
+        return (None, tuple(float(x.get(k, default.get(k, float("inf")))) for k in _LIMITS))
+    raise EvadeError(f"limits: expected 'multirotor', 'fixed-wing' or a dict, found {x!r}")
+
+
+def _matrices(name: str, x: Any, n: int) -> Optional[np.ndarray]:
+    if x is None:
+        return None
+    a = np.ascontiguousarray(x, dtype=np.float64)
+    if a.shape == (3, 3):
+        a = np.broadcast_to(a, (n, 3, 3)).copy()
+    if a.shape != (n, 3, 3):
+        raise ValueError(f"{name} must have shape (N, 3, 3) or (3, 3) with N = {n}, found {a.shape}")
+    return a
+
+
+def _flags(name: str, x: Any, n: int) -> np.ndarray:
+    a = np.ascontiguousarray(x, dtype=np.bool_).reshape(-1)
+    if a.size == 1:
+        a = np.full(n, bool(a[0]))
+    if a.size != n:
+        raise ValueError(f"{name} must be a boolean or an array of N = {n} booleans, found {a.size}")
+    return a
+
+
 def _single(d: Dict[str, np.ndarray]) -> Dict[str, Any]:
     return {k: (v[0] if v.ndim == 2 else v[0].item()) for k, v in d.items()}
 
@@ -123,9 +162,16 @@ def command(
     degenerate_turn: str = "right",
     max_turn_rate: float = 100.0,
     pole_margin: float = 1e-6,
+    profile: str = "paper",
+    limits: Any = None,
+    position_covariance: Any = None,
+    velocity_covariance: Any = None,
+    engaged: Any = None,
     threads: Optional[int] = None,
+    **robust: Any,
 ) -> Dict[str, Any]:
-    """Avoidance commands of N pairs (MODEL §6, equations [30]–[35]).
+    """Avoidance commands of N pairs (MODEL §6, equations [30]–[35]; the
+    robust profile MODEL §9).
 
     ``r``, ``v``, ``protected_radius`` and ``hit_radius`` are as for
     :func:`assess`. ``own_velocity`` (N, 3) is the own vehicle's world-frame
@@ -143,6 +189,29 @@ def command(
     ``axis`` n (N, 3), ``acceleration`` (N, 3, units/s²), ``delivered_rate``
     and ``threat_state`` ξ; each element equals the Rust law's command for
     that pair to the bit.
+
+    ``profile="robust"`` gives the robust profile (``evade_core::robust``,
+    what campaigns fly as ``cts``) instead of the paper's law; the law's
+    options above are its base. It also takes:
+
+    - ``limits``: what the vehicle can deliver, ``"multirotor"``,
+      ``"fixed-wing"`` or a dict with ``max_acceleration``,
+      ``max_turn_rate``, ``min_speed``, ``max_speed``, ``max_climb_rate``,
+      ``max_descent_rate`` (missing: no limit); default none;
+    - ``position_covariance``, ``velocity_covariance`` (N, 3, 3): the
+      tracker's covariance of r and v (the margin's uncertainty term);
+    - ``engaged`` (N,) bool: the law was acting on the pair at the last
+      accepted instant (the hysteresis); default all False;
+    - the pieces, named as in campaign files' ``[cts]`` table:
+      ``margin_sigmas`` (2), ``delay_margin`` (True), ``margin_floor`` (0),
+      ``margin_max_fraction`` (0.5), ``limit_aware_plane`` (True),
+      ``time_activation`` (True), ``activation_factor`` (1.5),
+      ``hysteresis`` (0.1), and ``delay`` τ in s (0).
+
+    The robust result adds ``margin`` m, ``aim_radius``, ``time_to_cpa``,
+    ``time_to_collide``, ``time_needed`` (s) and ``plane`` (0 the reference
+    plane, k its k-th 30° rotation about v); each element equals
+    ``RobustLaw::command_relative`` of the pair to the bit.
     """
     r2, one = _states("r", r)
     v2, _ = _states("v", v)
@@ -156,6 +225,39 @@ def command(
         ov, _ = _states("own_velocity", own_velocity)
         if ov.shape != r2.shape:
             raise ValueError(f"own_velocity must have the shape of r, {r2.shape}; found {ov.shape}")
+    law = (
+        float(gain),
+        float(zone_factor),
+        None if zone_radius is None else float(zone_radius),
+        str(actuation),
+        float(min_efficiency),
+        str(degenerate_turn),
+        float(max_turn_rate),
+        float(pole_margin),
+    )
+    if profile == "robust":
+        out = _evade.command_robust(
+            r2,
+            v2,
+            pr,
+            hr,
+            ov,
+            law,
+            robust,
+            _limits(limits),
+            _matrices("position_covariance", position_covariance, n),
+            _matrices("velocity_covariance", velocity_covariance, n),
+            None if engaged is None else _flags("engaged", engaged, n),
+            threads,
+        )
+        return _single(out) if one else out
+    if profile != "paper":
+        raise EvadeError(f"profile: expected paper or robust, found {profile!r}")
+    given = [k for k, x in (("limits", limits), ("position_covariance", position_covariance),
+                            ("velocity_covariance", velocity_covariance), ("engaged", engaged)) if x is not None]
+    given += sorted(robust)
+    if given:
+        raise EvadeError(f"{given[0]}: an option of profile='robust' (this call has profile='paper')")
     out = _evade.command(
         r2,
         v2,

@@ -45,10 +45,18 @@ def command(
     degenerate_turn: str = ...,
     max_turn_rate: float = ...,
     pole_margin: float = ...,
+    profile: str = ...,
+    limits: Union[None, str, Dict[str, float]] = ...,
+    position_covariance: Optional[ArrayLike] = ...,
+    velocity_covariance: Optional[ArrayLike] = ...,
+    engaged: Optional[ArrayLike] = ...,
     threads: Optional[int] = ...,
+    **robust: Union[float, bool],
 ) -> Dict[str, Any]:
     """Avoidance commands of N pairs: dict of arrays (status, rate, saturated,
-    axis, acceleration, delivered_rate, threat_state)."""
+    axis, acceleration, delivered_rate, threat_state; with
+    ``profile="robust"`` also margin, aim_radius, time_to_cpa,
+    time_to_collide, time_needed, plane)."""
 
 def run(
     case: Optional[int] = ...,

@@ -1,6 +1,6 @@
 """Type stubs of the extension module (use the wrappers in `evade`)."""
 
-from typing import Any, Dict, List, Optional, Tuple
+from typing import Any, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -30,6 +30,20 @@ def command(
     degenerate_turn: str,
     max_turn_rate: float,
     pole_margin: float,
+    threads: Optional[int] = ...,
+) -> Dict[str, np.ndarray]: ...
+def command_robust(
+    r: F64,
+    v: F64,
+    protected_radius: F64,
+    hit_radius: Optional[F64],
+    own_velocity: Optional[F64],
+    law: Tuple[float, float, Optional[float], str, float, str, float, float],
+    robust: Dict[str, Union[float, bool]],
+    limits: Optional[Tuple[Optional[str], Optional[Tuple[float, ...]]]],
+    position_covariance: Optional[F64] = ...,
+    velocity_covariance: Optional[F64] = ...,
+    engaged: Optional[npt.NDArray[np.bool_]] = ...,
     threads: Optional[int] = ...,
 ) -> Dict[str, np.ndarray]: ...
 def reference_per_pair(
