@@ -456,6 +456,10 @@ pub struct CtsSettings {
     /// Add the drift of the geometry during the sensing delay to the margin.
     /// Default true.
     pub delay_margin: bool,
+    /// Propagate the track's velocity uncertainty only over the correction
+    /// horizon (the time the vehicle needs to open the largest margin, times
+    /// the activation factor) rather than to closest approach. Default true.
+    pub margin_horizon: bool,
     /// Fixed part of the margin, m. Default 0.
     pub margin_floor: f64,
     /// Largest margin as a multiple of R (> 0). Default 0.5.
@@ -481,6 +485,7 @@ impl Default for CtsSettings {
             zone_radius: 150.0,
             margin_sigmas: r.margin.sigmas,
             delay_margin: r.margin.delay,
+            margin_horizon: r.margin.horizon,
             margin_floor: r.margin.floor,
             margin_max_fraction: r.margin.max_fraction,
             limit_aware_plane: true,
@@ -501,6 +506,7 @@ impl CtsSettings {
             margin: MarginOptions {
                 sigmas: self.margin_sigmas,
                 delay: self.delay_margin,
+                horizon: self.margin_horizon,
                 floor: self.margin_floor,
                 max_fraction: self.margin_max_fraction,
             },

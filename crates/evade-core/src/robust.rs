@@ -195,6 +195,10 @@ pub struct MarginOptions {
     /// Add v_t·τ, the drift of the geometry during the delay τ
     /// ([`RobustOptions::delay_s`]). Default on.
     pub delay: bool,
+    /// Propagate the velocity uncertainty only over the correction horizon
+    /// t_h rather than to closest approach (see [`RobustLaw::margin`]):
+    /// σ_y² = λ_max(P_r⊥ + min(t_cpa, t_h)²·P_v⊥). Default on.
+    pub horizon: bool,
     /// Fixed part of the margin, m (≥ 0). Default 0.
     pub floor: Real,
     /// Largest margin as a multiple of R (> 0). Default ½: a track whose
@@ -209,6 +213,7 @@ impl Default for MarginOptions {
         Self {
             sigmas: 2.0,
             delay: true,
+            horizon: true,
             floor: 0.0,
             max_fraction: 0.5,
         }
@@ -220,6 +225,7 @@ impl MarginOptions {
     pub const NONE: Self = Self {
         sigmas: 0.0,
         delay: false,
+        horizon: false,
         floor: 0.0,
         max_fraction: 1.0,
     };
@@ -518,20 +524,55 @@ impl RobustLaw {
         best
     }
 
-    /// The margin m for relative state `rel` (MODEL §9), m, before the cap.
-    pub fn margin(&self, rel: &Relative, uncertainty: Option<&Covariance>) -> Real {
+    /// The correction horizon t_h (MODEL §9.1), s: the time the vehicle
+    /// needs at full authority to move the closest-approach point by the
+    /// largest margin the law can ask for (the cap, `max_fraction`·R),
+    /// plus the delay τ, times the activation factor. The acceleration is
+    /// the capability's largest, bounded by its turn rate times the own
+    /// speed (|v × a|/|v|² ≤ ω). An error of the estimated miss that the
+    /// tracker removes before t_h from closest approach is corrected by a
+    /// later evaluation of the law; only the error the vehicle has no time
+    /// left to correct needs a margin. +∞ when the vehicle cannot move it.
+    pub fn correction_horizon(
+        &self,
+        own_velocity: DVec3,
+        capability: &Capability,
+        protected_radius: Real,
+    ) -> Real {
+        let o = &self.options;
+        let factor = match o.activation {
+            Activation::Time { factor } => factor,
+            Activation::Zone => 1.0,
+        };
+        let a = capability
+            .max_acceleration
+            .min(capability.max_turn_rate * norm(own_velocity));
+        let largest = o.margin.max_fraction * protected_radius;
+        if !(a > 0.0) {
+            return Real::INFINITY;
+        }
+        factor * (sqrt(2.0 * largest / a) + o.delay_s)
+    }
+
+    /// The margin m for relative state `rel` (MODEL §9), m, before the cap:
+    /// the floor, plus `sigmas`·σ_y with σ_y² = λ_max(P_r⊥ + t²·P_v⊥) the
+    /// tracker's uncertainty of the miss across v, t = t_cpa (or
+    /// min(t_cpa, `horizon`) with [`MarginOptions::horizon`], see
+    /// [`RobustLaw::correction_horizon`]), plus v_t·τ.
+    pub fn margin(&self, rel: &Relative, uncertainty: Option<&Covariance>, horizon: Real) -> Real {
         let m = &self.options.margin;
         let mut margin = m.floor;
         let v = rel.own_velocity_in_intruder;
         if m.sigmas > 0.0 && rel.speed > 0.0 {
             if let Some(cov) = uncertainty {
                 let t_cpa = (-rel.own_in_intruder.dot(v) / (rel.speed * rel.speed)).max(0.0);
+                let t = if m.horizon { t_cpa.min(horizon) } else { t_cpa };
                 // An orthonormal basis (e1, e2) of the plane across v.
                 let w = v / rel.speed;
                 let helper = if w.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
                 let e1 = w.cross(helper).normalize();
                 let e2 = w.cross(e1);
-                let t2 = t_cpa * t_cpa;
+                let t2 = t * t;
                 let p =
                     |e: DVec3, f: DVec3| quad(&cov.position, e, f) + t2 * quad(&cov.velocity, e, f);
                 let var = max_eigen2(p(e1, e1), p(e1, e2), p(e2, e2));
@@ -632,7 +673,12 @@ impl RobustLaw {
         };
         let cap = o.margin.max_fraction * r_p;
         let margin = {
-            let m = self.margin(&rel, uncertainty);
+            let horizon = if o.margin.horizon && uncertainty.is_some() {
+                self.correction_horizon(own_velocity, capability, r_p)
+            } else {
+                Real::INFINITY
+            };
+            let m = self.margin(&rel, uncertainty, horizon);
             if m.is_finite() && r_p.is_finite() {
                 m.min(cap).max(0.0)
             } else {
@@ -1022,6 +1068,47 @@ mod tests {
         let paper = law(RobustOptions::paper(o.law));
         let (up, down) = (sense(&paper, 0.05), sense(&paper, -0.05));
         assert!(up.dot(down) < -0.99, "{up} {down}");
+    }
+
+    /// The velocity uncertainty counts only over the correction horizon:
+    /// a head-on at 20 m/s from 400 m (t_cpa = 20 s), R = 25 m, isotropic
+    /// covariances 1 m² and 0.25 (m/s)², a vehicle of 5 m/s² and 1 rad/s
+    /// flying 10 m/s (a = min(5, 1·10) = 5), τ = 0.1 s, factor 1.5: t_h =
+    /// 1.5·(√(2·12.5/5) + 0.1) = 3.504 s, σ_y² = 1 + t_h²·0.25, m = 2σ_y
+    /// + v_t·τ (v_t = 0) = 4.0347… m; to closest approach it would be
+    /// 2·√(1 + 400·0.25) = 20.1 m, capped at R/2 = 12.5 m (the fixed-wing
+    /// campaign's excess alerts came from such capped margins on young
+    /// tracks, with t_cpa of 15–25 s).
+    #[test]
+    fn the_velocity_uncertainty_counts_over_the_correction_horizon() {
+        let own = Body::new(
+            DVec3::new(0.0, -400.0, 0.0),
+            DVec3::new(0.0, 10.0, 0.0),
+            0.5,
+        );
+        let intruder = Body::new(DVec3::ZERO, DVec3::new(0.0, -10.0, 0.0), 0.5);
+        let cov = Covariance {
+            position: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            velocity: [[0.25, 0.0, 0.0], [0.0, 0.25, 0.0], [0.0, 0.0, 0.25]],
+        };
+        let cap = Capability {
+            max_acceleration: 5.0,
+            max_turn_rate: 1.0,
+            ..Capability::UNLIMITED
+        };
+        let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 24.0));
+        o.law.zone = crate::law::EvasionZone::Radius(1000.0);
+        o.delay_s = 0.1;
+        let t_h = 1.5 * (sqrt(2.0 * 12.5 / 5.0) + 0.1);
+        let l = law(o);
+        assert!((l.correction_horizon(own.velocity, &cap, 25.0) - t_h).abs() < 1e-12);
+        let c = l.command(&own, &intruder, Some(&cov), &cap, Memory::default());
+        let want = 2.0 * sqrt(1.0 + t_h * t_h * 0.25);
+        assert!((c.margin - want).abs() < 1e-12, "{} {want}", c.margin);
+        assert!((want - 4.034_7).abs() < 1e-4);
+        o.margin.horizon = false;
+        let c = law(o).command(&own, &intruder, Some(&cov), &cap, Memory::default());
+        assert_eq!(c.margin, 12.5);
     }
 
     /// The time needed is that of the fastest plane: with the climb removed

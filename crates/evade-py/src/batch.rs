@@ -800,6 +800,8 @@ pub struct RobustSettings {
     pub margin_sigmas: f64,
     /// Add v_t·τ to the margin.
     pub delay_margin: bool,
+    /// Velocity uncertainty over the correction horizon only.
+    pub margin_horizon: bool,
     /// Fixed part of the margin, units.
     pub margin_floor: f64,
     /// Largest margin as a multiple of R.
@@ -823,6 +825,7 @@ impl Default for RobustSettings {
         Self {
             margin_sigmas: c.margin_sigmas,
             delay_margin: c.delay_margin,
+            margin_horizon: c.margin_horizon,
             margin_floor: c.margin_floor,
             margin_max_fraction: c.margin_max_fraction,
             limit_aware_plane: c.limit_aware_plane,
@@ -840,6 +843,7 @@ pub fn robust_options(law: &LawOptions, s: RobustSettings) -> Result<RobustOptio
     let cts = evade_campaign::config::CtsSettings {
         margin_sigmas: s.margin_sigmas,
         delay_margin: s.delay_margin,
+        margin_horizon: s.margin_horizon,
         margin_floor: s.margin_floor,
         margin_max_fraction: s.margin_max_fraction,
         limit_aware_plane: s.limit_aware_plane,

@@ -262,6 +262,7 @@ fn command_robust<'py>(
         match key.as_str() {
             "margin_sigmas" => settings.margin_sigmas = number(&value)?,
             "delay_margin" => settings.delay_margin = flag(&value)?,
+            "margin_horizon" => settings.margin_horizon = flag(&value)?,
             "margin_floor" => settings.margin_floor = number(&value)?,
             "margin_max_fraction" => settings.margin_max_fraction = number(&value)?,
             "limit_aware_plane" => settings.limit_aware_plane = flag(&value)?,

@@ -175,24 +175,31 @@ def test_robust_margin_and_aim_of_case7_by_hand():
     # no covariance: m = v_t·τ, v_t = |r × v|/d = 60/√10025 [19]; engaged,
     # the aim is (R + m)(1 + h), h = 0.1. With isotropic covariances σ_r² = 4
     # m², σ_v² = 0.01 (m/s)², the uncertainty of the miss is σ_y² = σ_r² +
-    # t_cpa²·σ_v², t_cpa = −r·v/|v|² = 1200/144 s, and m gains 2σ_y.
+    # t²·σ_v² and m gains 2σ_y: to closest approach t = t_cpa = −r·v/|v|² =
+    # 1200/144 s; over the correction horizon (MODEL §9.1, the multirotor:
+    # a = min(5, 1.5·12) = 5 m/s², the largest margin R/2 = 12.5 m) t =
+    # 1.5·(√(2·12.5/5) + 0.1) s.
     r = [[-5.0, -100.0, 0.0]] * 3
     v = [[0.0, 12.0, 0.0]] * 3
     pc = np.zeros((3, 3, 3))
     pc[2] = 4.0 * np.eye(3)
     vc = np.zeros((3, 3, 3))
     vc[2] = 0.01 * np.eye(3)
-    c = evade.command(r, v, 25.0, 20.0, zone_radius=150.0, profile="robust", delay=0.1,
-                      engaged=[False, True, False], position_covariance=pc,
-                      velocity_covariance=vc)
+    args = dict(zone_radius=150.0, profile="robust", delay=0.1, limits="multirotor",
+                engaged=[False, True, False], position_covariance=pc, velocity_covariance=vc)
+    c = evade.command(r, v, 25.0, 20.0, margin_horizon=False, **args)
     m = 60.0 / np.sqrt(10025.0) * 0.1
     assert c["margin"][0] == pytest.approx(m, rel=1e-15)
     assert c["aim_radius"][0] == pytest.approx(25.0 + m, rel=1e-15)
     assert c["aim_radius"][1] == pytest.approx((25.0 + m) * 1.1, rel=1e-15)
     t_cpa = 1200.0 / 144.0
-    sigma = np.sqrt(4.0 + t_cpa**2 * 0.01)
     assert c["time_to_cpa"][0] == pytest.approx(t_cpa, rel=1e-15)
-    assert c["margin"][2] == pytest.approx(m + 2.0 * sigma, rel=1e-14)
+    assert c["margin"][2] == pytest.approx(m + 2.0 * np.sqrt(4.0 + t_cpa**2 * 0.01), rel=1e-14)
+    h = evade.command(r, v, 25.0, 20.0, **args)
+    t_h = 1.5 * (np.sqrt(2.0 * 12.5 / 5.0) + 0.1)
+    assert t_h < t_cpa
+    assert h["margin"][2] == pytest.approx(m + 2.0 * np.sqrt(4.0 + t_h**2 * 0.01), rel=1e-14)
+    assert h["margin"][0] == c["margin"][0]
 
 
 def test_robust_limits_change_the_plane_and_are_never_exceeded():
