@@ -1075,7 +1075,7 @@ mod tests {
     /// covariances 1 m² and 0.25 (m/s)², a vehicle of 5 m/s² and 1 rad/s
     /// flying 10 m/s (a = min(5, 1·10) = 5), τ = 0.1 s, factor 1.5: t_h =
     /// 1.5·(√(2·12.5/5) + 0.1) = 3.504 s, σ_y² = 1 + t_h²·0.25, m = 2σ_y
-    /// + v_t·τ (v_t = 0) = 4.0347… m; to closest approach it would be
+    /// plus v_t·τ (v_t = 0) = 4.0347… m; to closest approach it would be
     /// 2·√(1 + 400·0.25) = 20.1 m, capped at R/2 = 12.5 m (the fixed-wing
     /// campaign's excess alerts came from such capped margins on young
     /// tracks, with t_cpa of 15–25 s).
