@@ -791,68 +791,16 @@ pub fn robust_batch(
     Ok(out)
 }
 
-/// The robust profile's pieces, named as in campaign files' `[cts]` table
-/// (MODEL §9), and the delay τ between a measurement and the command
-/// acting on it, s.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RobustSettings {
-    /// Confidence multiple of the uncertainty of the miss (0: off).
-    pub margin_sigmas: f64,
-    /// Add v_t·τ to the margin.
-    pub delay_margin: bool,
-    /// Velocity uncertainty over the correction horizon only.
-    pub margin_horizon: bool,
-    /// Fixed part of the margin, units.
-    pub margin_floor: f64,
-    /// Largest margin as a multiple of R.
-    pub margin_max_fraction: f64,
-    /// Limit-aware plane (12 candidates) instead of the paper's only.
-    pub limit_aware_plane: bool,
-    /// Time-based activation instead of the zone's.
-    pub time_activation: bool,
-    /// Safety factor of the time-based activation (≥ 1).
-    pub activation_factor: f64,
-    /// Hysteresis h (≥ 0).
-    pub hysteresis: f64,
-    /// Delay τ, s (≥ 0).
-    pub delay: f64,
-}
-
-impl Default for RobustSettings {
-    /// Every piece on with its default (as campaigns fly it), no delay.
-    fn default() -> Self {
-        let c = evade_campaign::config::CtsSettings::default();
-        Self {
-            margin_sigmas: c.margin_sigmas,
-            delay_margin: c.delay_margin,
-            margin_horizon: c.margin_horizon,
-            margin_floor: c.margin_floor,
-            margin_max_fraction: c.margin_max_fraction,
-            limit_aware_plane: c.limit_aware_plane,
-            time_activation: c.time_activation,
-            activation_factor: c.activation_factor,
-            hysteresis: c.hysteresis,
-            delay: 0.0,
-        }
-    }
-}
-
-/// The robust options around the paper's `law` options, checked: the
-/// error names the option.
-pub fn robust_options(law: &LawOptions, s: RobustSettings) -> Result<RobustOptions, String> {
-    let cts = evade_campaign::config::CtsSettings {
-        margin_sigmas: s.margin_sigmas,
-        delay_margin: s.delay_margin,
-        margin_horizon: s.margin_horizon,
-        margin_floor: s.margin_floor,
-        margin_max_fraction: s.margin_max_fraction,
-        limit_aware_plane: s.limit_aware_plane,
-        time_activation: s.time_activation,
-        activation_factor: s.activation_factor,
-        hysteresis: s.hysteresis,
-        ..Default::default()
-    };
-    let o = cts.robust(*law, s.delay);
+/// The robust options around the paper's `law` options, with the pieces
+/// of a campaign file's `[cts]` table (its gain and zone are the law's, so
+/// not read here) and the delay τ between a measurement and the command
+/// acting on it, s; checked: the error names the option.
+pub fn robust_options(
+    law: &LawOptions,
+    settings: &evade_campaign::config::CtsSettings,
+    delay_s: f64,
+) -> Result<RobustOptions, String> {
+    let o = settings.robust(*law, delay_s);
     o.validate().map_err(|e| e.to_string())?;
     Ok(o)
 }
@@ -945,6 +893,7 @@ pub fn law_from(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use evade_campaign::config::CtsSettings;
     use evade_core::{assess, Body};
     use proptest::prelude::*;
 
@@ -976,11 +925,7 @@ mod tests {
         let r = [-5.0, -100.0, 0.0, -5.0, -100.0, 0.0];
         let v = [0.0, 12.0, 0.0, 0.0, 12.0, 0.0];
         let law = law_from(1.0, 2.0, Some(150.0), "relative", 0.1, "right", 100.0, 1e-6).unwrap();
-        let settings = RobustSettings {
-            delay: 0.1,
-            ..RobustSettings::default()
-        };
-        let options = robust_options(law.options(), settings).unwrap();
+        let options = robust_options(law.options(), &CtsSettings::default(), 0.1).unwrap();
         let engaged = [false, true];
         let inputs = RobustInputs {
             engaged: Some(&engaged),
@@ -1009,11 +954,11 @@ mod tests {
     #[test]
     fn robust_options_and_limits_name_what_they_refuse() {
         let law = law_from(1.0, 2.0, None, "relative", 0.1, "right", 100.0, 1e-6).unwrap();
-        let bad = RobustSettings {
+        let bad = CtsSettings {
             activation_factor: 0.5,
-            ..RobustSettings::default()
+            ..CtsSettings::default()
         };
-        let e = robust_options(law.options(), bad).unwrap_err();
+        let e = robust_options(law.options(), &bad, 0.0).unwrap_err();
         assert!(e.contains("activation_factor"), "{e}");
         let e = capability_from(Some("helicopter"), None).unwrap_err();
         assert!(e.contains("limits") && e.contains("helicopter"), "{e}");
@@ -1197,8 +1142,8 @@ mod tests {
             let vc: Vec<f64> = pc.iter().map(|x| x / 100.0).collect();
             let engaged: Vec<bool> = pairs.iter().map(|p| p.7).collect();
             let law = law_from(2.0, 2.0, Some(150.0), "relative", 0.1, "right", 100.0, 1e-6).unwrap();
-            let settings = RobustSettings { margin_floor: floor, delay: 0.1, ..RobustSettings::default() };
-            let options = robust_options(law.options(), settings).unwrap();
+            let settings = CtsSettings { margin_floor: floor, ..CtsSettings::default() };
+            let options = robust_options(law.options(), &settings, 0.1).unwrap();
             let cap = capability_from(Some("multirotor"), None).unwrap();
             let inputs = RobustInputs {
                 position_covariance: Some(&pc),

@@ -142,9 +142,63 @@ fn assess<'py>(
     )
 }
 
+/// The law's options as `evade.command` passes them: gain, zone factor,
+/// zone radius, actuation, min efficiency, degenerate turn, max turn rate,
+/// pole margin.
+type LawArgs = (f64, f64, Option<f64>, String, f64, String, f64, f64);
+
+fn law_of(a: &LawArgs) -> PyResult<evade_core::Law> {
+    batch::law_from(a.0, a.1, a.2, &a.3, a.4, &a.5, a.6, a.7).map_err(err)
+}
+
+/// The pairs of a command batch: r, v, own velocity, radii.
+type Pairs<'a> = (
+    &'a [f64],
+    &'a [f64],
+    Option<&'a [f64]>,
+    Radii<'a>,
+    Option<Radii<'a>>,
+);
+
+fn pairs<'a>(
+    r: &'a PyReadonlyArray2<'_, f64>,
+    v: &'a PyReadonlyArray2<'_, f64>,
+    protected_radius: &'a PyReadonlyArray1<'_, f64>,
+    hit_radius: &'a Option<PyReadonlyArray1<'_, f64>>,
+    own_velocity: &'a Option<PyReadonlyArray2<'_, f64>>,
+) -> PyResult<Pairs<'a>> {
+    let own = match own_velocity {
+        Some(o) => Some(slice("own_velocity", o)?),
+        None => None,
+    };
+    let hr = match hit_radius {
+        Some(h) => Some(radii(h, "hit_radius")?),
+        None => None,
+    };
+    Ok((
+        slice("r", r)?,
+        slice("v", v)?,
+        own,
+        radii(protected_radius, "protected_radius")?,
+        hr,
+    ))
+}
+
+fn command_columns(c: batch::CommandColumns) -> Columns {
+    vec![
+        ("status".into(), Column::U8(c.status)),
+        ("rate".into(), Column::F64(c.rate)),
+        ("saturated".into(), Column::Bool(c.saturated)),
+        ("axis".into(), Column::Vec3(c.axis)),
+        ("acceleration".into(), Column::Vec3(c.acceleration)),
+        ("delivered_rate".into(), Column::F64(c.delivered_rate)),
+        ("threat_state".into(), Column::F64(c.threat_state)),
+    ]
+}
+
 /// Batch commands (see `evade.command`).
 #[pyfunction]
-#[pyo3(signature = (r, v, protected_radius, hit_radius, own_velocity, gain, zone_factor, zone_radius, actuation, min_efficiency, degenerate_turn, max_turn_rate, pole_margin, threads=None))]
+#[pyo3(signature = (r, v, protected_radius, hit_radius, own_velocity, law, threads=None))]
 #[allow(clippy::too_many_arguments)]
 fn command<'py>(
     py: Python<'py>,
@@ -153,52 +207,15 @@ fn command<'py>(
     protected_radius: PyReadonlyArray1<'py, f64>,
     hit_radius: Option<PyReadonlyArray1<'py, f64>>,
     own_velocity: Option<PyReadonlyArray2<'py, f64>>,
-    gain: f64,
-    zone_factor: f64,
-    zone_radius: Option<f64>,
-    actuation: &str,
-    min_efficiency: f64,
-    degenerate_turn: &str,
-    max_turn_rate: f64,
-    pole_margin: f64,
+    law: LawArgs,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let law = batch::law_from(
-        gain,
-        zone_factor,
-        zone_radius,
-        actuation,
-        min_efficiency,
-        degenerate_turn,
-        max_turn_rate,
-        pole_margin,
-    )
-    .map_err(err)?;
-    let (rs, vs) = (slice("r", &r)?, slice("v", &v)?);
-    let own = match &own_velocity {
-        Some(o) => Some(slice("own_velocity", o)?),
-        None => None,
-    };
-    let pr = radii(&protected_radius, "protected_radius")?;
-    let hr = match &hit_radius {
-        Some(h) => Some(radii(h, "hit_radius")?),
-        None => None,
-    };
+    let law = law_of(&law)?;
+    let (rs, vs, own, pr, hr) = pairs(&r, &v, &protected_radius, &hit_radius, &own_velocity)?;
     let c = py
         .detach(|| batch::command_batch(&law, rs, vs, own, pr, hr, threads))
         .map_err(|e| PyValueError::new_err(e.0))?;
-    columns(
-        py,
-        vec![
-            ("status".into(), Column::U8(c.status)),
-            ("rate".into(), Column::F64(c.rate)),
-            ("saturated".into(), Column::Bool(c.saturated)),
-            ("axis".into(), Column::Vec3(c.axis)),
-            ("acceleration".into(), Column::Vec3(c.acceleration)),
-            ("delivered_rate".into(), Column::F64(c.delivered_rate)),
-            ("threat_state".into(), Column::F64(c.threat_state)),
-        ],
-    )
+    columns(py, command_columns(c))
 }
 
 fn matrices<'a>(
@@ -228,7 +245,7 @@ fn command_robust<'py>(
     protected_radius: PyReadonlyArray1<'py, f64>,
     hit_radius: Option<PyReadonlyArray1<'py, f64>>,
     own_velocity: Option<PyReadonlyArray2<'py, f64>>,
-    law: (f64, f64, Option<f64>, String, f64, String, f64, f64),
+    law: LawArgs,
     robust: Bound<'py, PyDict>,
     limits: Option<(Option<String>, Option<[f64; 6]>)>,
     position_covariance: Option<PyReadonlyArray3<'py, f64>>,
@@ -236,19 +253,9 @@ fn command_robust<'py>(
     engaged: Option<PyReadonlyArray1<'py, bool>>,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (gain, zone_factor, zone_radius, actuation, min_efficiency, turn, max_rate, pole) = law;
-    let paper = batch::law_from(
-        gain,
-        zone_factor,
-        zone_radius,
-        &actuation,
-        min_efficiency,
-        &turn,
-        max_rate,
-        pole,
-    )
-    .map_err(err)?;
-    let mut settings = batch::RobustSettings::default();
+    let paper = law_of(&law)?;
+    let mut settings = evade_campaign::config::CtsSettings::default();
+    let mut delay = 0.0;
     for (key, value) in robust.iter() {
         let key: String = key.extract()?;
         let number = |v: &Bound<'py, PyAny>| -> PyResult<f64> {
@@ -269,27 +276,18 @@ fn command_robust<'py>(
             "time_activation" => settings.time_activation = flag(&value)?,
             "activation_factor" => settings.activation_factor = number(&value)?,
             "hysteresis" => settings.hysteresis = number(&value)?,
-            "delay" => settings.delay = number(&value)?,
+            "delay" => delay = number(&value)?,
             _ => return Err(err(format!("unknown robust option {key:?}"))),
         }
     }
-    let options = batch::robust_options(paper.options(), settings).map_err(err)?;
+    let options = batch::robust_options(paper.options(), &settings, delay).map_err(err)?;
     let capability = match limits {
         None => evade_core::Capability::UNLIMITED,
         Some((preset, numbers)) => {
             batch::capability_from(preset.as_deref(), numbers).map_err(err)?
         }
     };
-    let (rs, vs) = (slice("r", &r)?, slice("v", &v)?);
-    let own = match &own_velocity {
-        Some(o) => Some(slice("own_velocity", o)?),
-        None => None,
-    };
-    let pr = radii(&protected_radius, "protected_radius")?;
-    let hr = match &hit_radius {
-        Some(h) => Some(radii(h, "hit_radius")?),
-        None => None,
-    };
+    let (rs, vs, own, pr, hr) = pairs(&r, &v, &protected_radius, &hit_radius, &own_velocity)?;
     let engaged = match &engaged {
         Some(e) => Some(
             e.as_slice()
@@ -305,25 +303,16 @@ fn command_robust<'py>(
     let c = py
         .detach(|| batch::robust_batch(&options, &capability, rs, vs, own, pr, hr, inputs, threads))
         .map_err(|e| PyValueError::new_err(e.0))?;
-    let k = c.command;
-    columns(
-        py,
-        vec![
-            ("status".into(), Column::U8(k.status)),
-            ("rate".into(), Column::F64(k.rate)),
-            ("saturated".into(), Column::Bool(k.saturated)),
-            ("axis".into(), Column::Vec3(k.axis)),
-            ("acceleration".into(), Column::Vec3(k.acceleration)),
-            ("delivered_rate".into(), Column::F64(k.delivered_rate)),
-            ("threat_state".into(), Column::F64(k.threat_state)),
-            ("margin".into(), Column::F64(c.margin)),
-            ("aim_radius".into(), Column::F64(c.aim_radius)),
-            ("time_to_cpa".into(), Column::F64(c.time_to_cpa)),
-            ("time_to_collide".into(), Column::F64(c.time_to_collide)),
-            ("time_needed".into(), Column::F64(c.time_needed)),
-            ("plane".into(), Column::U64(c.plane)),
-        ],
-    )
+    let mut cols = command_columns(c.command);
+    cols.extend([
+        ("margin".into(), Column::F64(c.margin)),
+        ("aim_radius".into(), Column::F64(c.aim_radius)),
+        ("time_to_cpa".into(), Column::F64(c.time_to_cpa)),
+        ("time_to_collide".into(), Column::F64(c.time_to_collide)),
+        ("time_needed".into(), Column::F64(c.time_needed)),
+        ("plane".into(), Column::U64(c.plane)),
+    ]);
+    columns(py, cols)
 }
 
 /// Per-pair reference: the core's `assess` and `Law::command` of two bodies

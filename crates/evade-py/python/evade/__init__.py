@@ -258,22 +258,7 @@ def command(
     given += sorted(robust)
     if given:
         raise EvadeError(f"{given[0]}: an option of profile='robust' (this call has profile='paper')")
-    out = _evade.command(
-        r2,
-        v2,
-        pr,
-        hr,
-        ov,
-        float(gain),
-        float(zone_factor),
-        None if zone_radius is None else float(zone_radius),
-        str(actuation),
-        float(min_efficiency),
-        str(degenerate_turn),
-        float(max_turn_rate),
-        float(pole_margin),
-        threads,
-    )
+    out = _evade.command(r2, v2, pr, hr, ov, law, threads)
     return _single(out) if one else out
 
 

@@ -22,14 +22,7 @@ def command(
     protected_radius: F64,
     hit_radius: Optional[F64],
     own_velocity: Optional[F64],
-    gain: float,
-    zone_factor: float,
-    zone_radius: Optional[float],
-    actuation: str,
-    min_efficiency: float,
-    degenerate_turn: str,
-    max_turn_rate: float,
-    pole_margin: float,
+    law: Tuple[float, float, Optional[float], str, float, str, float, float],
     threads: Optional[int] = ...,
 ) -> Dict[str, np.ndarray]: ...
 def command_robust(
