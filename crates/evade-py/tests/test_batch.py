@@ -185,7 +185,7 @@ def test_robust_margin_and_aim_of_case7_by_hand():
     pc[2] = 4.0 * np.eye(3)
     vc = np.zeros((3, 3, 3))
     vc[2] = 0.01 * np.eye(3)
-    args = dict(zone_radius=150.0, profile="robust", delay=0.1, limits="multirotor",
+    args = dict(zone_radius=150.0, profile="robust", delay=0.1, limits="multirotor", own_velocity=v,
                 engaged=[False, True, False], position_covariance=pc, velocity_covariance=vc)
     c = evade.command(r, v, 25.0, 20.0, margin_horizon=False, **args)
     m = 60.0 / np.sqrt(10025.0) * 0.1
@@ -233,9 +233,19 @@ def test_robust_options_are_checked_by_name():
     with pytest.raises(evade.EvadeError, match="unknown robust option"):
         evade.command(r, v, 25.0, profile="robust", margin_sigma=2.0)
     with pytest.raises(evade.EvadeError, match="limits.max_turn_rate"):
-        evade.command(r, v, 25.0, profile="robust", limits=dict(max_turn_rate=-1.0))
+        evade.command(r, v, 25.0, own_velocity=v, profile="robust", limits=dict(max_turn_rate=-1.0))
     with pytest.raises(evade.EvadeError, match="limits"):
-        evade.command(r, v, 25.0, profile="robust", limits="helicopter")
+        evade.command(r, v, 25.0, own_velocity=v, profile="robust", limits="helicopter")
+    with pytest.raises(evade.EvadeError, match="limits.max_speed"):
+        evade.command(r, v, 25.0, own_velocity=v, profile="robust", limits=dict(max_speed="fast"))
+    with pytest.raises(evade.EvadeError, match="limits.max_sped"):
+        evade.command(r, v, 25.0, own_velocity=v, profile="robust", limits=dict(max_sped=15.0))
+    with pytest.raises(evade.EvadeError, match="hysteresis"):
+        evade.command(r, v, 25.0, profile="robust", hysteresis="some")
+    with pytest.raises(evade.EvadeError, match="own_velocity"):
+        evade.command(r, v, 25.0, profile="robust", limits="multirotor")
+    with pytest.raises(ValueError, match="engaged"):
+        evade.command([r, r], [v, v], 25.0, profile="robust", engaged=[True, False, True])
     with pytest.raises(evade.EvadeError, match="profile"):
         evade.command(r, v, 25.0, profile="fast")
     with pytest.raises(evade.EvadeError, match="limits"):

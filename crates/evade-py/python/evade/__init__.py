@@ -66,7 +66,14 @@ def _limits(x: Any) -> Optional[Tuple[Optional[str], Optional[Tuple[float, ...]]
         if unknown:
             raise EvadeError(f"limits.{unknown[0]}: unknown limit (expected one of {', '.join(_LIMITS)})")
         default = {"min_speed": 0.0}
-        return (None, tuple(float(x.get(k, default.get(k, float("inf")))) for k in _LIMITS))
+        values = []
+        for k in _LIMITS:
+            v = x.get(k, default.get(k, float("inf")))
+            try:
+                values.append(float(v))
+            except (TypeError, ValueError):
+                raise EvadeError(f"limits.{k}: expected a number, found {v!r}") from None
+        return (None, tuple(values))
     raise EvadeError(f"limits: expected 'multirotor', 'fixed-wing' or a dict, found {x!r}")
 
 
@@ -197,7 +204,8 @@ def command(
     - ``limits``: what the vehicle can deliver, ``"multirotor"``,
       ``"fixed-wing"`` or a dict with ``max_acceleration``,
       ``max_turn_rate``, ``min_speed``, ``max_speed``, ``max_climb_rate``,
-      ``max_descent_rate`` (missing: no limit); default none;
+      ``max_descent_rate`` (missing: no limit); default none; with limits
+      ``own_velocity`` is required (the limits bound it);
     - ``position_covariance``, ``velocity_covariance`` (N, 3, 3): the
       tracker's covariance of r and v (the margin's uncertainty term);
     - ``engaged`` (N,) bool: the law was acting on the pair at the last
@@ -236,6 +244,8 @@ def command(
         float(pole_margin),
     )
     if profile == "robust":
+        if limits is not None and ov is None:
+            raise EvadeError("own_velocity: needed with limits (they bound the own velocity)")
         out = _evade.command_robust(
             r2,
             v2,
