@@ -62,9 +62,11 @@ impl Observer<evade_sim::Method> for Trace {
         };
         let cap = evade_sim::methods::capability(e.limits(0));
         let c = law.command(a, &seen, cov.as_ref(), &cap, evade_core::Memory { engaged });
+        let protected = a.radius + seen.radius + law.options().law.clearance;
+        let horizon = law.correction_horizon(a.velocity, &cap, protected);
         println!(
-            "        law: margin {:5.2} aim {:6.2} t_cpa {:6.2} t_c {:6.2} needed {:6.2} plane {} status {:?} engaged {}",
-            c.margin, c.aim_radius, c.time_to_cpa, c.time_to_collide, c.time_needed, c.plane, c.command.status, engaged
+            "        law: margin {:5.2} aim {:6.2} t_cpa {:6.2} t_c {:6.2} needed {:6.2} horizon {:5.2} plane {} status {:?} engaged {}",
+            c.margin, c.aim_radius, c.time_to_cpa, c.time_to_collide, c.time_needed, horizon, c.plane, c.command.status, engaged
         );
     }
 }
