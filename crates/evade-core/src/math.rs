@@ -88,7 +88,13 @@ pub fn angle_between(a: DVec3, b: DVec3) -> Real {
 /// Rotate `v` about the unit axis `axis` by `angle` radians (Rodrigues).
 #[inline]
 pub fn rotate_about(v: DVec3, axis: DVec3, angle: Real) -> DVec3 {
-    let (s, c) = (sin(angle), cos(angle));
+    rotate_about_by(v, axis, sin(angle), cos(angle))
+}
+
+/// [`rotate_about`] by the angle whose sine and cosine are `s` and `c`
+/// (the same bits when they are `sin(angle)` and `cos(angle)`).
+#[inline]
+pub fn rotate_about_by(v: DVec3, axis: DVec3, s: Real, c: Real) -> DVec3 {
     v * c + axis.cross(v) * s + axis * (axis.dot(v) * (1.0 - c))
 }
 

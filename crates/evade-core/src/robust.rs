@@ -54,7 +54,7 @@
 use crate::kinematics::{Body, Relative};
 use crate::law::{actuate, check, Actuation, Command, CommandStatus, IdleReason, Law, OptionError};
 use crate::math::is_finite;
-use crate::math::{norm, rotate_about, sqrt, DVec3, Real};
+use crate::math::{cos, norm, rotate_about, rotate_about_by, sin, sqrt, DVec3, Real};
 use crate::plane::{evasion_plane_of, EvasionPlane};
 use crate::threat::{screen, screen_pair, InvalidInput, Screen};
 
@@ -401,6 +401,19 @@ impl RobustCommand {
 pub struct RobustLaw {
     options: RobustOptions,
     law: Law,
+    /// sin and cos of the candidate planes' rotations 2π·k/candidates for
+    /// the first [`ROTATIONS`] k, computed once (the plane search asks for
+    /// them at every evaluation).
+    rotations: [(Real, Real); ROTATIONS],
+}
+
+/// Candidate rotations whose sine and cosine [`RobustLaw`] keeps.
+const ROTATIONS: usize = 24;
+
+/// The angle of candidate plane `k` of `candidates`.
+#[inline]
+fn rotation_angle(k: u32, candidates: u32) -> Real {
+    2.0 * core::f64::consts::PI * (k as Real) / (candidates as Real)
 }
 
 /// Largest eigenvalue of the symmetric 2×2 [[a, b], [b, c]].
@@ -480,9 +493,17 @@ impl RobustLaw {
     /// The robust law with `options`, checked once.
     pub fn new(options: RobustOptions) -> Result<Self, OptionError> {
         options.validate()?;
+        let mut rotations = [(0.0, 1.0); ROTATIONS];
+        if let PlaneChoice::LimitAware { candidates } = options.plane {
+            for (k, r) in rotations.iter_mut().enumerate().take(candidates as usize) {
+                let angle = rotation_angle(k as u32, candidates);
+                *r = (sin(angle), cos(angle));
+            }
+        }
         Ok(Self {
             options,
             law: Law::new(options.law)?,
+            rotations,
         })
     }
 
@@ -777,11 +798,12 @@ impl RobustLaw {
         // Per candidate plane: the direction of its acceleration, the
         // displacement it delivers by closest approach, the miss reached.
         let evaluate = |k: u32, rate: Real| {
-            let angle = 2.0 * core::f64::consts::PI * (k as Real) / (candidates as Real);
             let axis = if k == 0 {
                 reference
+            } else if let Some(&(s, c)) = self.rotations.get(k as usize) {
+                rotate_about_by(reference, w, s, c)
             } else {
-                rotate_about(reference, w, angle)
+                rotate_about(reference, w, rotation_angle(k, candidates))
             };
             let plane = EvasionPlane {
                 axis,
@@ -1068,6 +1090,34 @@ mod tests {
         let paper = law(RobustOptions::paper(o.law));
         let (up, down) = (sense(&paper, 0.05), sense(&paper, -0.05));
         assert!(up.dot(down) < -0.99, "{up} {down}");
+    }
+
+    /// The kept sines and cosines rotate the reference plane to the same
+    /// bits as computing them at each evaluation.
+    #[test]
+    fn kept_rotations_are_the_computed_ones() {
+        for candidates in [4u32, 12, 24, 30] {
+            let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 24.0));
+            o.plane = PlaneChoice::LimitAware { candidates };
+            let l = law(o);
+            let (v, axis) = (
+                DVec3::new(0.3, -1.2, 0.7),
+                DVec3::new(1.0, 2.0, -0.5).normalize(),
+            );
+            for k in 0..candidates.min(ROTATIONS as u32) {
+                let angle = rotation_angle(k, candidates);
+                let (s, c) = l.rotations[k as usize];
+                assert_eq!(
+                    (s.to_bits(), c.to_bits()),
+                    (sin(angle).to_bits(), cos(angle).to_bits())
+                );
+                let (a, b) = (rotate_about_by(v, axis, s, c), rotate_about(v, axis, angle));
+                assert_eq!(
+                    a.to_array().map(Real::to_bits),
+                    b.to_array().map(Real::to_bits)
+                );
+            }
+        }
     }
 
     /// The velocity uncertainty counts only over the correction horizon:
