@@ -54,7 +54,7 @@
 use crate::kinematics::{Body, Relative};
 use crate::law::{actuate, check, Actuation, Command, CommandStatus, IdleReason, Law, OptionError};
 use crate::math::is_finite;
-use crate::math::{cos, norm, rotate_about, rotate_about_by, sin, sqrt, DVec3, Real};
+use crate::math::{norm, rotate_about, rotate_about_by, sqrt, DVec3, Real};
 use crate::plane::{evasion_plane_of, EvasionPlane};
 use crate::threat::{screen, screen_pair, InvalidInput, Screen};
 
@@ -401,14 +401,62 @@ impl RobustCommand {
 pub struct RobustLaw {
     options: RobustOptions,
     law: Law,
-    /// sin and cos of the candidate planes' rotations 2π·k/candidates for
-    /// the first [`ROTATIONS`] k, computed once (the plane search asks for
-    /// them at every evaluation).
-    rotations: [(Real, Real); ROTATIONS],
 }
 
-/// Candidate rotations whose sine and cosine [`RobustLaw`] keeps.
-const ROTATIONS: usize = 24;
+/// sin and cos of the twelve default candidate rotations 2π·k/12 exactly as
+/// libm computes them (the plane search asked for the same 22 numbers at
+/// every evaluation); a test checks every bit. Other candidate counts
+/// compute theirs.
+const TWELVE: [(Real, Real); 12] = [
+    (
+        f64::from_bits(0x0000000000000000),
+        f64::from_bits(0x3ff0000000000000),
+    ), // k = 0
+    (
+        f64::from_bits(0x3fdfffffffffffff),
+        f64::from_bits(0x3febb67ae8584cab),
+    ), // k = 1
+    (
+        f64::from_bits(0x3febb67ae8584caa),
+        f64::from_bits(0x3fe0000000000001),
+    ), // k = 2
+    (
+        f64::from_bits(0x3ff0000000000000),
+        f64::from_bits(0x3c91a62633145c07),
+    ), // k = 3
+    (
+        f64::from_bits(0x3febb67ae8584cab),
+        f64::from_bits(0xbfdffffffffffffc),
+    ), // k = 4
+    (
+        f64::from_bits(0x3fdfffffffffffff),
+        f64::from_bits(0xbfebb67ae8584cab),
+    ), // k = 5
+    (
+        f64::from_bits(0x3ca1a62633145c07),
+        f64::from_bits(0xbff0000000000000),
+    ), // k = 6
+    (
+        f64::from_bits(0xbfdffffffffffffb),
+        f64::from_bits(0xbfebb67ae8584cac),
+    ), // k = 7
+    (
+        f64::from_bits(0xbfebb67ae8584ca9),
+        f64::from_bits(0xbfe0000000000004),
+    ), // k = 8
+    (
+        f64::from_bits(0xbff0000000000000),
+        f64::from_bits(0xbcaa79394c9e8a0a),
+    ), // k = 9
+    (
+        f64::from_bits(0xbfebb67ae8584caa),
+        f64::from_bits(0x3fe0000000000001),
+    ), // k = 10
+    (
+        f64::from_bits(0xbfe0000000000004),
+        f64::from_bits(0x3febb67ae8584ca8),
+    ), // k = 11
+];
 
 /// The angle of candidate plane `k` of `candidates`.
 #[inline]
@@ -493,17 +541,9 @@ impl RobustLaw {
     /// The robust law with `options`, checked once.
     pub fn new(options: RobustOptions) -> Result<Self, OptionError> {
         options.validate()?;
-        let mut rotations = [(0.0, 1.0); ROTATIONS];
-        if let PlaneChoice::LimitAware { candidates } = options.plane {
-            for (k, r) in rotations.iter_mut().enumerate().take(candidates as usize) {
-                let angle = rotation_angle(k as u32, candidates);
-                *r = (sin(angle), cos(angle));
-            }
-        }
         Ok(Self {
             options,
             law: Law::new(options.law)?,
-            rotations,
         })
     }
 
@@ -800,7 +840,8 @@ impl RobustLaw {
         let evaluate = |k: u32, rate: Real| {
             let axis = if k == 0 {
                 reference
-            } else if let Some(&(s, c)) = self.rotations.get(k as usize) {
+            } else if candidates == 12 {
+                let (s, c) = TWELVE[k as usize];
                 rotate_about_by(reference, w, s, c)
             } else {
                 rotate_about(reference, w, rotation_angle(k, candidates))
@@ -1092,31 +1133,27 @@ mod tests {
         assert!(up.dot(down) < -0.99, "{up} {down}");
     }
 
-    /// The kept sines and cosines rotate the reference plane to the same
-    /// bits as computing them at each evaluation.
+    /// The table of the twelve default rotations is libm's sin and cos,
+    /// bit for bit, and rotates to the same bits as computing them.
     #[test]
-    fn kept_rotations_are_the_computed_ones() {
-        for candidates in [4u32, 12, 24, 30] {
-            let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 24.0));
-            o.plane = PlaneChoice::LimitAware { candidates };
-            let l = law(o);
-            let (v, axis) = (
-                DVec3::new(0.3, -1.2, 0.7),
-                DVec3::new(1.0, 2.0, -0.5).normalize(),
+    fn the_twelve_rotations_are_libms() {
+        use crate::math::{cos, sin};
+        let (v, axis) = (
+            DVec3::new(0.3, -1.2, 0.7),
+            DVec3::new(1.0, 2.0, -0.5).normalize(),
+        );
+        for (k, &(s, c)) in TWELVE.iter().enumerate() {
+            let angle = rotation_angle(k as u32, 12);
+            assert_eq!(
+                (s.to_bits(), c.to_bits()),
+                (sin(angle).to_bits(), cos(angle).to_bits()),
+                "k = {k}"
             );
-            for k in 0..candidates.min(ROTATIONS as u32) {
-                let angle = rotation_angle(k, candidates);
-                let (s, c) = l.rotations[k as usize];
-                assert_eq!(
-                    (s.to_bits(), c.to_bits()),
-                    (sin(angle).to_bits(), cos(angle).to_bits())
-                );
-                let (a, b) = (rotate_about_by(v, axis, s, c), rotate_about(v, axis, angle));
-                assert_eq!(
-                    a.to_array().map(Real::to_bits),
-                    b.to_array().map(Real::to_bits)
-                );
-            }
+            let (a, b) = (rotate_about_by(v, axis, s, c), rotate_about(v, axis, angle));
+            assert_eq!(
+                a.to_array().map(Real::to_bits),
+                b.to_array().map(Real::to_bits)
+            );
         }
     }
 
