@@ -617,9 +617,10 @@ impl RobustLaw {
 
     /// The margin m for relative state `rel` (MODEL §9), m, before the cap:
     /// the floor, plus `sigmas`·σ_y with σ_y² = λ_max(P_r⊥ + t²·P_v⊥) the
-    /// tracker's uncertainty of the miss across v, t = t_cpa (or
-    /// min(t_cpa, `horizon`) with [`MarginOptions::horizon`], see
-    /// [`RobustLaw::correction_horizon`]), plus v_t·τ.
+    /// tracker's uncertainty of the miss across v, t = min(t_cpa,
+    /// `horizon`) (the [`RobustLaw::correction_horizon`] with
+    /// [`MarginOptions::horizon`], +∞ to propagate to closest approach),
+    /// plus v_t·τ.
     pub fn margin(&self, rel: &Relative, uncertainty: Option<&Covariance>, horizon: Real) -> Real {
         let m = &self.options.margin;
         let mut margin = m.floor;
@@ -627,7 +628,7 @@ impl RobustLaw {
         if m.sigmas > 0.0 && rel.speed > 0.0 {
             if let Some(cov) = uncertainty {
                 let t_cpa = (-rel.own_in_intruder.dot(v) / (rel.speed * rel.speed)).max(0.0);
-                let t = if m.horizon { t_cpa.min(horizon) } else { t_cpa };
+                let t = t_cpa.min(horizon);
                 // An orthonormal basis (e1, e2) of the plane across v.
                 let w = v / rel.speed;
                 let helper = if w.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };

@@ -674,11 +674,45 @@ pub fn robust_one(
     uncertainty: Option<&Covariance>,
     memory: Memory,
 ) -> RobustCommand {
+    let law = law_for(options, protected_radius - hit_radius);
+    robust_with(
+        law.as_ref(),
+        capability,
+        r,
+        v,
+        own_velocity,
+        hit_radius,
+        protected_radius,
+        uncertainty,
+        memory,
+    )
+}
+
+/// `options` with the law's clearance set to `clearance`, checked; `None`
+/// when the clearance is refused (R below the hit radius, or not finite).
+fn law_for(options: &RobustOptions, clearance: f64) -> Option<RobustLaw> {
     let mut o = *options;
-    o.law.clearance = protected_radius - hit_radius;
-    match RobustLaw::new(o) {
+    o.law.clearance = clearance;
+    RobustLaw::new(o).ok()
+}
+
+/// [`robust_one`] with the pair's law already built (`None`: its clearance
+/// was refused).
+#[allow(clippy::too_many_arguments)]
+fn robust_with(
+    law: Option<&RobustLaw>,
+    capability: &Capability,
+    r: DVec3,
+    v: DVec3,
+    own_velocity: DVec3,
+    hit_radius: f64,
+    protected_radius: f64,
+    uncertainty: Option<&Covariance>,
+    memory: Memory,
+) -> RobustCommand {
+    match law {
         // The core checks the state, the hit radius and the own velocity.
-        Ok(law) => law.command_relative(
+        Some(law) => law.command_relative(
             r,
             v,
             own_velocity,
@@ -689,7 +723,7 @@ pub fn robust_one(
         ),
         // R below the hit radius, or not finite: refused as the core
         // refuses an input (no margin, no time).
-        Err(_) => {
+        None => {
             let s = screen_one(r, v, hit_radius, protected_radius);
             let reason = match s.status {
                 ThreatStatus::InvalidInput(reason) => reason,
@@ -754,7 +788,7 @@ pub fn robust_batch(
     }
     let own = own_velocity.unwrap_or(v);
     let zero = [[0.0; 3]; 3];
-    let one = |i: usize| {
+    let one = |cache: &mut Option<(f64, Option<RobustLaw>)>, i: usize| {
         let uncertainty = match (inputs.position_covariance, inputs.velocity_covariance) {
             (None, None) => None,
             (p, q) => Some(Covariance {
@@ -765,14 +799,25 @@ pub fn robust_batch(
         let memory = Memory {
             engaged: inputs.engaged.is_some_and(|e| e[i]),
         };
-        robust_one(
-            options,
+        // The law of this pair's clearance, built again only when the
+        // clearance changes (once per thread with one radius for all).
+        let (hit_i, protected_i) = (hit.at(i), protected_radius.at(i));
+        let clearance = protected_i - hit_i;
+        if cache
+            .as_ref()
+            .is_none_or(|(c, _)| c.to_bits() != clearance.to_bits())
+        {
+            *cache = Some((clearance, law_for(options, clearance)));
+        }
+        let law = cache.as_ref().and_then(|(_, l)| l.as_ref());
+        robust_with(
+            law,
             capability,
             vec_at(r, i),
             vec_at(v, i),
             vec_at(own, i),
-            hit.at(i),
-            protected_radius.at(i),
+            hit_i,
+            protected_i,
             uncertainty.as_ref(),
             memory,
         )
@@ -781,7 +826,7 @@ pub fn robust_batch(
         (0..n)
             .into_par_iter()
             .with_min_len(GRAIN)
-            .map(one)
+            .map_init(|| None, one)
             .collect()
     })?;
     let mut out = RobustColumns::default();
