@@ -54,6 +54,7 @@ impl Observer<evade_sim::Method> for Trace {
             evade_core::Covariance {
                 position: u.position,
                 velocity: u.velocity,
+                process_noise: u.process_noise,
             }
         });
         let engaged = match e.controller(0) {
@@ -65,8 +66,9 @@ impl Observer<evade_sim::Method> for Trace {
         let protected = a.radius + seen.radius + law.options().law.clearance;
         let horizon = law.correction_horizon(a.velocity, &cap, protected);
         println!(
-            "        law: margin {:5.2} aim {:6.2} t_cpa {:6.2} t_c {:6.2} needed {:6.2} horizon {:5.2} plane {} status {:?} engaged {}",
-            c.margin, c.aim_radius, c.time_to_cpa, c.time_to_collide, c.time_needed, horizon, c.plane, c.command.status, engaged
+            "        law: margin {:5.2} aim {:6.2} t_cpa {:6.2} t_c {:6.2} needed {:6.2} horizon {:5.2} plane {} status {:?} engaged {} | track: vB ({:6.2} {:6.2} {:6.2})",
+            c.margin, c.aim_radius, c.time_to_cpa, c.time_to_collide, c.time_needed, horizon, c.plane, c.command.status, engaged,
+            seen.velocity.x, seen.velocity.y, seen.velocity.z,
         );
     }
 }

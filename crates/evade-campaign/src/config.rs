@@ -460,6 +460,10 @@ pub struct CtsSettings {
     /// horizon (the time the vehicle needs to open the largest margin, times
     /// the activation factor) rather than to closest approach. Default true.
     pub margin_horizon: bool,
+    /// Add the growth of the track's position error its model predicts from
+    /// its process noise (q·t³/3, over the same time as the velocity
+    /// uncertainty) to the uncertainty of the miss. Default true.
+    pub margin_process_noise: bool,
     /// Fixed part of the margin, m. Default 0.
     pub margin_floor: f64,
     /// Largest margin as a multiple of R (> 0). Default 0.5.
@@ -486,6 +490,7 @@ impl Default for CtsSettings {
             margin_sigmas: r.margin.sigmas,
             delay_margin: r.margin.delay,
             margin_horizon: r.margin.horizon,
+            margin_process_noise: r.margin.process_noise,
             margin_floor: r.margin.floor,
             margin_max_fraction: r.margin.max_fraction,
             limit_aware_plane: true,
@@ -507,6 +512,7 @@ impl CtsSettings {
                 sigmas: self.margin_sigmas,
                 delay: self.delay_margin,
                 horizon: self.margin_horizon,
+                process_noise: self.margin_process_noise,
                 floor: self.margin_floor,
                 max_fraction: self.margin_max_fraction,
             },

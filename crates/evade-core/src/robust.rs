@@ -20,7 +20,12 @@
 //!   line of sight turns during the delay τ between a measurement and the
 //!   command acting on it, v_t·τ (v_t the tangential speed \[19\]); (c) a
 //!   fixed floor. It is capped at a multiple of R, so that a track that has
-//!   not settled cannot make the law act on everything.
+//!   not settled cannot make the law act on everything. The velocity term
+//!   counts over the correction horizon t_h rather than to closest
+//!   approach ([`RobustLaw::correction_horizon`]), and once engaged σ_y²
+//!   also holds the growth q·t³/3 the track's model predicts from its
+//!   process noise q, the intruder's own unpredicted motion (the exit of
+//!   the hysteresis; [`RobustLaw::margin`]).
 //! - **Time-based activation** ([`Activation::Time`]): with the own
 //!   acceleration a applied across v for the time t_go left to closest
 //!   approach, the closest-approach point moves by D = ½·a·t_go² (less once
@@ -182,6 +187,13 @@ pub struct Covariance {
     pub position: [[Real; 3]; 3],
     /// Relative velocity covariance, (m/s)².
     pub velocity: [[Real; 3]; 3],
+    /// Spectral density q of the white acceleration noise in the track's
+    /// constant-velocity model, m²/s³ (≥ 0; 0 when the model has none or it
+    /// is not known): over a further time t the model expects the position
+    /// error to grow by q·t³/3 per axis, the intruder's own unpredicted
+    /// acceleration (see [`RobustLaw::margin`]).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub process_noise: Real,
 }
 
 /// Where the margin m comes from (each term can be turned off).
@@ -199,6 +211,14 @@ pub struct MarginOptions {
     /// t_h rather than to closest approach (see [`RobustLaw::margin`]):
     /// σ_y² = λ_max(P_r⊥ + min(t_cpa, t_h)²·P_v⊥). Default on.
     pub horizon: bool,
+    /// While engaged, count the growth of the position error the track's
+    /// model predicts from its process noise, q·t³/3
+    /// ([`Covariance::process_noise`]), in σ_y: the law lets an intruder go
+    /// only once the miss clears what its unpredicted acceleration can take
+    /// back before the vehicle could act again (see [`RobustLaw::margin`]).
+    /// Default on.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub process_noise: bool,
     /// Fixed part of the margin, m (≥ 0). Default 0.
     pub floor: Real,
     /// Largest margin as a multiple of R (> 0). Default ½: a track whose
@@ -214,6 +234,7 @@ impl Default for MarginOptions {
             sigmas: 2.0,
             delay: true,
             horizon: true,
+            process_noise: true,
             floor: 0.0,
             max_fraction: 0.5,
         }
@@ -226,6 +247,7 @@ impl MarginOptions {
         sigmas: 0.0,
         delay: false,
         horizon: false,
+        process_noise: false,
         floor: 0.0,
         max_fraction: 1.0,
     };
@@ -620,8 +642,24 @@ impl RobustLaw {
     /// tracker's uncertainty of the miss across v, t = min(t_cpa,
     /// `horizon`) (the [`RobustLaw::correction_horizon`] with
     /// [`MarginOptions::horizon`], +∞ to propagate to closest approach),
-    /// plus v_t·τ.
-    pub fn margin(&self, rel: &Relative, uncertainty: Option<&Covariance>, horizon: Real) -> Real {
+    /// plus v_t·τ. While `engaged` (the law was acting on this intruder),
+    /// with [`MarginOptions::process_noise`], σ_y² also holds q·t³/3, the
+    /// growth of the position error the track's own model predicts over t
+    /// from the intruder's unpredicted acceleration
+    /// ([`Covariance::process_noise`]; MODEL §9.1): the covariance says how
+    /// well the intruder's present state is known, the process noise how
+    /// far from the straight line it may move before the vehicle can no
+    /// longer correct. It sizes the exit of the hysteresis, not the entry:
+    /// before acting, a manoeuvre the tracker sees is met by a later
+    /// evaluation, with the time the activation keeps in hand; a release
+    /// near closest approach is not revisited in time.
+    pub fn margin(
+        &self,
+        rel: &Relative,
+        uncertainty: Option<&Covariance>,
+        horizon: Real,
+        engaged: bool,
+    ) -> Real {
         let m = &self.options.margin;
         let mut margin = m.floor;
         let v = rel.own_velocity_in_intruder;
@@ -637,7 +675,11 @@ impl RobustLaw {
                 let t2 = t * t;
                 let p =
                     |e: DVec3, f: DVec3| quad(&cov.position, e, f) + t2 * quad(&cov.velocity, e, f);
-                let var = max_eigen2(p(e1, e1), p(e1, e2), p(e2, e2));
+                let mut var = max_eigen2(p(e1, e1), p(e1, e2), p(e2, e2));
+                // Isotropic, so it adds to the largest eigenvalue as it is.
+                if engaged && m.process_noise && cov.process_noise > 0.0 {
+                    var += cov.process_noise * t2 * t / 3.0;
+                }
                 if var > 0.0 && var.is_finite() {
                     margin += m.sigmas * sqrt(var);
                 }
@@ -740,7 +782,7 @@ impl RobustLaw {
             } else {
                 Real::INFINITY
             };
-            let m = self.margin(&rel, uncertainty, horizon);
+            let m = self.margin(&rel, uncertainty, horizon, memory.engaged);
             if m.is_finite() && r_p.is_finite() {
                 m.min(cap).max(0.0)
             } else {
@@ -1025,6 +1067,7 @@ mod tests {
         let cov = Covariance {
             position: i,
             velocity: [[0.0; 3]; 3],
+            process_noise: 0.0,
         };
         let c = law(o).command(
             &a,
@@ -1178,6 +1221,7 @@ mod tests {
         let cov = Covariance {
             position: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
             velocity: [[0.25, 0.0, 0.0], [0.0, 0.25, 0.0], [0.0, 0.0, 0.25]],
+            process_noise: 0.0,
         };
         let cap = Capability {
             max_acceleration: 5.0,
@@ -1197,6 +1241,52 @@ mod tests {
         o.margin.horizon = false;
         let c = law(o).command(&own, &intruder, Some(&cov), &cap, Memory::default());
         assert_eq!(c.margin, 12.5);
+    }
+
+    /// Engaged, the track's process noise q adds the position error its
+    /// model grows over the correction horizon, q·t_h³/3, to σ_y² (the
+    /// intruder's own unpredicted acceleration; isotropic, so the largest
+    /// eigenvalue grows by it): the head-on pair above with q = 1 m²/s³,
+    /// t_h = 3.504 s: σ_y² = 1 + 0.25·t_h² + t_h³/3 = 18.412, m = 2·σ_y =
+    /// 8.582 m. Not engaged, off, or q = 0, the margin is the one without.
+    #[test]
+    fn the_process_noise_widens_the_exit_over_the_correction_horizon() {
+        let own = Body::new(
+            DVec3::new(0.0, -400.0, 0.0),
+            DVec3::new(0.0, 10.0, 0.0),
+            0.5,
+        );
+        let intruder = Body::new(DVec3::ZERO, DVec3::new(0.0, -10.0, 0.0), 0.5);
+        let mut cov = Covariance {
+            position: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            velocity: [[0.25, 0.0, 0.0], [0.0, 0.25, 0.0], [0.0, 0.0, 0.25]],
+            process_noise: 1.0,
+        };
+        let cap = Capability {
+            max_acceleration: 5.0,
+            max_turn_rate: 1.0,
+            ..Capability::UNLIMITED
+        };
+        let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 24.0));
+        o.law.zone = crate::law::EvasionZone::Radius(1000.0);
+        o.delay_s = 0.1;
+        let t_h = 1.5 * (sqrt(2.0 * 12.5 / 5.0) + 0.1);
+        let engaged = Memory { engaged: true };
+        let c = law(o).command(&own, &intruder, Some(&cov), &cap, engaged);
+        let want = 2.0 * sqrt(1.0 + 0.25 * t_h * t_h + t_h * t_h * t_h / 3.0);
+        assert!((c.margin - want).abs() < 1e-12, "{} {want}", c.margin);
+        assert!((want - 8.582).abs() < 1e-3, "{want}");
+        assert!((c.aim_radius - (25.0 + want) * 1.1).abs() < 1e-12);
+        let without = 2.0 * sqrt(1.0 + t_h * t_h * 0.25);
+        let c = law(o).command(&own, &intruder, Some(&cov), &cap, Memory::default());
+        assert!((c.margin - without).abs() < 1e-12, "entry: {}", c.margin);
+        o.margin.process_noise = false;
+        let c = law(o).command(&own, &intruder, Some(&cov), &cap, engaged);
+        assert!((c.margin - without).abs() < 1e-12);
+        o.margin.process_noise = true;
+        cov.process_noise = 0.0;
+        let c = law(o).command(&own, &intruder, Some(&cov), &cap, engaged);
+        assert!((c.margin - without).abs() < 1e-12);
     }
 
     /// The time needed is that of the fastest plane: with the climb removed

@@ -242,6 +242,7 @@ mod robust_profile {
             let cov = evade_core::Covariance {
                 position: [[4.0, 0.5, 0.0], [0.5, 3.0, 0.0], [0.0, 0.0, 1.0]],
                 velocity: [[0.2, 0.0, 0.0], [0.0, 0.3, 0.1], [0.0, 0.1, 0.1]],
+                process_noise: 0.5,
             };
             let memory = Memory { engaged };
             let bodies = law.command(&a, &b, Some(&cov), &cap, memory);

@@ -649,6 +649,9 @@ pub struct RobustInputs<'a> {
     pub velocity_covariance: Option<&'a [f64]>,
     /// Engaged at the last accepted instant, one per pair.
     pub engaged: Option<&'a [bool]>,
+    /// The tracker's process noise q, m²/s³, for every pair
+    /// ([`Covariance::process_noise`]; 0 for none).
+    pub process_noise: f64,
 }
 
 fn matrix_at(x: &[f64], i: usize) -> [[f64; 3]; 3] {
@@ -790,10 +793,11 @@ pub fn robust_batch(
     let zero = [[0.0; 3]; 3];
     let one = |cache: &mut Option<(f64, Option<RobustLaw>)>, i: usize| {
         let uncertainty = match (inputs.position_covariance, inputs.velocity_covariance) {
-            (None, None) => None,
+            (None, None) if inputs.process_noise == 0.0 => None,
             (p, q) => Some(Covariance {
                 position: p.map_or(zero, |p| matrix_at(p, i)),
                 velocity: q.map_or(zero, |q| matrix_at(q, i)),
+                process_noise: inputs.process_noise,
             }),
         };
         let memory = Memory {
@@ -1194,13 +1198,14 @@ mod tests {
                 position_covariance: Some(&pc),
                 velocity_covariance: Some(&vc),
                 engaged: Some(&engaged),
+                process_noise: 0.0,
             };
             let got = robust_batch(&options, &cap, &r, &v, None, Radii::One(25.0), Some(Radii::One(20.0)), inputs, Some(2)).unwrap();
             let core = RobustLaw::new(RobustOptions { law: LawOptions { clearance: 5.0, ..options.law }, ..options }).unwrap();
             for (i, p) in pairs.iter().enumerate() {
                 let own = Body::new(vec_at(&r, i), vec_at(&v, i), 10.0);
                 let intruder = Body::new(DVec3::ZERO, DVec3::ZERO, 10.0);
-                let cov = Covariance { position: matrix_at(&pc, i), velocity: matrix_at(&vc, i) };
+                let cov = Covariance { position: matrix_at(&pc, i), velocity: matrix_at(&vc, i), process_noise: 0.0 };
                 let want = core.command(&own, &intruder, Some(&cov), &cap, Memory { engaged: p.7 });
                 let mut one = RobustColumns::default();
                 one.push(&want);

@@ -255,7 +255,7 @@ fn command_robust<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let paper = law_of(&law)?;
     let mut settings = evade_campaign::config::CtsSettings::default();
-    let mut delay = 0.0;
+    let (mut delay, mut process_noise) = (0.0, 0.0);
     for (key, value) in robust.iter() {
         let key: String = key.extract()?;
         let number = |v: &Bound<'py, PyAny>| -> PyResult<f64> {
@@ -270,6 +270,7 @@ fn command_robust<'py>(
             "margin_sigmas" => settings.margin_sigmas = number(&value)?,
             "delay_margin" => settings.delay_margin = flag(&value)?,
             "margin_horizon" => settings.margin_horizon = flag(&value)?,
+            "margin_process_noise" => settings.margin_process_noise = flag(&value)?,
             "margin_floor" => settings.margin_floor = number(&value)?,
             "margin_max_fraction" => settings.margin_max_fraction = number(&value)?,
             "limit_aware_plane" => settings.limit_aware_plane = flag(&value)?,
@@ -277,8 +278,14 @@ fn command_robust<'py>(
             "activation_factor" => settings.activation_factor = number(&value)?,
             "hysteresis" => settings.hysteresis = number(&value)?,
             "delay" => delay = number(&value)?,
+            "process_noise" => process_noise = number(&value)?,
             _ => return Err(err(format!("unknown robust option {key:?}"))),
         }
+    }
+    if !(process_noise.is_finite() && process_noise >= 0.0) {
+        return Err(err(format!(
+            "process_noise: must be a finite number >= 0 (m^2/s^3), found {process_noise}"
+        )));
     }
     let options = batch::robust_options(paper.options(), &settings, delay).map_err(err)?;
     let capability = match limits {
@@ -299,6 +306,7 @@ fn command_robust<'py>(
         position_covariance: matrices("position_covariance", &position_covariance)?,
         velocity_covariance: matrices("velocity_covariance", &velocity_covariance)?,
         engaged,
+        process_noise,
     };
     let c = py
         .detach(|| batch::robust_batch(&options, &capability, rs, vs, own, pr, hr, inputs, threads))

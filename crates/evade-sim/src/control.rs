@@ -38,6 +38,9 @@ pub struct Uncertainty {
     pub position: [[f64; 3]; 3],
     /// Covariance of the relative velocity, (m/s)², row-major 3×3.
     pub velocity: [[f64; 3]; 3],
+    /// Spectral density q of the white acceleration noise of the track's
+    /// model, m²/s³ ([`crate::tracker::Estimate::process_noise`]).
+    pub process_noise: f64,
 }
 
 /// Everything a controller sees at one evaluation.

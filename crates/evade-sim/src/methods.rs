@@ -340,6 +340,7 @@ impl Controller for RobustController {
                 let cov = p.uncertainty.map(|u| Covariance {
                     position: u.position,
                     velocity: u.velocity,
+                    process_noise: u.process_noise,
                 });
                 (p.id, body(p), cov, self.memory_of(p.id))
             });

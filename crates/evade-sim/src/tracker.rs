@@ -250,6 +250,11 @@ pub struct Estimate {
     pub covariance: Mat<6, 6>,
     /// Time since the last accepted measurement, s.
     pub age: f64,
+    /// The spectral density q of the white acceleration noise it was
+    /// predicted with ([`TrackerConfig::process_noise`]), m²/s³: over a
+    /// further time t the model expects the position error to grow by
+    /// q·t³/3 per axis.
+    pub process_noise: f64,
 }
 
 impl Estimate {
@@ -296,6 +301,7 @@ impl Estimate {
         crate::control::Uncertainty {
             position: block(0),
             velocity: block(3),
+            process_noise: self.process_noise,
         }
     }
 }
@@ -428,6 +434,7 @@ impl Tracker {
             intruder_velocity_in_own_mps: DVec3::new(x[3], x[4], x[5]),
             covariance: p,
             age: t - st.last_update,
+            process_noise: self.config.process_noise,
         })
     }
 

@@ -207,11 +207,15 @@ def command(
       ``max_descent_rate`` (missing: no limit); default none; with limits
       ``own_velocity`` is required (the limits bound it);
     - ``position_covariance``, ``velocity_covariance`` (N, 3, 3): the
-      tracker's covariance of r and v (the margin's uncertainty term);
+      tracker's covariance of r and v (the margin's uncertainty term), and
+      ``process_noise`` q (m²/s³, default 0): the spectral density of the
+      white acceleration in the tracker's model, whose growth of the
+      position error, q·t³/3, the margin counts (MODEL §9.1);
     - ``engaged`` (N,) bool: the law was acting on the pair at the last
       accepted instant (the hysteresis); default all False;
     - the pieces, named as in campaign files' ``[cts]`` table:
-      ``margin_sigmas`` (2), ``delay_margin`` (True), ``margin_floor`` (0),
+      ``margin_sigmas`` (2), ``delay_margin`` (True), ``margin_horizon``
+      (True), ``margin_process_noise`` (True), ``margin_floor`` (0),
       ``margin_max_fraction`` (0.5), ``limit_aware_plane`` (True),
       ``time_activation`` (True), ``activation_factor`` (1.5),
       ``hysteresis`` (0.1), and ``delay`` τ in s (0).
