@@ -211,12 +211,12 @@ pub struct MarginOptions {
     /// t_h rather than to closest approach (see [`RobustLaw::margin`]):
     /// σ_y² = λ_max(P_r⊥ + min(t_cpa, t_h)²·P_v⊥). Default on.
     pub horizon: bool,
-    /// While engaged, count the growth of the position error the track's
-    /// model predicts from its process noise, q·t³/3
-    /// ([`Covariance::process_noise`]), in σ_y: the law lets an intruder go
-    /// only once the miss clears what its unpredicted acceleration can take
-    /// back before the vehicle could act again (see [`RobustLaw::margin`]).
-    /// Default on.
+    /// While engaged, count in σ_y the growth of the position error the
+    /// track's model predicts from its process noise, q·t³/3
+    /// ([`Covariance::process_noise`]): the engaged law aims to clear, and
+    /// lets the intruder go only once the miss clears, what the intruder's
+    /// unpredicted acceleration can take back before the vehicle could act
+    /// again (see [`RobustLaw::margin`]). Default on.
     #[cfg_attr(feature = "serde", serde(default))]
     pub process_noise: bool,
     /// Fixed part of the margin, m (≥ 0). Default 0.
@@ -649,10 +649,11 @@ impl RobustLaw {
     /// ([`Covariance::process_noise`]; MODEL §9.1): the covariance says how
     /// well the intruder's present state is known, the process noise how
     /// far from the straight line it may move before the vehicle can no
-    /// longer correct. It sizes the exit of the hysteresis, not the entry:
-    /// before acting, a manoeuvre the tracker sees is met by a later
-    /// evaluation, with the time the activation keeps in hand; a release
-    /// near closest approach is not revisited in time.
+    /// longer correct. It sizes the engaged law's sphere (the exit of the
+    /// hysteresis), not the entry: before acting, a manoeuvre the tracker
+    /// sees is met by a later evaluation, with the time the activation
+    /// keeps in hand; a release near closest approach is not revisited in
+    /// time.
     pub fn margin(
         &self,
         rel: &Relative,
@@ -1243,12 +1244,16 @@ mod tests {
         assert_eq!(c.margin, 12.5);
     }
 
-    /// Engaged, the track's process noise q adds the position error its
-    /// model grows over the correction horizon, q·t_h³/3, to σ_y² (the
-    /// intruder's own unpredicted acceleration; isotropic, so the largest
-    /// eigenvalue grows by it): the head-on pair above with q = 1 m²/s³,
-    /// t_h = 3.504 s: σ_y² = 1 + 0.25·t_h² + t_h³/3 = 18.412, m = 2·σ_y =
-    /// 8.582 m. Not engaged, off, or q = 0, the margin is the one without.
+    /// Engaged, the law's margin also counts the growth q·t_h³/3 of the
+    /// track's model over the correction horizon (the intruder's
+    /// unpredicted acceleration; isotropic, so the largest eigenvalue grows
+    /// by it), and it lets the intruder go only once that sphere is clear. A head-on pass
+    /// missing by 32 m, R = 25 m, σ_r² = 1 m², σ_v² = 0.25 (m/s)², q = 1
+    /// m²/s³, zone activation (factor 1), t_h = √(2·12.5/5) + 0.1 = 2.336 s:
+    /// entry margin 2·√(1 + 0.25·t_h²) = 3.075 m, aim engaged (25 +
+    /// 3.075)·1.1 = 30.88 m < 32 m, so the entry margin would let it go;
+    /// the engaged margin 2·√(1 + 0.25·t_h² + t_h³/3) = 5.143 m, aim 33.16
+    /// m > 32 m, holds it. Not engaged, off, or q = 0: idle.
     #[test]
     fn the_process_noise_widens_the_exit_over_the_correction_horizon() {
         let own = Body::new(
@@ -1256,7 +1261,7 @@ mod tests {
             DVec3::new(0.0, 10.0, 0.0),
             0.5,
         );
-        let intruder = Body::new(DVec3::ZERO, DVec3::new(0.0, -10.0, 0.0), 0.5);
+        let intruder = Body::new(DVec3::new(32.0, 0.0, 0.0), DVec3::new(0.0, -10.0, 0.0), 0.5);
         let mut cov = Covariance {
             position: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
             velocity: [[0.25, 0.0, 0.0], [0.0, 0.25, 0.0], [0.0, 0.0, 0.25]],
@@ -1269,30 +1274,33 @@ mod tests {
         };
         let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 24.0));
         o.law.zone = crate::law::EvasionZone::Radius(1000.0);
+        o.activation = Activation::Zone;
+        o.margin.delay = false;
         o.delay_s = 0.1;
-        let t_h = 1.5 * (sqrt(2.0 * 12.5 / 5.0) + 0.1);
+        let t_h = sqrt(2.0 * 12.5 / 5.0) + 0.1;
+        let entry = 2.0 * sqrt(1.0 + 0.25 * t_h * t_h);
+        let exit = 2.0 * sqrt(1.0 + 0.25 * t_h * t_h + t_h * t_h * t_h / 3.0);
+        assert!((entry - 3.0753).abs() < 1e-4 && (exit - 5.1435).abs() < 1e-4);
+        assert!((25.0 + entry) * 1.1 < 32.0 && (25.0 + exit) * 1.1 > 32.0);
         let engaged = Memory { engaged: true };
         let c = law(o).command(&own, &intruder, Some(&cov), &cap, engaged);
-        let want = 2.0 * sqrt(1.0 + 0.25 * t_h * t_h + t_h * t_h * t_h / 3.0);
-        assert!((c.margin - want).abs() < 1e-12, "{} {want}", c.margin);
-        assert!((want - 8.582).abs() < 1e-3, "{want}");
-        assert!((c.aim_radius - (25.0 + want) * 1.1).abs() < 1e-12);
-        let without = 2.0 * sqrt(1.0 + t_h * t_h * 0.25);
+        assert!(c.command.is_active(), "{:?}", c.command.status);
+        assert!((c.margin - exit).abs() < 1e-12, "{} {exit}", c.margin);
+        assert!((c.aim_radius - (25.0 + exit) * 1.1).abs() < 1e-12);
         let c = law(o).command(&own, &intruder, Some(&cov), &cap, Memory::default());
-        assert!((c.margin - without).abs() < 1e-12, "entry: {}", c.margin);
+        assert!(!c.command.is_active());
+        assert!((c.margin - entry).abs() < 1e-12, "entry: {}", c.margin);
         o.margin.process_noise = false;
         let c = law(o).command(&own, &intruder, Some(&cov), &cap, engaged);
-        assert!((c.margin - without).abs() < 1e-12);
+        assert!(!c.command.is_active());
+        assert!((c.margin - entry).abs() < 1e-12);
         o.margin.process_noise = true;
         cov.process_noise = 0.0;
         let c = law(o).command(&own, &intruder, Some(&cov), &cap, engaged);
-        assert!((c.margin - without).abs() < 1e-12);
+        assert!(!c.command.is_active());
+        assert!((c.margin - entry).abs() < 1e-12);
     }
 
-    /// The time needed is that of the fastest plane: with the climb removed
-    /// the paper's plane (a climb) can never open a vertical miss, and a
-    /// level turn can, in √(2·D/a) with D = √((R)² − y²) (R = 25 m, y = 3 m,
-    /// a = 5 m/s²: 3.151 s); the law waits until 1.5 × that reaches t_c.
     #[test]
     fn time_needed_is_that_of_the_fastest_plane() {
         let own = Body::new(

@@ -202,6 +202,42 @@ def test_robust_margin_and_aim_of_case7_by_hand():
     assert h["margin"][0] == c["margin"][0]
 
 
+def test_robust_process_noise_widens_only_the_exit_by_hand():
+    # A head-on pass missing by 32 m (R = 25 m, r_A + r_B = 1 m), σ_r² = 1 m²,
+    # σ_v² = 0.25 (m/s)², the tracker's process noise q = 1 m²/s³, zone
+    # activation, 5 m/s² and 1 rad/s at 10 m/s: the correction horizon is
+    # t_h = √(2·12.5/5) + 0.1 s, the entry margin 2·√(1 + 0.25·t_h²). Engaged,
+    # the entry's aim (R + m)·1.1 would let the intruder go; the exit of the
+    # hysteresis (MODEL §9.1) holds it while the miss is inside the sphere
+    # whose σ_y² also holds q·t_h³/3. Not engaged, or the piece off: idle.
+    r = [[-32.0, -400.0, 0.0]] * 2
+    v = [[0.0, 20.0, 0.0]] * 2
+    own = [[0.0, 10.0, 0.0]] * 2
+    pc = np.stack([np.eye(3)] * 2)
+    vc = np.stack([0.25 * np.eye(3)] * 2)
+    args = dict(zone_radius=1000.0, profile="robust", delay=0.1, delay_margin=False,
+                time_activation=False, own_velocity=own,
+                limits={"max_acceleration": 5.0, "max_turn_rate": 1.0},
+                engaged=[False, True], position_covariance=pc, velocity_covariance=vc)
+    c = evade.command(r, v, 25.0, 1.0, process_noise=1.0, **args)
+    t_h = np.sqrt(2.0 * 12.5 / 5.0) + 0.1
+    entry = 2.0 * np.sqrt(1.0 + 0.25 * t_h**2)
+    exit_ = 2.0 * np.sqrt(1.0 + 0.25 * t_h**2 + t_h**3 / 3.0)
+    assert (25.0 + entry) * 1.1 < 32.0 < (25.0 + exit_) * 1.1
+    names = evade.COMMAND_STATUS_NAMES
+    assert names[c["status"][0]] != "evading"
+    assert c["margin"][0] == pytest.approx(entry, rel=1e-14)
+    assert names[c["status"][1]] == "evading"
+    assert c["margin"][1] == pytest.approx(exit_, rel=1e-14)
+    assert c["aim_radius"][1] == pytest.approx((25.0 + exit_) * 1.1, rel=1e-14)
+    off = evade.command(r, v, 25.0, 1.0, process_noise=1.0, margin_process_noise=False, **args)
+    assert names[off["status"][1]] != "evading"
+    assert off["margin"][1] == pytest.approx(entry, rel=1e-14)
+    for bad in (-1.0, float("nan"), float("inf")):
+        with pytest.raises(evade.EvadeError, match="process_noise"):
+            evade.command(r, v, 25.0, 1.0, process_noise=bad, **args)
+
+
 def test_robust_limits_change_the_plane_and_are_never_exceeded():
     # A vertical miss (the intruder passes above): the paper's plane asks
     # for a descent. At the multirotor's descent limit (3 m/s down already)
