@@ -2,9 +2,8 @@
 //! geometry, grouped bars, and the text panel.
 
 use crate::draw::{
-    dash_pattern, draw_legend, fit_font, format_sig, legend_corner, legend_size, line_sample,
-    log_tick, patch_sample, range, runs, text_size, tick_format, Ctx, Extent, Metrics, Res, AXIS,
-    GRID, TEXT,
+    draw_legend, fit_font, format_sig, legend_corner, legend_size, log_tick, patch_sample, range,
+    runs, stroke, text_size, tick_format, Ctx, Extent, Metrics, Res, AXIS, GRID, TEXT,
 };
 use crate::error::draw_err;
 use crate::panel::{
@@ -14,7 +13,6 @@ use crate::style::{palette, MarkerShape, Rgb, Style};
 use plotters::coord::ranged1d::{AsRangedCoord, KeyPointHint, Ranged, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
-use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -357,8 +355,8 @@ impl Ink {
         }
     }
 
-    /// Draws one polyline (dashed or not, markers if its style has them)
-    /// and, when labelled, its legend entry.
+    /// Draws one polyline (clipped to the plot, dashed or not, markers if
+    /// its style has them) and, when labelled, its legend entry.
     pub fn line<'a, DB: DrawingBackend + 'a, X, Y>(
         &mut self,
         chart: &mut Chart<'a, DB, X, Y>,
@@ -371,52 +369,19 @@ impl Ink {
         X: Ranged<ValueType = f64>,
         Y: Ranged<ValueType = f64>,
     {
-        if style.width.is_nan() || style.width <= 0.0 || style.resolved_alpha() <= 0.0 {
+        if !style.visible() {
             return Ok(());
         }
-        let ctx = self.ctx;
-        let (xr, yr) = ranges(chart);
-        let shape = ctx.stroke(style, color);
-        let mut pieces = runs(points, xr, yr);
-        // Thin to about a canvas pixel: plotters draws every point given.
-        for p in &mut pieces {
-            let (n, mut k, mut last) = (p.len(), 0, None::<(i32, i32)>);
-            p.retain(|q| {
-                k += 1;
-                let b = chart.backend_coord(q);
-                let keep =
-                    k == n || last.is_none_or(|l| (l.0 - b.0).abs() + (l.1 - b.1).abs() >= 2);
-                if keep {
-                    last = Some(b);
-                    self.occupied.push(b);
-                }
-                keep
-            });
-        }
-        if !label.is_empty() && pieces.is_empty() {
-            pieces.push(Vec::new());
-        }
-        for (i, p) in pieces.into_iter().enumerate() {
-            let anno = match (p.len(), dash_pattern(&ctx, style.dash, shape.stroke_width)) {
-                (1, _) => {
-                    let dot =
-                        Circle::new((0, 0), (shape.stroke_width as i32).max(2), shape.filled());
-                    chart.draw_series(std::iter::once(EmptyElement::at(p[0]) + dot))
-                }
-                (_, None) => chart.draw_series(LineSeries::new(p, shape)),
-                (_, Some((on, off))) => {
-                    chart.draw_series(std::iter::once(DashedPathElement::new(p, on, off, shape)))
-                }
-            }
-            .map_err(draw_err)?;
-            if i == 0 && !label.is_empty() {
-                anno.label(label)
-                    .legend(line_sample(&ctx, shape, style.dash));
-                self.labels.push(label.to_string());
-            }
+        let (ctx, (xr, yr)) = (self.ctx, ranges(chart));
+        let kept = stroke(&ctx, chart, runs(points, xr, yr), style, color, label)?;
+        self.occupied.extend(kept);
+        if !label.is_empty() {
+            self.labels.push(label.to_string());
         }
         if let Some(m) = style.marker {
-            let size = ctx.px(3.0).max(1.2 * shape.stroke_width as f64);
+            let size = ctx
+                .px(3.0)
+                .max(1.2 * ctx.stroke(style, color).stroke_width as f64);
             for p in points.iter().filter(|p| inside((xr, yr), p)) {
                 marker(chart, m, size, color, p)?;
             }

@@ -115,7 +115,7 @@ pub(crate) fn fit_font<DB: DrawingBackend, CT: CoordTranslate>(
 }
 
 /// Writes a real minus sign and never "−0".
-fn minus(s: String) -> String {
+pub(crate) fn minus(s: String) -> String {
     if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
         s[1..].to_string()
     } else {
@@ -325,27 +325,93 @@ pub(crate) fn runs(points: &[(f64, f64)], xr: (f64, f64), yr: (f64, f64)) -> Vec
     out
 }
 
-/// Dash and gap lengths (canvas pixels) of a dash pattern, `None` for solid.
-pub(crate) fn dash_pattern(ctx: &Ctx, dash: Dash, width: u32) -> Option<(u32, u32)> {
+/// Dash and gap lengths (canvas pixels) of a dash pattern; a solid line is
+/// one dash longer than any canvas (so every stroke is one element type).
+pub(crate) fn dash_pattern(ctx: &Ctx, dash: Dash, width: u32) -> (u32, u32) {
     let w = width as f64;
     let (on, off) = match dash {
-        Dash::Solid => return None,
+        Dash::Solid => return (1 << 20, 0),
         Dash::Dashed => ((3.5 * w).max(ctx.px(6.0)), (2.2 * w).max(ctx.px(4.0))),
         Dash::Dotted => (w.max(ctx.px(1.5)), (1.8 * w).max(ctx.px(3.0))),
     };
-    Some((on.round() as u32, off.round() as u32))
+    (on.round() as u32, off.round() as u32)
 }
 
-/// The legend sample of a line: a short stroke in its style (a solid line
-/// is one long dash: plotters' legend closures need one concrete type).
+/// A polyline (in any chart's coordinates, or pixel offsets from an
+/// anchor) stroked with `shape` in the dash pattern `dash`.
+pub(crate) fn dashed<P: Clone>(
+    ctx: &Ctx,
+    points: Vec<P>,
+    shape: ShapeStyle,
+    dash: Dash,
+) -> DashedPathElement<std::vec::IntoIter<P>, u32> {
+    let (on, off) = dash_pattern(ctx, dash, shape.stroke_width);
+    DashedPathElement::new(points, on, off, shape)
+}
+
+/// The legend sample of a line: a short stroke in its style.
 pub(crate) fn line_sample(
     ctx: &Ctx,
     style: ShapeStyle,
     dash: Dash,
 ) -> impl Fn(BackendCoord) -> DashedPathElement<std::vec::IntoIter<BackendCoord>, u32> {
-    let len = ctx.px(24.0) as i32;
-    let (on, off) = dash_pattern(ctx, dash, style.stroke_width).unwrap_or((1 << 20, 0));
-    move |(x, y)| DashedPathElement::new(vec![(x, y), (x + len, y)], on, off, style)
+    let (len, ctx) = (ctx.px(24.0) as i32, *ctx);
+    move |(x, y)| dashed(&ctx, vec![(x, y), (x + len, y)], style, dash)
+}
+
+/// Strokes the polylines `pieces` (in `chart`'s coordinates, 2D or 3D) in
+/// `style` and `color`, thinned to about a canvas pixel (plotters draws
+/// every point given, and thick sub-pixel segments look beaded); a piece of
+/// one point is a dot. The first piece carries the legend entry `label`
+/// (a labelled series without points is an entry only). Returns the canvas
+/// pixels kept, for the legend's corner; nothing for a non-positive width
+/// or a transparent style.
+pub(crate) fn stroke<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    ctx: &Ctx,
+    chart: &mut ChartContext<'a, DB, CT>,
+    mut pieces: Vec<Vec<CT::From>>,
+    style: &Style,
+    color: Rgb,
+    label: &str,
+) -> Result<Vec<(i32, i32)>, PlotError>
+where
+    CT::From: Clone + 'a,
+{
+    let mut kept = Vec::new();
+    if !style.visible() {
+        return Ok(kept);
+    }
+    let shape = ctx.stroke(style, color);
+    for p in &mut pieces {
+        let (n, mut k, mut last) = (p.len(), 0, None::<(i32, i32)>);
+        p.retain(|q| {
+            k += 1;
+            let b = chart.plotting_area().map_coordinate(q);
+            let keep = k == n || last.is_none_or(|l| (l.0 - b.0).abs() + (l.1 - b.1).abs() >= 2);
+            if keep {
+                last = Some(b);
+                kept.push(b);
+            }
+            keep
+        });
+    }
+    if !label.is_empty() && pieces.is_empty() {
+        pieces.push(Vec::new());
+    }
+    for (i, p) in pieces.into_iter().enumerate() {
+        let anno = if let [one] = p.as_slice() {
+            let dot = Circle::new((0, 0), (shape.stroke_width as i32).max(2), shape.filled());
+            chart.draw_series(std::iter::once(EmptyElement::at(one.clone()) + dot))
+        } else {
+            chart.draw_series(std::iter::once(dashed(ctx, p, shape, style.dash)))
+        }
+        .map_err(draw_err)?;
+        if i == 0 && !label.is_empty() {
+            anno.label(label)
+                .legend(line_sample(ctx, shape, style.dash));
+        }
+    }
+    Ok(kept)
 }
 
 /// The legend sample of a filled patch.

@@ -3,7 +3,7 @@
 //! plotters has no pattern fill for.
 
 use crate::chart::{titled, Axes, Linear, PlotArea};
-use crate::draw::{range, text_size, tick_format, Ctx, Extent, Metrics, AXIS, TEXT};
+use crate::draw::{minus, range, text_size, tick_format, Ctx, Extent, Metrics, AXIS, TEXT};
 use crate::error::draw_err;
 use crate::panel::HeatmapChart;
 use crate::style::Rgb;
@@ -89,29 +89,34 @@ fn hatch(origin: (i32, i32), w: i32, h: i32, s: i32) -> Vec<[(i32, i32); 2]> {
         .collect()
 }
 
-/// Draws a "no data" box (light grey, hatched), `w` × `h` pixels from data
-/// corner `at` (whose canvas pixel is `origin`).
-fn no_data<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+/// Draws a "no data" box (light grey, hatched, framed in `frame` if
+/// given), `w` × `h` pixels from pixel `origin` of `area`, the hatching
+/// phase-locked to the canvas.
+fn no_data<DB: DrawingBackend>(
     ctx: &Ctx,
-    chart: &mut ChartContext<'a, DB, CT>,
-    at: CT::From,
+    area: &DrawingArea<DB, Shift>,
     origin: (i32, i32),
     (w, h): (i32, i32),
-) -> crate::draw::Res
-where
-    CT::From: Clone,
-{
-    let fill = Rectangle::new([(0, 0), (w, h)], NO_DATA_FILL.rgba(1.0).filled());
-    chart
-        .draw_series(std::iter::once(EmptyElement::at(at.clone()) + fill))
-        .map_err(draw_err)?;
+    frame: Option<ShapeStyle>,
+) -> crate::draw::Res {
+    let corner = (origin.0 + w, origin.1 + h);
+    let fill = Rectangle::new([origin, corner], NO_DATA_FILL.rgba(1.0).filled());
+    area.draw(&fill).map_err(draw_err)?;
     let style = NO_DATA_HATCH
         .rgba(1.0)
         .stroke_width(ctx.px(1.0).max(1.0) as u32);
-    let lines = hatch(origin, w, h, ctx.px(6.0) as i32)
-        .into_iter()
-        .map(|seg| EmptyElement::at(at.clone()) + PathElement::new(seg.to_vec(), style));
-    chart.draw_series(lines).map(|_| ()).map_err(draw_err)
+    let base = area.get_base_pixel();
+    let canvas = (origin.0 + base.0, origin.1 + base.1);
+    for seg in hatch(canvas, w, h, ctx.px(6.0) as i32) {
+        let seg = seg.map(|p| (p.0 + origin.0, p.1 + origin.1));
+        area.draw(&PathElement::new(seg.to_vec(), style))
+            .map_err(draw_err)?;
+    }
+    if let Some(frame) = frame {
+        area.draw(&Rectangle::new([origin, corner], frame))
+            .map_err(draw_err)?;
+    }
+    Ok(())
 }
 
 /// The text of every drawn cell that has one: `(ix, iy, value, text)`.
@@ -130,16 +135,7 @@ fn cell_texts(c: &HeatmapChart) -> Vec<(usize, usize, f64, String)> {
     };
     cells(c)
         .filter(|(_, _, v)| !v.is_nan())
-        .map(|(ix, iy, v)| {
-            let s = format!("{v:.d$}");
-            let neg_zero = s.starts_with('-') && s[1..].chars().all(|ch| ch == '0' || ch == '.');
-            let s = if neg_zero {
-                s[1..].to_string()
-            } else {
-                s.replace('-', "\u{2212}")
-            };
-            (ix, iy, v, s)
-        })
+        .map(|(ix, iy, v)| (ix, iy, v, minus(format!("{v:.d$}"))))
         .collect()
 }
 
@@ -248,7 +244,10 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
         let (a, b) = px(&chart, ix, iy);
         let top_left = (c.x_edges[ix], c.y_edges[iy + 1]);
         if v.is_nan() {
-            no_data(&ctx, &mut chart, top_left, a, (b.0 - a.0, b.1 - a.1))?;
+            let area = chart.plotting_area().strip_coord_spec();
+            let base = area.get_base_pixel();
+            let origin = (a.0 - base.0, a.1 - base.1);
+            no_data(&ctx, &area, origin, (b.0 - a.0, b.1 - a.1), None)?;
         } else {
             let fill = c.colormap.color(norm(v)).rgba(1.0).filled();
             // Cells reach one pixel into their neighbours, which are drawn
@@ -328,7 +327,7 @@ fn colour_bar<DB: DrawingBackend>(
     has_no_data: bool,
     plot: &PlotArea,
 ) -> crate::draw::Res {
-    let (sx, sy) = side.get_base_pixel();
+    let sy = side.get_base_pixel().1;
     let (sw, sh) = side.dim_in_pixel();
     let top = (plot.y0 as i32 - sy).max(0) as f64;
     let bottom = (sy + sh as i32 - plot.y1 as i32 - 1).max(0) as f64;
@@ -395,27 +394,9 @@ fn colour_bar<DB: DrawingBackend>(
     }
     if has_no_data {
         let s = (1.1 * m.legend) as i32;
-        let (x0, y0) = (sx + lead as i32, plot.y1 as i32 - s);
         let root = side.strip_coord_spec();
-        let origin = (x0 - sx, y0 - sy);
-        let (w, h) = (bar_w as i32, s);
-        root.draw(&Rectangle::new(
-            [origin, (origin.0 + w, origin.1 + h)],
-            NO_DATA_FILL.rgba(1.0).filled(),
-        ))
-        .map_err(draw_err)?;
-        let style = NO_DATA_HATCH
-            .rgba(1.0)
-            .stroke_width(ctx.px(1.0).max(1.0) as u32);
-        for seg in hatch((x0, y0), w, h, ctx.px(6.0) as i32) {
-            let seg: Vec<_> = seg
-                .iter()
-                .map(|p| (p.0 + origin.0, p.1 + origin.1))
-                .collect();
-            root.draw(&PathElement::new(seg, style)).map_err(draw_err)?;
-        }
-        let rect = Rectangle::new([origin, (origin.0 + w, origin.1 + h)], axis);
-        root.draw(&rect).map_err(draw_err)?;
+        let origin = (lead as i32, plot.y1 as i32 - s - sy);
+        no_data(ctx, &root, origin, (bar_w as i32, s), Some(axis))?;
         let f = ctx
             .font(m.legend, false)
             .color(&TEXT.rgba(1.0))

@@ -2,9 +2,11 @@
 #![warn(missing_docs)]
 
 /// Builder setters, each `doc name(field: Type);` (sets the field),
-/// `name(field: Some Type);` (wraps it in `Some`), `name(field: into);`
-/// (any `Into<String>`) or `name() field = value;` (no argument); generic
-/// types as `impl[P] Type<P> { … }`.
+/// `name(field: Some Type);` (wraps it in `Some`), `name(field: push
+/// Type);` (appends to a `Vec`), `name(field: range);` (`Some((lo, hi))`
+/// from two arguments), `name(field: into);` (any `Into<String>`) or
+/// `name() field = value;` (no argument); generic types as `impl[P]
+/// Type<P> { … }`.
 macro_rules! setters {
     (impl[$($g:ident),*] $t:ty { $($body:tt)* }) => { impl<$($g),*> $t { setters!(@ $($body)*); } };
     ($t:ty { $($body:tt)* }) => { impl $t { setters!(@ $($body)*); } };
@@ -15,6 +17,14 @@ macro_rules! setters {
     };
     (@ $(#[$d:meta])* $name:ident($($f:ident).+ : into); $($rest:tt)*) => {
         $(#[$d])* pub fn $name(mut self, v: impl Into<String>) -> Self { self.$($f).+ = v.into(); self }
+        setters!(@ $($rest)*);
+    };
+    (@ $(#[$d:meta])* $name:ident($($f:ident).+ : push $ty:ty); $($rest:tt)*) => {
+        $(#[$d])* pub fn $name(mut self, v: $ty) -> Self { self.$($f).+.push(v); self }
+        setters!(@ $($rest)*);
+    };
+    (@ $(#[$d:meta])* $name:ident($($f:ident).+ : range); $($rest:tt)*) => {
+        $(#[$d])* pub fn $name(mut self, lo: f64, hi: f64) -> Self { self.$($f).+ = Some((lo, hi)); self }
         setters!(@ $($rest)*);
     };
     (@ $(#[$d:meta])* $name:ident($($f:ident).+ : Some $ty:ty); $($rest:tt)*) => {

@@ -258,7 +258,7 @@ impl Labels {
 
 /// A line chart over time (or any monotone x): several series, reference
 /// lines, automatic ranges padded when flat, optionally logarithmic axes.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct TimeSeriesChart {
     /// Title and axis titles.
     pub labels: Labels,
@@ -286,43 +286,20 @@ impl TimeSeriesChart {
     pub fn new(title: impl Into<String>, x: impl Into<String>, y: impl Into<String>) -> Self {
         TimeSeriesChart {
             labels: Labels::new(title, x, y),
-            series: Vec::new(),
-            ref_lines: Vec::new(),
-            x_range: None,
-            y_range: None,
-            include_zero: false,
-            log_y: false,
-            log_x: false,
-            legend: LegendPos::Auto,
+            ..Default::default()
         }
-    }
-
-    /// Adds a series.
-    pub fn series(mut self, series: Series) -> Self {
-        self.series.push(series);
-        self
-    }
-
-    /// Adds a reference line.
-    pub fn ref_line(mut self, line: RefLine) -> Self {
-        self.ref_lines.push(line);
-        self
-    }
-
-    /// Fixes the x range.
-    pub fn x_range(mut self, lo: f64, hi: f64) -> Self {
-        self.x_range = Some((lo, hi));
-        self
-    }
-
-    /// Fixes the y range.
-    pub fn y_range(mut self, lo: f64, hi: f64) -> Self {
-        self.y_range = Some((lo, hi));
-        self
     }
 }
 
 setters!(TimeSeriesChart {
+    /// Adds a series.
+    series(series: push Series);
+    /// Adds a reference line.
+    ref_line(ref_lines: push RefLine);
+    /// Fixes the x range.
+    x_range(x_range: range);
+    /// Fixes the y range.
+    y_range(y_range: range);
     /// Makes the automatic y range contain 0.
     include_zero() include_zero = true;
     /// Makes the y axis logarithmic (for values spanning decades).
@@ -336,7 +313,7 @@ setters!(TimeSeriesChart {
 /// An x–y chart with equal axis scales: one data unit is the same number of
 /// pixels horizontally and vertically, so circles are round. The ranges
 /// given (or fitted) are widened along one axis to fill the plot area.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct GeometryChart {
     /// Title and axis titles.
     pub labels: Labels,
@@ -361,54 +338,24 @@ impl GeometryChart {
     pub fn new(title: impl Into<String>, x: impl Into<String>, y: impl Into<String>) -> Self {
         GeometryChart {
             labels: Labels::new(title, x, y),
-            series: Vec::new(),
-            circles: Vec::new(),
-            arrows: Vec::new(),
-            markers: Vec::new(),
-            x_range: None,
-            y_range: None,
-            legend: LegendPos::Auto,
+            ..Default::default()
         }
-    }
-
-    /// Adds a polyline.
-    pub fn series(mut self, series: Series) -> Self {
-        self.series.push(series);
-        self
-    }
-
-    /// Adds a circle.
-    pub fn circle(mut self, circle: Circle) -> Self {
-        self.circles.push(circle);
-        self
-    }
-
-    /// Adds an arrow.
-    pub fn arrow(mut self, arrow: Arrow) -> Self {
-        self.arrows.push(arrow);
-        self
-    }
-
-    /// Adds a marker.
-    pub fn marker(mut self, marker: Marker) -> Self {
-        self.markers.push(marker);
-        self
-    }
-
-    /// Requires the view to contain `[lo, hi]` in x.
-    pub fn x_range(mut self, lo: f64, hi: f64) -> Self {
-        self.x_range = Some((lo, hi));
-        self
-    }
-
-    /// Requires the view to contain `[lo, hi]` in y.
-    pub fn y_range(mut self, lo: f64, hi: f64) -> Self {
-        self.y_range = Some((lo, hi));
-        self
     }
 }
 
 setters!(GeometryChart {
+    /// Adds a polyline.
+    series(series: push Series);
+    /// Adds a circle.
+    circle(circles: push Circle);
+    /// Adds an arrow.
+    arrow(arrows: push Arrow);
+    /// Adds a marker.
+    marker(markers: push Marker);
+    /// Requires the view to contain `[lo, hi]` in x.
+    x_range(x_range: range);
+    /// Requires the view to contain `[lo, hi]` in y.
+    y_range(y_range: range);
     /// Sets the legend placement.
     legend(legend: LegendPos);
 });
@@ -442,7 +389,7 @@ setters!(BarGroup {
 
 /// Grouped bars: for each category, one bar per group, each labelled with
 /// its value. Negative values hang below the zero line.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct BarChart {
     /// Title and axis titles (`labels.x` goes under the category names).
     pub labels: Labels,
@@ -462,10 +409,8 @@ impl BarChart {
     pub fn new(title: impl Into<String>, x: impl Into<String>, y: impl Into<String>) -> Self {
         BarChart {
             labels: Labels::new(title, x, y),
-            categories: Vec::new(),
-            groups: Vec::new(),
             value_digits: 3,
-            legend: LegendPos::Auto,
+            ..Default::default()
         }
     }
 
@@ -474,15 +419,11 @@ impl BarChart {
         self.categories = names.into_iter().map(Into::into).collect();
         self
     }
-
-    /// Adds a group.
-    pub fn group(mut self, group: BarGroup) -> Self {
-        self.groups.push(group);
-        self
-    }
 }
 
 setters!(BarChart {
+    /// Adds a group.
+    group(groups: push BarGroup);
     /// Sets the significant digits of value labels (0 hides them).
     value_digits(value_digits: usize);
     /// Sets the legend placement.
@@ -556,7 +497,7 @@ impl Default for Camera {
 /// panes with grid lines and ticks, paths, spheres and markers, the axis
 /// titles at the ends of the axes and the legend under the view, where it
 /// covers nothing. All three axes share one scale, so spheres stay spherical.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct View3d {
     /// Panel title.
     pub title: String,
@@ -587,35 +528,19 @@ impl View3d {
         View3d {
             title: title.into(),
             axis_labels: [x.into(), y.into(), z.into()],
-            paths: Vec::new(),
-            spheres: Vec::new(),
-            markers: Vec::new(),
-            camera: Camera::default(),
             floor_shadows: true,
-            legend: LegendPos::Auto,
+            ..Default::default()
         }
-    }
-
-    /// Adds a path.
-    pub fn path(mut self, path: Series3) -> View3d {
-        self.paths.push(path);
-        self
-    }
-
-    /// Adds a sphere.
-    pub fn sphere(mut self, sphere: Sphere) -> View3d {
-        self.spheres.push(sphere);
-        self
-    }
-
-    /// Adds a marker.
-    pub fn marker(mut self, marker: Marker3) -> View3d {
-        self.markers.push(marker);
-        self
     }
 }
 
 setters!(View3d {
+    /// Adds a path.
+    path(paths: push Series3);
+    /// Adds a sphere.
+    sphere(spheres: push Sphere);
+    /// Adds a marker.
+    marker(markers: push Marker3);
     /// Sets the camera.
     camera(camera: Camera);
     /// Turns floor shadows on or off.
@@ -636,7 +561,7 @@ setters!(View3d {
 /// or not increasing are not drawn.
 ///
 /// When the bins are few enough, the axis ticks sit on the bin edges.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct HeatmapChart {
     /// Title and axis titles.
     pub labels: Labels,
@@ -668,14 +593,7 @@ impl HeatmapChart {
     pub fn new(title: impl Into<String>, x: impl Into<String>, y: impl Into<String>) -> Self {
         HeatmapChart {
             labels: Labels::new(title, x, y),
-            x_edges: Vec::new(),
-            y_edges: Vec::new(),
-            values: Vec::new(),
-            value_range: None,
-            colormap: Colormap::Viridis,
-            colorbar_label: String::new(),
-            cell_decimals: None,
-            cell_labels: Vec::new(),
+            ..Default::default()
         }
     }
 
@@ -722,12 +640,6 @@ impl HeatmapChart {
         self.values.get(iy * nx + ix).copied().unwrap_or(f64::NAN)
     }
 
-    /// Fixes the colour range.
-    pub fn value_range(mut self, lo: f64, hi: f64) -> Self {
-        self.value_range = Some((lo, hi));
-        self
-    }
-
     /// Writes the given texts in the cells (indexed like `values`), where
     /// they fit, e.g. `"<0.01"` for small probabilities.
     pub fn cell_labels<S: Into<String>>(mut self, labels: impl IntoIterator<Item = S>) -> Self {
@@ -737,6 +649,8 @@ impl HeatmapChart {
 }
 
 setters!(HeatmapChart {
+    /// Fixes the colour range.
+    value_range(value_range: range);
     /// Sets the colour map.
     colormap(colormap: Colormap);
     /// Sets the colour bar title.

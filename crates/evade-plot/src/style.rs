@@ -125,6 +125,11 @@ impl Style {
         self.color.unwrap_or_else(|| palette(index))
     }
 
+    /// Whether it draws anything: a positive width, not transparent.
+    pub(crate) fn visible(&self) -> bool {
+        self.width > 0.0 && self.resolved_alpha() > 0.0
+    }
+
     pub(crate) fn resolved_alpha(&self) -> f64 {
         if self.alpha.is_finite() {
             self.alpha.clamp(0.0, 1.0)

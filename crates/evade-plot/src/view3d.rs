@@ -7,14 +7,13 @@
 
 use crate::chart::{marker, titled, PlotArea};
 use crate::draw::{
-    dash_pattern, draw_legend, legend_size, line_sample, text_size, tick_format, Ctx, Extent,
+    dashed, draw_legend, legend_size, line_sample, stroke, text_size, tick_format, Ctx, Extent,
     Metrics, Res, TEXT,
 };
 use crate::error::draw_err;
 use crate::panel::{LegendPos, View3d};
 use crate::style::{Rgb, Style};
 use plotters::coord::Shift;
-use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -49,24 +48,16 @@ fn cube(v: &View3d) -> ([f64; 3], f64) {
         add(s.center, s.radius);
     }
     v.markers.iter().for_each(|m| add(m.at, 0.0));
-    let r: Vec<(f64, f64)> = e.iter().map(|x| x.padded(0.0)).collect();
+    let r = e.map(|x| x.padded(0.0));
     let half = r.iter().map(|r| 0.5 * (r.1 - r.0)).fold(1e-9, f64::max) * 1.06;
-    (
-        [
-            0.5 * (r[0].0 + r[0].1),
-            0.5 * (r[1].0 + r[1].1),
-            0.5 * (r[2].0 + r[2].1),
-        ],
-        half,
-    )
+    (r.map(|r| 0.5 * (r.0 + r.1)), half)
 }
 
 type F64 = plotters::coord::types::RangedCoordf64;
 type Chart3<'a, DB> = ChartContext<'a, DB, plotters::coord::cartesian::Cartesian3d<F64, F64, F64>>;
 
 /// Draws a 3D polyline (plotters' frame), dashed or not; non-finite points
-/// break it. Returns whether something was drawn, and labels the first piece.
-#[allow(clippy::too_many_arguments)]
+/// break it; labelled, its first piece is a legend entry (kept in `labels`).
 fn path3<'a, DB: DrawingBackend + 'a>(
     ctx: &Ctx,
     chart: &mut Chart3<'a, DB>,
@@ -76,44 +67,17 @@ fn path3<'a, DB: DrawingBackend + 'a>(
     label: &str,
     labels: &mut Vec<String>,
 ) -> Res {
-    if style.width.is_nan() || style.width <= 0.0 {
-        return Ok(());
-    }
-    let shape = ctx.stroke(style, color);
-    let pattern = dash_pattern(ctx, style.dash, shape.stroke_width);
-    // Split at non-finite points and thin to about a canvas pixel: plotters
-    // draws every point given, and thick sub-pixel segments look beaded.
-    let area = chart.plotting_area();
-    let mut pieces: Vec<Vec<P3>> = Vec::new();
-    for run in pts.split(|p| !finite(p)).filter(|s| !s.is_empty()) {
-        let mut kept: Vec<P3> = Vec::with_capacity(run.len());
-        let mut last: Option<(i32, i32)> = None;
-        for (k, p) in run.iter().enumerate() {
-            let b = area.map_coordinate(p);
-            if k + 1 == run.len() || last.is_none_or(|l| (l.0 - b.0).abs() + (l.1 - b.1).abs() >= 2)
-            {
-                kept.push(*p);
-                last = Some(b);
-            }
-        }
-        pieces.push(kept);
-    }
-    if pieces.is_empty() && !label.is_empty() {
-        pieces.push(Vec::new());
-    }
-    for (i, p) in pieces.into_iter().enumerate() {
-        let anno = match pattern {
-            None => chart.draw_series(LineSeries::new(p, shape)),
-            Some((on, off)) => {
-                chart.draw_series(std::iter::once(DashedPathElement::new(p, on, off, shape)))
-            }
-        }
-        .map_err(draw_err)?;
-        if i == 0 && !label.is_empty() {
-            anno.label(label)
-                .legend(line_sample(ctx, shape, style.dash));
-            labels.push(label.to_string());
-        }
+    let pieces = pts.split(|p| !finite(p)).filter(|s| !s.is_empty());
+    stroke(
+        ctx,
+        chart,
+        pieces.map(<[P3]>::to_vec).collect(),
+        style,
+        color,
+        label,
+    )?;
+    if !label.is_empty() && style.visible() {
+        labels.push(label.to_string());
     }
     Ok(())
 }
@@ -235,18 +199,18 @@ pub(crate) fn draw_view3d<DB: DrawingBackend>(
     // Spheres: three faint great circles and the outline (a parallel
     // projection shows a sphere as a circle of its radius, on screen).
     let unit = {
-        let a = chart.plotting_area().map_coordinate(&(c[0], c[2], -c[1]));
-        let b = chart
+        let map = |k: usize| {
+            let mut p = c;
+            p[k] += half;
+            chart
+                .plotting_area()
+                .map_coordinate(&to_plotters((p[0], p[1], p[2])))
+        };
+        let a = chart
             .plotting_area()
-            .map_coordinate(&(c[0], c[2] + half, -c[1]));
-        let d = chart
-            .plotting_area()
-            .map_coordinate(&(c[0] + half, c[2], -c[1]));
-        let e = chart
-            .plotting_area()
-            .map_coordinate(&(c[0], c[2], -c[1] - half));
+            .map_coordinate(&to_plotters((c[0], c[1], c[2])));
         let len = |p: (i32, i32)| ((p.0 - a.0) as f64).hypot((p.1 - a.1) as f64);
-        len(b).max(len(d)).max(len(e)) / half
+        len(map(2)).max(len(map(0))).max(len(map(1))) / half
     };
     for (i, s) in v.spheres.iter().enumerate() {
         if !(s.radius.is_finite() && s.radius > 0.0 && finite(&s.center)) {
@@ -282,15 +246,8 @@ pub(crate) fn draw_view3d<DB: DrawingBackend>(
             .collect();
         let shape = ctx.stroke(&s.style, color);
         let at = to_plotters(s.center);
-        let anno = match dash_pattern(&ctx, s.style.dash, shape.stroke_width) {
-            None => chart.draw_series(std::iter::once(
-                EmptyElement::at(at) + PathElement::new(outline, shape),
-            )),
-            Some((on, off)) => chart.draw_series(std::iter::once(
-                EmptyElement::at(at) + DashedPathElement::new(outline, on, off, shape),
-            )),
-        }
-        .map_err(draw_err)?;
+        let e = EmptyElement::at(at) + dashed(&ctx, outline, shape, s.style.dash);
+        let anno = chart.draw_series(std::iter::once(e)).map_err(draw_err)?;
         if !s.label.is_empty() {
             anno.label(s.label.as_str())
                 .legend(line_sample(&ctx, shape, s.style.dash));
