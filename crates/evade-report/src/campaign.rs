@@ -762,11 +762,12 @@ fn settings_html(html: &mut String, dir: &Path) {
             let t = &c.cts;
             let on = |b: bool| if b { "on" } else { "off" };
             format!(
-                "gain k = {} per evading vehicle, evasion zone {} m; robust profile (cts, cts-coop): margin {}σ{}{} (cap {}·R), time-based activation {} (factor {}), limit-aware plane {}, hysteresis {}; cts-paper: the paper's profile",
+                "gain k = {} per evading vehicle, evasion zone {} m; robust profile (cts, cts-coop): margin {}σ{}{}{} (cap {}·R), time-based activation {} (factor {}), limit-aware plane {}, hysteresis {}; cts-paper: the paper's profile",
                 t.gain,
                 if t.zone_radius > 0.0 { t.zone_radius.to_string() } else { "2R".into() },
                 t.margin_sigmas,
                 if t.margin_horizon { " over the correction horizon" } else { " to closest approach" },
+                if t.margin_process_noise { ", engaged with the track's process noise" } else { "" },
                 if t.delay_margin { " + v_t·τ" } else { "" },
                 t.margin_max_fraction,
                 on(t.time_activation),
