@@ -16,17 +16,9 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-/// The data-to-pixel mapping of a drawn 2D plot: the plot area in canvas
-/// pixels (`x0..=x1` maps `x.0..x.1`, `y1..=y0` maps `y.0..y.1`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct PlotArea {
-    pub x0: f64,
-    pub x1: f64,
-    pub y0: f64,
-    pub y1: f64,
-    pub x: (f64, f64),
-    pub y: (f64, f64),
-}
+/// The data-to-pixel mapping of a drawn 2D plot, in canvas pixels (the
+/// figure scales it to output pixels).
+pub(crate) type PlotArea = crate::Frame;
 
 /// A chart on plain f64 axes.
 pub(crate) type Chart<'a, DB, X, Y> = ChartContext<'a, DB, Cartesian2d<X, Y>>;
@@ -326,15 +318,14 @@ where
     Y: Ranged<ValueType = f64>,
 {
     let (px, py) = chart.plotting_area().get_pixel_range();
-    let (x, y) = ranges(chart);
-    let (x0, x1, y0, y1) = (px.start, px.end - 1, py.start, py.end - 1);
+    let (x_range, y_range) = ranges(chart);
     PlotArea {
-        x0: x0 as f64,
-        x1: x1 as f64,
-        y0: y0 as f64,
-        y1: y1 as f64,
-        x,
-        y,
+        left: px.start as f64,
+        right: (px.end - 1) as f64,
+        top: py.start as f64,
+        bottom: (py.end - 1) as f64,
+        x_range,
+        y_range,
     }
 }
 

@@ -297,12 +297,11 @@ impl Figure {
             .into_iter()
             .map(|a| {
                 a.map(|a| Frame {
-                    left: a.x0 / ss,
-                    right: a.x1 / ss,
-                    top: a.y0 / ss,
-                    bottom: a.y1 / ss,
-                    x_range: a.x,
-                    y_range: a.y,
+                    left: a.left / ss,
+                    right: a.right / ss,
+                    top: a.top / ss,
+                    bottom: a.bottom / ss,
+                    ..a
                 })
             })
             .collect()

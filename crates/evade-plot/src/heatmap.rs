@@ -329,8 +329,8 @@ fn colour_bar<DB: DrawingBackend>(
 ) -> crate::draw::Res {
     let sy = side.get_base_pixel().1;
     let (sw, sh) = side.dim_in_pixel();
-    let top = (plot.y0 as i32 - sy).max(0) as f64;
-    let bottom = (sy + sh as i32 - plot.y1 as i32 - 1).max(0) as f64;
+    let top = (plot.top as i32 - sy).max(0) as f64;
+    let bottom = (sy + sh as i32 - plot.bottom as i32 - 1).max(0) as f64;
     let key = if has_no_data { 2.2 * m.legend } else { 0.0 };
     let font = ctx.font(m.tick, false);
     let fmt = tick_format(vrange.0, vrange.1, 6);
@@ -379,7 +379,7 @@ fn colour_bar<DB: DrawingBackend>(
             .map(|v| text_size(side, &fmt(v), &font).0)
             .fold(0.0, f64::max);
         let x = lead + bar_w + ctx.px(5.0) + 0.5 * m.tick + widest + 0.9 * m.label;
-        let y = 0.5 * (plot.y0 + plot.y1) - sy as f64;
+        let y = 0.5 * (plot.top + plot.bottom) - sy as f64;
         let f = ctx
             .font(m.label, false)
             .transform(FontTransform::Rotate270)
@@ -395,7 +395,7 @@ fn colour_bar<DB: DrawingBackend>(
     if has_no_data {
         let s = (1.1 * m.legend) as i32;
         let root = side.strip_coord_spec();
-        let origin = (lead as i32, plot.y1 as i32 - s - sy);
+        let origin = (lead as i32, plot.bottom as i32 - s - sy);
         no_data(ctx, &root, origin, (bar_w as i32, s), Some(axis))?;
         let f = ctx
             .font(m.legend, false)
