@@ -36,15 +36,17 @@ use evade_core::DVec3;
 /// A fixed-size matrix, row-major.
 pub type Mat<const R: usize, const C: usize> = [[f64; C]; R];
 
+/// x·y. Each element is summed in the order of k from 0.0, as the
+/// textbook triple loop does; the loops run i, k, j so that the innermost
+/// one runs along rows (and vectorises) without changing a bit.
 fn mul<const A: usize, const B: usize, const C: usize>(x: &Mat<A, B>, y: &Mat<B, C>) -> Mat<A, C> {
     let mut out = [[0.0; C]; A];
     for i in 0..A {
-        for j in 0..C {
-            let mut acc = 0.0;
-            for k in 0..B {
-                acc += x[i][k] * y[k][j];
+        for k in 0..B {
+            let xik = x[i][k];
+            for j in 0..C {
+                out[i][j] += xik * y[k][j];
             }
-            out[i][j] = acc;
         }
     }
     out
@@ -316,15 +318,30 @@ fn advance_mean(x: &[f64; 6], dt: f64) -> [f64; 6] {
 }
 
 fn prediction(x: &[f64; 6], p: &Mat<6, 6>, dt: f64, q: f64) -> ([f64; 6], Mat<6, 6>) {
-    let mut f = [[0.0; 6]; 6];
-    for i in 0..6 {
-        f[i][i] = 1.0;
-    }
-    for i in 0..3 {
-        f[i][i + 3] = dt;
-    }
     let xn = advance_mean(x, dt);
-    let mut pn = mul(&mul(&f, p), &transpose(&f));
+    // F·P·Fᵀ with F = [[I, Δt·I], [0, I]], written out: each element is the
+    // sum the matrix product forms (from 0.0, in the order of k; its terms
+    // with a zero of F add nothing), so the bits are those of the products.
+    let mut fp = [[0.0; 6]; 6];
+    for i in 0..6 {
+        for j in 0..6 {
+            fp[i][j] = if i < 3 {
+                (0.0 + p[i][j]) + dt * p[i + 3][j]
+            } else {
+                0.0 + p[i][j]
+            };
+        }
+    }
+    let mut pn = [[0.0; 6]; 6];
+    for i in 0..6 {
+        for j in 0..6 {
+            pn[i][j] = if j < 3 {
+                (0.0 + fp[i][j]) + fp[i][j + 3] * dt
+            } else {
+                0.0 + fp[i][j]
+            };
+        }
+    }
     let (q11, q12, q22) = (q * dt * dt * dt / 3.0, q * dt * dt / 2.0, q * dt);
     for i in 0..3 {
         pn[i][i] += q11;
@@ -581,6 +598,65 @@ impl Tracker {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    /// The textbook triple loop, as `mul` was written before its loops were
+    /// reordered.
+    fn mul_ijk<const A: usize, const B: usize, const C: usize>(
+        x: &Mat<A, B>,
+        y: &Mat<B, C>,
+    ) -> Mat<A, C> {
+        let mut out = [[0.0; C]; A];
+        for i in 0..A {
+            for j in 0..C {
+                let mut acc = 0.0;
+                for k in 0..B {
+                    acc += x[i][k] * y[k][j];
+                }
+                out[i][j] = acc;
+            }
+        }
+        out
+    }
+
+    fn bits<const A: usize, const B: usize>(m: &Mat<A, B>) -> Vec<u64> {
+        m.iter().flatten().map(|x| x.to_bits()).collect()
+    }
+
+    proptest! {
+        /// The written-out F·P·Fᵀ of the prediction and the reordered product
+        /// give the bits of the matrix products (signed zeros included), so
+        /// every track, and every campaign row, is what it was.
+        #[test]
+        fn prediction_and_product_keep_the_bits_of_the_matrix_products(
+            entries in proptest::collection::vec(
+                prop_oneof![-1e3..1e3f64, Just(0.0), Just(-0.0), -1e-300..1e-300f64],
+                36,
+            ),
+            dt in prop_oneof![0.0..2.0f64, Just(0.05), Just(0.0)],
+        ) {
+            let mut p = [[0.0; 6]; 6];
+            for (k, x) in entries.iter().enumerate() {
+                p[k / 6][k % 6] = *x;
+            }
+            let mut f = [[0.0; 6]; 6];
+            for i in 0..6 {
+                f[i][i] = 1.0;
+            }
+            for i in 0..3 {
+                f[i][i + 3] = dt;
+            }
+            let want = mul_ijk(&mul_ijk(&f, &p), &transpose(&f));
+            let mut got = prediction(&[0.0; 6], &p, dt, 0.0).1;
+            let mut want_sym = want;
+            symmetrise(&mut want_sym);
+            prop_assert_eq!(bits(&got), bits(&want_sym));
+            got = mul(&mul(&f, &p), &transpose(&f));
+            prop_assert_eq!(bits(&got), bits(&want));
+            let h: Mat<3, 6> = [p[0], p[1], p[2]];
+            prop_assert_eq!(bits(&mul(&p, &transpose(&h))), bits(&mul_ijk(&p, &transpose(&h))));
+        }
+    }
 
     #[test]
     fn spherical_round_trip() {
