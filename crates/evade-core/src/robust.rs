@@ -678,10 +678,14 @@ impl RobustLaw {
                     |e: DVec3, f: DVec3| quad(&cov.position, e, f) + t2 * quad(&cov.velocity, e, f);
                 let mut var = max_eigen2(p(e1, e1), p(e1, e2), p(e2, e2));
                 // Isotropic, so it adds to the largest eigenvalue as it is.
-                if engaged && m.process_noise && cov.process_noise > 0.0 {
+                if engaged && m.process_noise && !(cov.process_noise <= 0.0) {
                     var += cov.process_noise * t2 * t / 3.0;
                 }
-                if var > 0.0 && var.is_finite() {
+                // An uncertainty that is not a number, or infinite, says
+                // nothing of the miss: the margin takes its cap.
+                if var.is_nan() || var == Real::INFINITY {
+                    margin = Real::INFINITY;
+                } else if var > 0.0 {
                     margin += m.sigmas * sqrt(var);
                 }
             }
@@ -784,10 +788,10 @@ impl RobustLaw {
                 Real::INFINITY
             };
             let m = self.margin(&rel, uncertainty, horizon, memory.engaged);
-            if m.is_finite() && r_p.is_finite() {
-                m.min(cap).max(0.0)
-            } else {
+            if m.is_nan() || !r_p.is_finite() {
                 0.0
+            } else {
+                m.min(cap).max(0.0)
             }
         };
         let engaged = memory.engaged && o.hysteresis > 0.0;
@@ -1242,6 +1246,40 @@ mod tests {
         o.margin.horizon = false;
         let c = law(o).command(&own, &intruder, Some(&cov), &cap, Memory::default());
         assert_eq!(c.margin, 12.5);
+    }
+
+    /// A covariance (or, engaged, a process noise) that is not finite says
+    /// nothing of the miss: the margin takes its cap R/2 (it took none, the
+    /// paper's sphere, before).
+    #[test]
+    fn non_finite_covariance_means_the_cap_not_no_margin() {
+        let own = Body::new(
+            DVec3::new(0.0, -400.0, 0.0),
+            DVec3::new(0.0, 10.0, 0.0),
+            0.5,
+        );
+        let intruder = Body::new(DVec3::ZERO, DVec3::new(0.0, -10.0, 0.0), 0.5);
+        let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 24.0));
+        o.law.zone = crate::law::EvasionZone::Radius(1000.0);
+        for bad in [Real::NAN, Real::INFINITY] {
+            for (k, q) in [(0, 0.0), (1, 0.0), (2, 0.0), (3, bad)] {
+                let mut cov = Covariance {
+                    position: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+                    velocity: [[0.25, 0.0, 0.0], [0.0, 0.25, 0.0], [0.0, 0.0, 0.25]],
+                    process_noise: q,
+                };
+                match k {
+                    0 => cov.position[0][0] = bad,
+                    1 => cov.velocity[2][2] = bad,
+                    2 => cov.position[0][1] = bad,
+                    _ => {}
+                }
+                let engaged = Memory { engaged: true };
+                let c =
+                    law(o).command(&own, &intruder, Some(&cov), &Capability::UNLIMITED, engaged);
+                assert_eq!(c.margin, 12.5, "{bad} in entry {k}");
+            }
+        }
     }
 
     /// Engaged, the law's margin also counts the growth q·t_h³/3 of the
