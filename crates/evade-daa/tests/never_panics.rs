@@ -135,7 +135,13 @@ proptest! {
             while !line.is_char_boundary(at) {
                 at -= 1;
             }
-            line.replace_range(at..(at + 3).min(line.len()), &tok);
+            // Both ends on character boundaries: an earlier cut may have
+            // put a multi-byte token (é, a byte-order mark) in the line.
+            let mut end = (at + 3).min(line.len());
+            while !line.is_char_boundary(end) {
+                end += 1;
+            }
+            line.replace_range(at..end, &tok);
         }
         if let Ok(e) = parse_daa(&lines.join("\n")) {
             let _ = e.daidalus_rows();
