@@ -1019,6 +1019,33 @@ mod tests {
         RobustLaw::new(o).unwrap()
     }
 
+    /// A head-on pass at 10 m/s each from 400 m, the intruder `offset` m to
+    /// the side, with σ_r² = 1 m², σ_v² = 0.25 (m/s)² on every axis and
+    /// process noise `q`, and 5 m/s², 1 rad/s of the own vehicle.
+    fn head_on(offset: Real, q: Real) -> (Body, Body, Covariance, Capability) {
+        let own = Body::new(
+            DVec3::new(0.0, -400.0, 0.0),
+            DVec3::new(0.0, 10.0, 0.0),
+            0.5,
+        );
+        let intruder = Body::new(
+            DVec3::new(offset, 0.0, 0.0),
+            DVec3::new(0.0, -10.0, 0.0),
+            0.5,
+        );
+        let cov = Covariance {
+            position: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            velocity: [[0.25, 0.0, 0.0], [0.0, 0.25, 0.0], [0.0, 0.0, 0.25]],
+            process_noise: q,
+        };
+        let cap = Capability {
+            max_acceleration: 5.0,
+            max_turn_rate: 1.0,
+            ..Capability::UNLIMITED
+        };
+        (own, intruder, cov, cap)
+    }
+
     #[test]
     fn every_piece_off_is_the_paper_law() {
         let a = Body::new(DVec3::new(0.0, -30.0, 0.0), DVec3::new(0.0, 6.0, 0.0), 10.0);
@@ -1217,22 +1244,7 @@ mod tests {
     /// tracks, with t_cpa of 15–25 s).
     #[test]
     fn the_velocity_uncertainty_counts_over_the_correction_horizon() {
-        let own = Body::new(
-            DVec3::new(0.0, -400.0, 0.0),
-            DVec3::new(0.0, 10.0, 0.0),
-            0.5,
-        );
-        let intruder = Body::new(DVec3::ZERO, DVec3::new(0.0, -10.0, 0.0), 0.5);
-        let cov = Covariance {
-            position: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-            velocity: [[0.25, 0.0, 0.0], [0.0, 0.25, 0.0], [0.0, 0.0, 0.25]],
-            process_noise: 0.0,
-        };
-        let cap = Capability {
-            max_acceleration: 5.0,
-            max_turn_rate: 1.0,
-            ..Capability::UNLIMITED
-        };
+        let (own, intruder, cov, cap) = head_on(0.0, 0.0);
         let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 24.0));
         o.law.zone = crate::law::EvasionZone::Radius(1000.0);
         o.delay_s = 0.1;
@@ -1253,30 +1265,20 @@ mod tests {
     /// paper's sphere, before).
     #[test]
     fn non_finite_covariance_means_the_cap_not_no_margin() {
-        let own = Body::new(
-            DVec3::new(0.0, -400.0, 0.0),
-            DVec3::new(0.0, 10.0, 0.0),
-            0.5,
-        );
-        let intruder = Body::new(DVec3::ZERO, DVec3::new(0.0, -10.0, 0.0), 0.5);
         let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 24.0));
         o.law.zone = crate::law::EvasionZone::Radius(1000.0);
         for bad in [Real::NAN, Real::INFINITY] {
-            for (k, q) in [(0, 0.0), (1, 0.0), (2, 0.0), (3, bad)] {
-                let mut cov = Covariance {
-                    position: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-                    velocity: [[0.25, 0.0, 0.0], [0.0, 0.25, 0.0], [0.0, 0.0, 0.25]],
-                    process_noise: q,
-                };
+            for k in 0..4 {
+                let (own, intruder, mut cov, _) = head_on(0.0, 0.0);
                 match k {
                     0 => cov.position[0][0] = bad,
                     1 => cov.velocity[2][2] = bad,
                     2 => cov.position[0][1] = bad,
-                    _ => {}
+                    _ => cov.process_noise = bad,
                 }
                 let engaged = Memory { engaged: true };
-                let c =
-                    law(o).command(&own, &intruder, Some(&cov), &Capability::UNLIMITED, engaged);
+                let unlimited = Capability::UNLIMITED;
+                let c = law(o).command(&own, &intruder, Some(&cov), &unlimited, engaged);
                 assert_eq!(c.margin, 12.5, "{bad} in entry {k}");
             }
         }
@@ -1294,22 +1296,7 @@ mod tests {
     /// m > 32 m, holds it. Not engaged, off, or q = 0: idle.
     #[test]
     fn the_process_noise_widens_the_exit_over_the_correction_horizon() {
-        let own = Body::new(
-            DVec3::new(0.0, -400.0, 0.0),
-            DVec3::new(0.0, 10.0, 0.0),
-            0.5,
-        );
-        let intruder = Body::new(DVec3::new(32.0, 0.0, 0.0), DVec3::new(0.0, -10.0, 0.0), 0.5);
-        let mut cov = Covariance {
-            position: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-            velocity: [[0.25, 0.0, 0.0], [0.0, 0.25, 0.0], [0.0, 0.0, 0.25]],
-            process_noise: 1.0,
-        };
-        let cap = Capability {
-            max_acceleration: 5.0,
-            max_turn_rate: 1.0,
-            ..Capability::UNLIMITED
-        };
+        let (own, intruder, mut cov, cap) = head_on(32.0, 1.0);
         let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 24.0));
         o.law.zone = crate::law::EvasionZone::Radius(1000.0);
         o.activation = Activation::Zone;
