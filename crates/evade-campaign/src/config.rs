@@ -460,9 +460,10 @@ pub struct CtsSettings {
     /// horizon (the time the vehicle needs to open the largest margin, times
     /// the activation factor) rather than to closest approach. Default true.
     pub margin_horizon: bool,
-    /// Add the growth of the track's position error its model predicts from
-    /// its process noise (q·t³/3, over the same time as the velocity
-    /// uncertainty) to the uncertainty of the miss. Default true.
+    /// While engaged, add the growth of the track's position error its model
+    /// predicts from its process noise (q·t³/3, over the same time as the
+    /// velocity uncertainty) to the uncertainty of the miss: the exit of the
+    /// hysteresis (MODEL §9.1). Default true.
     pub margin_process_noise: bool,
     /// Fixed part of the margin, m. Default 0.
     pub margin_floor: f64,

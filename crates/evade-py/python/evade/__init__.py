@@ -210,7 +210,8 @@ def command(
       tracker's covariance of r and v (the margin's uncertainty term), and
       ``process_noise`` q (m²/s³, default 0): the spectral density of the
       white acceleration in the tracker's model, whose growth of the
-      position error, q·t³/3, the margin counts (MODEL §9.1);
+      position error, q·t³/3, the margin of an engaged pair counts (MODEL
+      §9.1);
     - ``engaged`` (N,) bool: the law was acting on the pair at the last
       accepted instant (the hysteresis); default all False;
     - the pieces, named as in campaign files' ``[cts]`` table:
