@@ -375,18 +375,7 @@ fn reference_per_pair<'py>(
             ("threat_state".into(), Column::F64(a.threat_state)),
         ],
     )?;
-    let c = columns(
-        py,
-        vec![
-            ("status".into(), Column::U8(c.status)),
-            ("rate".into(), Column::F64(c.rate)),
-            ("saturated".into(), Column::Bool(c.saturated)),
-            ("axis".into(), Column::Vec3(c.axis)),
-            ("acceleration".into(), Column::Vec3(c.acceleration)),
-            ("delivered_rate".into(), Column::F64(c.delivered_rate)),
-            ("threat_state".into(), Column::F64(c.threat_state)),
-        ],
-    )?;
+    let c = columns(py, command_columns(c))?;
     Ok((a, c))
 }
 
