@@ -8,6 +8,7 @@ use std::time::Duration;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use evade_mavlink::companion::default_zone_radius_m;
+use evade_mavlink::law::Profile;
 use evade_mavlink::modes::{Autopilot, ModeMessage};
 use evade_mavlink::{Config, Endpoint};
 use evade_sim::Preset;
@@ -38,7 +39,16 @@ pub struct MavlinkArgs {
     /// Write every decision (inputs, threat state, command) to FILE (JSONL).
     #[arg(long, value_name = "FILE.jsonl")]
     pub log: Option<PathBuf>,
-    /// Margin added to R for the law, m.
+    /// The law's profile: `robust` (margin from the tracks and the delay,
+    /// time-based activation, hysteresis, limit-aware plane) or `paper`
+    /// (the paper's law on R + margin).
+    #[arg(long, default_value = "robust")]
+    pub profile: String,
+    /// The vehicle's response time to a setpoint (its velocity loop's time
+    /// constant), s: with the law's period, the robust profile's delay.
+    #[arg(long, default_value_t = 0.5, value_name = "S")]
+    pub response_time: f64,
+    /// Margin added to R for the law, m (the robust profile's fixed part).
     #[arg(long, default_value_t = 5.0, value_name = "M")]
     pub margin: f64,
     /// Evasion-zone radius, m (default: max(2(R + margin), 10 s at the
@@ -113,6 +123,10 @@ fn config(args: &MavlinkArgs) -> Result<Config> {
     let mut c = Config::new(preset, args.protected_radius);
     c.rate_hz = args.rate;
     c.law.margin_m = args.margin;
+    c.law.profile = Profile::from_name(&args.profile).with_context(|| {
+        format!("--profile: {:?} is not robust or paper", args.profile)
+    })?;
+    c.law.response_time_s = args.response_time;
     c.law.zone_radius_m = args
         .zone_radius
         .unwrap_or_else(|| default_zone_radius_m(preset, args.protected_radius, args.margin));
@@ -163,8 +177,9 @@ pub fn mavlink(args: MavlinkArgs) -> Result<()> {
     };
     stop_on_signals();
     eprintln!(
-        "evade mavlink: {} | R {} m (law {} m), zone {} m, gain {}, {} Hz, preset {}",
+        "evade mavlink: {} | {} profile, R {} m (law {} m), zone {} m, gain {}, {} Hz, preset {}",
         args.connect,
+        args.profile,
         config.law.protected_radius_m,
         config.law.law_radius_m(),
         config.law.zone_radius_m,

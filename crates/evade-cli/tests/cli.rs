@@ -162,6 +162,24 @@ fn bad_command_line_values_fail() {
     assert!(!evade(&["run", "/nonexistent/file.toml"]).status.success());
 }
 
+#[cfg(feature = "mavlink")]
+#[test]
+fn mavlink_profile_and_response_time_are_checked_by_name() {
+    // Refused before any link is opened (the URL would listen otherwise).
+    for (args, named) in [
+        (&["--profile", "fast"][..], "--profile"),
+        (&["--response-time", "-1"][..], "--response-time"),
+        (&["--response-time", "NaN"][..], "--response-time"),
+    ] {
+        let mut all = vec!["mavlink", "--connect", "udpin:127.0.0.1:0", "--duration", "1"];
+        all.extend_from_slice(args);
+        let out = evade(&all);
+        assert!(!out.status.success(), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(named), "{args:?}: {err}");
+    }
+}
+
 fn assert_csv(path: &Path, header_start: &str, min_rows: usize) {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut lines = text.lines();

@@ -45,8 +45,9 @@
 //!   SET_POSITION_TARGET_LOCAL_NED (velocity and acceleration) every period.
 //!   While the law is idle the setpoint holds the current velocity.
 //! - Recovery criterion: the law idle for every intruder and every intruder
-//!   outside the zone, diverging, or passing at least R_law + recovery margin
-//!   away ([`crate::law::is_clear`]), continuously for `recovery_s`. Then
+//!   outside the zone, diverging, or passing at least the radius the law
+//!   would aim at meeting it afresh (R + m) plus the recovery margin away
+//!   ([`crate::law::is_clear`]), continuously for `recovery_s`. Then
 //!   `restoring`: the remembered mode is requested (setpoints continue until the
 //!   HEARTBEAT shows it), and back to `monitoring`. STATUSTEXT "evade:
 //!   avoidance ended …".
@@ -56,7 +57,10 @@
 //!   setpoints, no mode is restored, STATUSTEXT, and `standby` — no new
 //!   engagement until the law has been idle for `recovery_s`.
 //! - Mode requests are repeated every `mode_retry_s`, at most
-//!   `mode_attempts` times; a vehicle that never switches ends in `standby`.
+//!   `mode_attempts` times; a vehicle whose HEARTBEAT, a retry interval after
+//!   the last request, still shows another mode ends in `standby` (with its
+//!   HEARTBEATs lost the request stands up to three stale time-outs longer:
+//!   the switch may have happened).
 //!
 //! # Fail-safes
 //! - Own state older than `stale_timeout_s`: the law is not run, no setpoint
@@ -77,7 +81,7 @@
 
 use std::collections::{BTreeMap, HashMap, VecDeque};
 
-use evade_core::{Body, DVec3};
+use evade_core::{Body, Covariance, DVec3, Memory};
 use evade_sim::tracker::{spherical, Measurement, TrackStatus, Tracker, TrackerConfig};
 use evade_sim::Preset;
 use mavlink::dialects::ardupilotmega::{
@@ -90,9 +94,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
 use crate::geo::{enu_to_ned, ned_to_enu, Geodetic, LocalFrame};
-use crate::law::{self, LawSettings};
+use crate::law::{self, LawSettings, Profile};
 use crate::log::{
-    setpoint_record, v3, BodyRecord, DecisionRecord, EventRecord, IntruderRecord, LawRecord,
+    law_record, setpoint_record, v3, BodyRecord, DecisionRecord, EventRecord, IntruderRecord,
 };
 use crate::modes::{self, Airframe, Autopilot, ModeMessage};
 
@@ -172,9 +176,10 @@ pub struct Config {
 }
 
 impl Config {
-    /// The defaults for `preset` and protected radius R: margin 5 m, gain 5,
-    /// zone max(2·(R + margin), 5 s at twice the preset's maximum speed),
-    /// rate 20 Hz, stale time-out 1.5 s, recovery 2 s.
+    /// The defaults for `preset` and protected radius R: the robust
+    /// profile, margin 5 m, gain 5, zone max(2·(R + margin), 5 s at twice
+    /// the preset's maximum speed), response time 0.5 s, rate 20 Hz, stale
+    /// time-out 1.5 s, recovery 2 s.
     pub fn new(preset: Preset, protected_radius_m: f64) -> Self {
         let margin_m = 5.0;
         let limits = preset.limits();
@@ -189,6 +194,8 @@ impl Config {
                 limits,
                 actuation: preset.actuation(),
                 period_s: 1.0 / rate_hz,
+                profile: Profile::Robust,
+                response_time_s: 0.5,
             },
             rate_hz,
             autopilot: None,
@@ -254,6 +261,13 @@ impl Config {
                 "--recovery-margin",
                 "must be non-negative",
                 l.recovery_margin_m,
+            );
+        }
+        if !non_negative(l.response_time_s) {
+            return bad(
+                "--response-time",
+                "must be a non-negative number of seconds",
+                l.response_time_s,
             );
         }
         if !(positive(self.rate_hz) && self.rate_hz <= 1000.0) {
@@ -535,6 +549,15 @@ struct Track {
     stale_reported: bool,
 }
 
+/// A fresh track as the law is given it.
+#[derive(Clone, Debug)]
+struct Traffic {
+    id: String,
+    body: Body,
+    age_s: f64,
+    covariance: Option<Covariance>,
+}
+
 /// Track keys sort ADS-B before obstacles, then by id: a fixed order, so the
 /// priority's tie-break does not depend on arrival order.
 type TrackKey = (u8, u32);
@@ -582,6 +605,8 @@ pub struct Companion {
     /// this one, not the guided mode.
     resume_mode: Option<u32>,
     idle_since_s: Option<f64>,
+    /// The track the law acted against at the last period (its memory).
+    engaged_track: Option<String>,
     own_stale_reported: bool,
     commanded_acceleration_enu: DVec3,
     start_boot_ms: u32,
@@ -608,6 +633,7 @@ impl Companion {
             episode: None,
             resume_mode: None,
             idle_since_s: None,
+            engaged_track: None,
             own_stale_reported: false,
             commanded_acceleration_enu: DVec3::ZERO,
             start_boot_ms: 0,
@@ -1076,7 +1102,7 @@ impl Companion {
 
     /// Fresh tracks as bodies at `t_s`, in track order, with their ids and
     /// ages; tracks that just went stale are reported.
-    fn traffic_at(&mut self, t_s: f64, own: Option<&Body>) -> Vec<(String, Body, f64)> {
+    fn traffic_at(&mut self, t_s: f64, own: Option<&Body>) -> Vec<Traffic> {
         let stale = self.config.stale_timeout_s;
         let zone = self.config.law.zone_radius_m;
         let mut out = Vec::with_capacity(self.tracks.len());
@@ -1090,9 +1116,12 @@ impl Companion {
                     t_s: t0,
                     position_enu_m,
                     velocity_enu_mps,
-                } => Some(law::point(
-                    *position_enu_m + *velocity_enu_mps * (t_s - t0).max(0.0),
-                    *velocity_enu_mps,
+                } => Some((
+                    law::point(
+                        *position_enu_m + *velocity_enu_mps * (t_s - t0).max(0.0),
+                        *velocity_enu_mps,
+                    ),
+                    None,
                 )),
                 TrackKind::Obstacle { tracker, .. } => own.and_then(|own| {
                     let confirmed = tracker
@@ -1101,11 +1130,23 @@ impl Companion {
                     if !confirmed {
                         return None;
                     }
-                    let (los, rate) = tracker.estimate_mean(t_s, own.position, own.velocity)?;
-                    Some(law::point(own.position + los, own.velocity + rate))
+                    let e = tracker.estimate(t_s, own.position, own.velocity)?;
+                    let u = e.uncertainty();
+                    let covariance = Covariance {
+                        position: u.position,
+                        velocity: u.velocity,
+                        process_noise: u.process_noise,
+                    };
+                    Some((
+                        law::point(
+                            own.position + e.intruder_in_own_m,
+                            own.velocity + e.intruder_velocity_in_own_mps,
+                        ),
+                        Some(covariance),
+                    ))
                 }),
             };
-            let Some(body) = body.filter(Body::is_valid) else {
+            let Some((body, covariance)) = body.filter(|(b, _)| b.is_valid()) else {
                 continue;
             };
             if age > stale {
@@ -1116,7 +1157,12 @@ impl Companion {
                 tr.stale_reported = true;
                 continue;
             }
-            out.push((tr.id.clone(), body, age));
+            out.push(Traffic {
+                id: tr.id.clone(),
+                body,
+                age_s: age,
+                covariance,
+            });
         }
         for id in went_stale {
             self.event(
@@ -1157,7 +1203,18 @@ impl Companion {
             return true;
         }
         if req.attempts >= self.config.mode_attempts {
-            return false;
+            // A refusal is taken from evidence only: a HEARTBEAT that
+            // arrived a retry interval after the last request and still
+            // shows another mode (one showing the mode ends the request
+            // before this). While the HEARTBEATs are lost the switch may
+            // have happened, so the request stands, for at most three stale
+            // time-outs.
+            let seen = self
+                .vehicle
+                .last_heartbeat_s
+                .is_some_and(|t| t >= req.next_s);
+            let waited = now_s >= req.next_s + 3.0 * self.config.stale_timeout_s;
+            return !(seen || waited);
         }
         req.attempts += 1;
         req.next_s = now_s + self.config.mode_retry_s;
@@ -1201,7 +1258,16 @@ impl Companion {
         let own_fresh = own.is_some_and(|(_, age)| age <= stale);
         let own_body = own.map(|(b, _)| b);
         let traffic = self.traffic_at(now_s, own_body.as_ref());
-        let bodies: Vec<Body> = traffic.iter().map(|(_, b, _)| *b).collect();
+        let inputs: Vec<law::Input> = traffic
+            .iter()
+            .map(|x| law::Input {
+                body: x.body,
+                covariance: x.covariance,
+                memory: Memory {
+                    engaged: self.engaged_track.as_deref() == Some(x.id.as_str()),
+                },
+            })
+            .collect();
         let mut reason: Option<String> = None;
 
         if own.is_some() && !own_fresh && !self.own_stale_reported {
@@ -1218,11 +1284,14 @@ impl Companion {
         }
 
         let decision = match own_body {
-            Some(ref o) if own_fresh => law::decide(o, &bodies, &law_s),
+            Some(ref o) if own_fresh => law::decide(o, &inputs, &law_s),
             _ => None,
         };
+        // The memory of the engagement: the intruder the law acted against
+        // this period (MODEL §9.1, hysteresis).
+        self.engaged_track = decision.as_ref().map(|(i, _)| traffic[*i].id.clone());
         let clear = match own_body {
-            Some(ref o) if own_fresh => decision.is_none() && law::is_clear(o, &bodies, &law_s),
+            Some(ref o) if own_fresh => decision.is_none() && law::is_clear(o, &inputs, &law_s),
             _ => false,
         };
         if decision.is_some() {
@@ -1331,7 +1400,7 @@ impl Companion {
                         } else {
                             Phase::Engaging
                         };
-                        let id = traffic[*index].0.clone();
+                        let id = traffic[*index].id.clone();
                         let from = self.mode_name(mode);
                         self.event(
                             now_s,
@@ -1476,7 +1545,7 @@ impl Companion {
                 Some(ref o) if own_fresh => {
                     let commanded = decision
                         .as_ref()
-                        .map(|(_, c)| c.acceleration)
+                        .map(|(_, c)| c.command.acceleration)
                         .unwrap_or(DVec3::ZERO);
                     let sp = law::setpoint(o.velocity, commanded, &law_s);
                     self.commanded_acceleration_enu = sp.acceleration_enu_mps2;
@@ -1505,24 +1574,24 @@ impl Companion {
             intruders: match own_body {
                 Some(ref o) => traffic
                     .iter()
-                    .map(|(id, b, age)| IntruderRecord {
-                        id: id.clone(),
+                    .zip(&inputs)
+                    .map(|(x, input)| IntruderRecord {
+                        id: x.id.clone(),
                         body: BodyRecord {
-                            position_enu_m: v3(b.position),
-                            velocity_enu_mps: v3(b.velocity),
-                            age_s: *age,
+                            position_enu_m: v3(x.body.position),
+                            velocity_enu_mps: v3(x.body.velocity),
+                            age_s: x.age_s,
                         },
-                        screen: law::screen(o, b, &law_s),
+                        covariance: x.covariance,
+                        engaged: input.memory.engaged,
+                        screen: law::screen(o, &x.body, &law_s),
                     })
                     .collect(),
                 None => Vec::new(),
             },
-            law: decision.as_ref().map(|(i, c)| LawRecord {
-                intruder: traffic[*i].0.clone(),
-                status: format!("{:?}", c.status),
-                rate_radps: c.rate,
-                acceleration_enu_mps2: v3(c.acceleration),
-            }),
+            law: decision
+                .as_ref()
+                .map(|(i, c)| law_record(&traffic[*i].id, c)),
             setpoint,
             reason: if own_fresh || own.is_none() {
                 reason

@@ -10,13 +10,25 @@
 //!   absorbs what the paper's law does not model
 //!   (MODEL §9): the vehicle's response lag, the control period, the age of
 //!   the data. Violations are still judged against R.
+//! - **Profile** ([`Profile`], `--profile`). `robust` (the default) is the
+//!   robust profile of MODEL §9.1, as the campaigns' `cts` flies it: the
+//!   margin m = `margin_m` + k·σ_y (the tracker's uncertainty of the miss;
+//!   obstacle tracks carry their covariance, ADS-B reports none) + v_t·τ
+//!   (the drift during the delay τ = the law's period + the vehicle's
+//!   response time), capped at `margin_m` + R/2; time-based activation
+//!   (inside the zone and once 1.5·(T + τ) ≥ t_c); hysteresis 0.1 on the
+//!   intruder it is engaged with; the limit-aware plane. `paper` is the
+//!   paper's law on R_law = R + `margin_m`: it acts on every collision
+//!   course inside the zone, in the unique plane.
 //! - **Gate.** The law acts on an intruder inside the evasion zone D_zone
 //!   (a fixed radius here, [`LawSettings::zone_radius_m`]) on a collision
-//!   course (MODEL §6 "when it acts").
+//!   course (MODEL §6 "when it acts"), with the robust profile only once
+//!   the time left calls for it.
 //! - **Priority.** The greatest threat state ξ \[29\] (MODEL §6 "Multiple
 //!   intruders"), ties to the earlier intruder.
-//! - **Plane.** The robust profile's limit-aware plane (MODEL §9.1): the
-//!   paper's plane whenever the preset's limits let the vehicle deliver it.
+//! - **Plane.** With the robust profile the limit-aware plane (MODEL §9.1):
+//!   the paper's plane whenever the preset's limits let the vehicle deliver
+//!   it.
 //! - **Command.** u = k_CA·ξ \[32\], ω = u·n \[31\], dv/dt = ω × v \[30\] in the
 //!   preset's actuation, then `evade_sim::saturate` to the preset's limits
 //!   (one scale factor; the evasion plane is kept).
@@ -26,8 +38,8 @@
 //!   feed-forward.
 
 use evade_core::{
-    Activation, Actuation, Body, Command, DVec3, EvasionZone, LawOptions, MarginOptions, Memory,
-    RobustLaw, RobustOptions,
+    Actuation, Body, Covariance, DVec3, EvasionZone, LawOptions, MarginOptions, Memory,
+    RobustCommand, RobustLaw, RobustOptions,
 };
 use evade_sim::{saturate, LimitFlags, VehicleLimits};
 
@@ -53,6 +65,47 @@ pub struct LawSettings {
     pub actuation: Actuation,
     /// The law's period T = 1/rate, s. Typical 0.05.
     pub period_s: f64,
+    /// The law's profile.
+    pub profile: Profile,
+    /// Time the vehicle takes to follow a setpoint (the time constant of
+    /// the autopilot's velocity loop), s; with the period it is the robust
+    /// profile's delay τ. Typical 0.5.
+    pub response_time_s: f64,
+}
+
+/// Which profile of the law the companion flies (`--profile`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Profile {
+    /// The robust profile (MODEL §9.1; see the module documentation).
+    #[default]
+    Robust,
+    /// The paper's law on R_law = R + margin.
+    Paper,
+}
+
+impl Profile {
+    /// The profile named `robust` or `paper`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "robust" => Some(Self::Robust),
+            "paper" => Some(Self::Paper),
+            _ => None,
+        }
+    }
+}
+
+/// One intruder as the law is given it: its body (local ENU), the
+/// tracker's covariance of it when there is one, and what the law
+/// remembers of it (engaged at the last period).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Input {
+    /// The intruder.
+    pub body: Body,
+    /// Its tracker's covariance (obstacle tracks; ADS-B reports none).
+    pub covariance: Option<Covariance>,
+    /// The law was acting against it at the last period.
+    pub memory: Memory,
 }
 
 mod limits_serde {
@@ -146,6 +199,41 @@ impl LawSettings {
             ..LawOptions::default()
         }
     }
+
+    /// The robust profile's delay τ = T + response time, s.
+    pub fn delay_s(&self) -> f64 {
+        self.period_s + self.response_time_s
+    }
+
+    /// The checked law of these settings (`None` when they are invalid;
+    /// [`crate::Config::validate`] refuses such settings with the option's
+    /// name).
+    pub fn law(&self) -> Option<RobustLaw> {
+        let options = match self.profile {
+            Profile::Paper => RobustOptions::paper(self.options()),
+            Profile::Robust => {
+                // The core's R is the bodies' radii plus its clearance: R
+                // itself, so the margin (`margin_m` fixed, the rest from the
+                // tracks and the delay) is the core's, capped at
+                // `margin_m` + R/2.
+                let r = self.protected_radius_m;
+                RobustOptions {
+                    law: LawOptions {
+                        clearance: self.clearance_m() - self.margin_m,
+                        ..self.options()
+                    },
+                    margin: MarginOptions {
+                        floor: self.margin_m,
+                        max_fraction: 0.5 + self.margin_m / r,
+                        ..MarginOptions::default()
+                    },
+                    delay_s: self.delay_s(),
+                    ..RobustOptions::new(self.options())
+                }
+            }
+        };
+        RobustLaw::new(options).ok()
+    }
 }
 
 /// The radius given to every body, m: the core needs a positive one; its
@@ -193,62 +281,49 @@ pub fn screen(own: &Body, intruder: &Body, s: &LawSettings) -> Screened {
 }
 
 /// The intruder the law responds to (index into `intruders`) and the
-/// command against it; `None` when the law acts on none.
-///
-/// The command is the robust profile's limit-aware plane (MODEL §9.1) on
-/// the paper's law: the paper's plane whenever the vehicle's limits let it
-/// deliver the command, another plane containing the relative velocity when
-/// they would remove it (a climb at the climb-rate limit, a push along a
-/// velocity at the maximum speed). The companion's `margin_m` is the
-/// robust profile's margin (a fixed floor: R_law = R + margin_m), so the
-/// push near a collision course follows the profile's convention ŷ + m·ĉ
-/// rather than the noisy direction of ŷ; the zone and the hysteresis stay
-/// the companion's own (`zone_radius_m`, the recovery test), so the
-/// activation is the zone's.
-pub fn decide(own: &Body, intruders: &[Body], s: &LawSettings) -> Option<(usize, Command)> {
-    let law = RobustLaw::new(RobustOptions {
-        law: LawOptions {
-            clearance: s.clearance_m() - s.margin_m,
-            ..s.options()
-        },
-        margin: MarginOptions {
-            floor: s.margin_m,
-            // No cap: the margin is the companion's setting, not an
-            // uncertainty to bound.
-            max_fraction: 1e9,
-            ..MarginOptions::NONE
-        },
-        activation: Activation::Zone,
-        hysteresis: 0.0,
-        ..RobustOptions::new(s.options())
-    })
-    .ok()?;
+/// command against it; `None` when the law acts on none. The greatest
+/// threat state ξ first, ties to the earlier intruder (MODEL §6 "Multiple
+/// intruders"); the profile is [`LawSettings::profile`].
+pub fn decide(own: &Body, intruders: &[Input], s: &LawSettings) -> Option<(usize, RobustCommand)> {
+    let law = s.law()?;
     let capability = evade_sim::methods::capability(Some(&s.limits));
     // Tracks are finite by construction (non-finite message fields are
     // refused upstream); a body that is not gets an inactive command and
-    // is passed over rather than allowed to hide the valid ones. Greatest
-    // threat state first, ties to the earlier intruder (MODEL §6 "Multiple
-    // intruders").
+    // is passed over rather than allowed to hide the valid ones.
     if !own.is_valid() {
         return None;
     }
     let candidates = intruders
         .iter()
         .enumerate()
-        .map(|(i, b)| (i, *b, None, Memory::default()));
+        .map(|(i, x)| (i, x.body, x.covariance, x.memory));
     law.select_priority(own, &capability, candidates)
-        .map(|(i, c)| (i, c.command))
 }
 
 /// True when nothing calls for avoidance any more with hysteresis: every
-/// intruder is outside the zone, diverging, or passes at least
-/// R_law + recovery margin away.
-pub fn is_clear(own: &Body, intruders: &[Body], s: &LawSettings) -> bool {
-    let need = s.law_radius_m() + s.recovery_margin_m;
-    intruders.iter().all(|b| {
-        let c = evade_core::screen(own, b, s.clearance_m());
+/// intruder is outside the zone, diverging, or passes at least the radius
+/// the law would aim at if it met it afresh — R + m, its margin from the
+/// track as it is now (R_law with the paper's profile) — plus the recovery
+/// margin away. Judged on the law's own margin, so that a vehicle given
+/// back its mission is not taken again by the law on the same pass.
+pub fn is_clear(own: &Body, intruders: &[Input], s: &LawSettings) -> bool {
+    let Some(law) = s.law() else {
+        return false;
+    };
+    let capability = evade_sim::methods::capability(Some(&s.limits));
+    intruders.iter().all(|x| {
+        let c = evade_core::screen(own, &x.body, s.clearance_m());
         let r = &c.relative;
-        !(r.distance < s.zone_radius_m) || r.radial_speed >= 0.0 || c.miss_distance >= need
+        let fresh = law.command(
+            own,
+            &x.body,
+            x.covariance.as_ref(),
+            &capability,
+            Memory::default(),
+        );
+        !(r.distance < s.zone_radius_m)
+            || r.radial_speed >= 0.0
+            || c.miss_distance >= fresh.aim_radius + s.recovery_margin_m
     })
 }
 
@@ -287,6 +362,18 @@ mod tests {
     use super::*;
     use evade_sim::Preset;
 
+    /// Intruders with no covariance, not engaged.
+    fn bare(bodies: &[Body]) -> Vec<Input> {
+        bodies
+            .iter()
+            .map(|&body| Input {
+                body,
+                covariance: None,
+                memory: Memory::default(),
+            })
+            .collect()
+    }
+
     fn settings() -> LawSettings {
         LawSettings {
             protected_radius_m: 25.0,
@@ -297,6 +384,8 @@ mod tests {
             limits: Preset::Multirotor.limits(),
             actuation: Preset::Multirotor.actuation(),
             period_s: 0.05,
+            profile: Profile::Paper,
+            response_time_s: 0.5,
         }
     }
 
@@ -310,20 +399,20 @@ mod tests {
         let s = settings();
         let own = point(DVec3::ZERO, DVec3::new(0.0, 10.0, 0.0));
         let intruder = point(DVec3::new(0.0, 100.0, 0.0), DVec3::new(0.0, -10.0, 0.0));
-        let (i, c) = decide(&own, &[intruder], &s).unwrap();
+        let (i, c) = decide(&own, &bare(&[intruder]), &s).unwrap();
         assert_eq!(i, 0);
-        assert!((c.rate - 3.0 * 20.0 * 30.0 / 7000.0).abs() < 1e-12);
-        assert!((c.acceleration.length() - c.rate * 20.0).abs() < 1e-9);
+        assert!((c.command.rate - 3.0 * 20.0 * 30.0 / 7000.0).abs() < 1e-12);
+        assert!((c.command.acceleration.length() - c.command.rate * 20.0).abs() < 1e-9);
         // Degenerate plane: a right turn (east) for a northbound vehicle.
-        assert!(c.acceleration.x > 0.0);
-        let sp = setpoint(own.velocity, c.acceleration, &s);
+        assert!(c.command.acceleration.x > 0.0);
+        let sp = setpoint(own.velocity, c.command.acceleration, &s);
         assert!((sp.acceleration_enu_mps2.length() - 5.0).abs() < 1e-9);
         assert!(sp.limit_flags.has(LimitFlags::ACCELERATION));
         assert!((sp.velocity_enu_mps - DVec3::new(0.25, 10.0, 0.0)).length() < 1e-9);
         let sc = screen(&own, &intruder, &s);
         assert_eq!(sc.status, "Threat");
         assert_eq!(sc.time_to_collide_s, Some(70.0 / 20.0));
-        assert!(!is_clear(&own, &[intruder], &s));
+        assert!(!is_clear(&own, &bare(&[intruder]), &s));
     }
 
     #[test]
@@ -331,20 +420,124 @@ mod tests {
         // The intruder passes 3 m below the own line, so the paper's plane
         // asks for a climb; at the multirotor's climb limit (5 m/s) it
         // cannot climb, and the law turns instead.
-        let s = settings();
+        let s = LawSettings {
+            profile: Profile::Robust,
+            ..settings()
+        };
         let intruder = point(DVec3::new(0.0, 60.0, -3.0), DVec3::new(0.0, -10.0, 0.0));
         let free = decide(
             &point(DVec3::ZERO, DVec3::new(0.0, 10.0, 0.0)),
-            &[intruder],
+            &bare(&[intruder]),
             &s,
         )
         .unwrap()
         .1;
-        assert!(free.acceleration.z > 0.0, "{}", free.acceleration);
+        assert!(
+            free.command.acceleration.z > 0.0,
+            "{}",
+            free.command.acceleration
+        );
         let climbing = point(DVec3::ZERO, DVec3::new(0.0, 10.0, 5.0));
-        let (_, c) = decide(&climbing, &[intruder], &s).unwrap();
-        assert!(c.acceleration.z <= 1e-9, "{}", c.acceleration);
-        assert!(c.acceleration.x.abs() > 0.1, "{}", c.acceleration);
+        let (_, c) = decide(&climbing, &bare(&[intruder]), &s).unwrap();
+        assert!(
+            c.command.acceleration.z <= 1e-9,
+            "{}",
+            c.command.acceleration
+        );
+        assert!(
+            c.command.acceleration.x.abs() > 0.1,
+            "{}",
+            c.command.acceleration
+        );
+    }
+
+    #[test]
+    fn the_robust_profile_waits_until_the_time_left_calls_for_it() {
+        // Own flying north at 10 m/s at a standing obstacle on its line:
+        // t_c = (d − 30)/10 s to R_law = 30 m. The paper's profile acts as
+        // soon as the obstacle is in the zone (150 m); the robust one once
+        // 1.5·(T + τ) ≥ t_c, τ = 0.05 + 0.5 s, T the time it needs to open
+        // the miss under the limits — between 90 m (t_c = 6 s) and 100 m
+        // (7 s) here.
+        let robust = LawSettings {
+            profile: Profile::Robust,
+            ..settings()
+        };
+        assert_eq!(robust.law().unwrap().options().delay_s, 0.05 + 0.5);
+        let own = point(DVec3::ZERO, DVec3::new(0.0, 10.0, 0.0));
+        let at = |d: f64| bare(&[point(DVec3::new(0.0, d, 0.0), DVec3::ZERO)]);
+        assert!(decide(&own, &at(100.0), &settings()).is_some());
+        assert!(decide(&own, &at(100.0), &robust).is_none());
+        let (_, c) = decide(&own, &at(90.0), &robust).unwrap();
+        assert!(c.command.is_active());
+        let start = 1.5 * (c.time_needed + 0.55);
+        assert!((6.0..7.0).contains(&start), "{start}");
+        // No tangential speed and no covariance: the margin is margin_m.
+        assert_eq!(c.margin, 5.0);
+    }
+
+    #[test]
+    fn a_track_covariance_widens_the_robust_margin_and_the_memory_the_aim() {
+        // An obstacle track with σ = 2 m across the line of sight, in 60 m
+        // ahead, closing at 20 m/s: m = 5 + 2·√(4 + t²·σ_v²) at least 9 m
+        // (below the cap 5 + R/2 = 17.5 m); engaged, the aim is
+        // (R + m)·1.1.
+        let robust = LawSettings {
+            profile: Profile::Robust,
+            ..settings()
+        };
+        let own = point(DVec3::ZERO, DVec3::new(0.0, 10.0, 0.0));
+        let intruder = point(DVec3::new(0.0, 60.0, 0.0), DVec3::new(0.0, -10.0, 0.0));
+        let d = |x: f64| [[x, 0.0, 0.0], [0.0, x, 0.0], [0.0, 0.0, x]];
+        let tracked = Input {
+            body: intruder,
+            covariance: Some(Covariance {
+                position: d(4.0),
+                velocity: d(0.25),
+                process_noise: 0.0,
+            }),
+            memory: Memory::default(),
+        };
+        let (_, c) = decide(&own, &[tracked], &robust).unwrap();
+        assert!(c.margin >= 9.0 && c.margin <= 17.5, "{}", c.margin);
+        assert!((c.aim_radius - (25.0 + c.margin)).abs() < 1e-9);
+        let engaged = Input {
+            memory: Memory { engaged: true },
+            ..tracked
+        };
+        let (_, e) = decide(&own, &[engaged], &robust).unwrap();
+        assert!((e.aim_radius - (25.0 + e.margin) * 1.1).abs() < 1e-9);
+    }
+
+    #[test]
+    fn recovery_is_judged_on_the_laws_own_margin() {
+        // Regression (a radar track over UDP): the recovery test asked for
+        // R_law + 5 = 35 m while the robust law, meeting the same track
+        // afresh, aimed at R + m = 42.5 m (margin at its cap); the mission
+        // was given back and the law took the vehicle again on the same
+        // pass. An intruder 100 m ahead passing 40 m abeam, closing at
+        // 20 m/s: v_t = 20·40/√(40² + 100²) = 7.428 m/s.
+        let robust = LawSettings {
+            profile: Profile::Robust,
+            ..settings()
+        };
+        let own = point(DVec3::ZERO, DVec3::new(0.0, 10.0, 0.0));
+        let body = point(DVec3::new(40.0, 100.0, 0.0), DVec3::new(0.0, -10.0, 0.0));
+        // The paper's profile: 40 ≥ 30 + 5.
+        assert!(is_clear(&own, &bare(&[body]), &settings()));
+        // Robust, no covariance: m = 5 + 7.428·0.55 = 9.085, 40 ≥ 34.085 + 5.
+        assert!(is_clear(&own, &bare(&[body]), &robust));
+        // Robust, a track known to 10 m: m at its cap 5 + 12.5, 40 < 42.5 + 5.
+        let d = |x: f64| [[x, 0.0, 0.0], [0.0, x, 0.0], [0.0, 0.0, x]];
+        let uncertain = Input {
+            covariance: Some(Covariance {
+                position: d(100.0),
+                velocity: d(1.0),
+                process_noise: 0.0,
+            }),
+            ..bare(&[body])[0]
+        };
+        assert!(!is_clear(&own, &[uncertain], &robust));
     }
 
     #[test]
@@ -356,10 +549,10 @@ mod tests {
         let own = point(DVec3::ZERO, DVec3::new(0.0, 10.0, 0.0));
         let far = point(DVec3::new(0.0, 120.0, 0.0), DVec3::new(0.0, -10.0, 0.0));
         let near = point(DVec3::new(0.0, -60.0, 0.0), DVec3::new(0.0, 30.0, 0.0));
-        let (i, c) = decide(&own, &[far, near], &s).unwrap();
+        let (i, c) = decide(&own, &bare(&[far, near]), &s).unwrap();
         assert_eq!(i, 1);
-        assert!((c.threat_state - 20.0 * 30.0 / (60.0 * 30.0)).abs() < 1e-12);
-        let (i, _) = decide(&own, &[near, far], &s).unwrap();
+        assert!((c.command.threat_state - 20.0 * 30.0 / (60.0 * 30.0)).abs() < 1e-12);
+        let (i, _) = decide(&own, &bare(&[near, far]), &s).unwrap();
         assert_eq!(i, 0);
     }
 
@@ -369,8 +562,8 @@ mod tests {
         let own = point(DVec3::ZERO, DVec3::new(0.0, 10.0, 0.0));
         let far = point(DVec3::new(0.0, 200.0, 0.0), DVec3::new(0.0, -10.0, 0.0));
         let behind = point(DVec3::new(0.0, -40.0, 0.0), DVec3::new(0.0, -10.0, 0.0));
-        assert!(decide(&own, &[far, behind], &s).is_none());
-        assert!(is_clear(&own, &[far, behind], &s));
+        assert!(decide(&own, &bare(&[far, behind]), &s).is_none());
+        assert!(is_clear(&own, &bare(&[far, behind]), &s));
     }
 
     #[test]

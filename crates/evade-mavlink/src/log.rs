@@ -18,7 +18,7 @@ use std::fs::File;
 use std::io::{BufRead, BufReader, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use evade_core::DVec3;
+use evade_core::{Covariance, DVec3, Memory, RobustCommand};
 use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
@@ -56,6 +56,11 @@ pub struct IntruderRecord {
     /// The body.
     #[serde(flatten)]
     pub body: BodyRecord,
+    /// Its tracker's covariance (obstacle tracks; `null` for ADS-B), as the
+    /// robust profile's margin used it.
+    pub covariance: Option<Covariance>,
+    /// The law was engaged with it at the period before (its memory).
+    pub engaged: bool,
     /// Its threat screen against R_law.
     pub screen: Screened,
 }
@@ -71,6 +76,27 @@ pub struct LawRecord {
     pub rate_radps: f64,
     /// Commanded acceleration before the limits, ENU, m/s².
     pub acceleration_enu_mps2: Vec3,
+    /// The margin m beyond R the law aimed at, m (MODEL §9.1; `margin_m`
+    /// with the paper's profile).
+    pub margin_m: f64,
+    /// The radius aimed at, (R + m)·(1 + h) when engaged, m.
+    pub aim_radius_m: f64,
+    /// The plane turned in: 0 the reference plane, k its k-th rotation
+    /// about the relative velocity (the limit-aware plane).
+    pub plane: u32,
+}
+
+/// The record of the robust law's command against intruder `id`.
+pub fn law_record(id: &str, c: &RobustCommand) -> LawRecord {
+    LawRecord {
+        intruder: id.to_string(),
+        status: format!("{:?}", c.command.status),
+        rate_radps: c.command.rate,
+        acceleration_enu_mps2: v3(c.command.acceleration),
+        margin_m: c.margin,
+        aim_radius_m: c.aim_radius,
+        plane: c.plane,
+    }
 }
 
 /// What was sent for the period.
@@ -206,20 +232,19 @@ pub fn replay(
 ) -> Option<(LawRecord, SetpointRecord)> {
     let own = record.own.as_ref()?;
     let own_body = law::point(dv(own.position_enu_m), dv(own.velocity_enu_mps));
-    let bodies: Vec<_> = record
+    let inputs: Vec<_> = record
         .intruders
         .iter()
-        .map(|i| law::point(dv(i.body.position_enu_m), dv(i.body.velocity_enu_mps)))
+        .map(|i| law::Input {
+            body: law::point(dv(i.body.position_enu_m), dv(i.body.velocity_enu_mps)),
+            covariance: i.covariance,
+            memory: Memory { engaged: i.engaged },
+        })
         .collect();
-    let (index, command) = law::decide(&own_body, &bodies, settings)?;
-    let sp = law::setpoint(own_body.velocity, command.acceleration, settings);
+    let (index, c) = law::decide(&own_body, &inputs, settings)?;
+    let sp = law::setpoint(own_body.velocity, c.command.acceleration, settings);
     Some((
-        LawRecord {
-            intruder: record.intruders[index].id.clone(),
-            status: format!("{:?}", command.status),
-            rate_radps: command.rate,
-            acceleration_enu_mps2: v3(command.acceleration),
-        },
+        law_record(&record.intruders[index].id, &c),
         setpoint_record(&sp),
     ))
 }

@@ -340,6 +340,14 @@ fn non_cooperative_radar_track_head_on() {
     assert!(f
         .decisions()
         .any(|d| d.law.as_ref().is_some_and(|l| l.intruder == "obstacle:7")));
+    // One pass, one episode: the recovery is judged on the law's own
+    // margin, so the mission given back is not taken again (a regression).
+    let starts = f
+        .events()
+        .iter()
+        .filter(|(_, e)| e == "avoidance-start")
+        .count();
+    assert_eq!(starts, 1, "{:?}", f.events());
     assert!(f.counters.obstacle_rejected == 0, "{:?}", f.counters);
 }
 

@@ -38,6 +38,8 @@ struct Sim {
     setpoints_while_down: u32,
     /// Steps (of 100 per heartbeat) by which the HEARTBEAT lags the positions.
     heartbeat_phase: u64,
+    /// HEARTBEATs sent in this time window are lost (other messages pass).
+    heartbeats_lost: Option<(f64, f64)>,
     disarm_at: f64,
 }
 
@@ -72,6 +74,7 @@ impl Sim {
             link_down: None,
             setpoints_while_down: 0,
             heartbeat_phase: 0,
+            heartbeats_lost: None,
             disarm_at: f64::INFINITY,
         }
     }
@@ -271,7 +274,8 @@ fn fly(mut sim: Sim, config: Config, duration_s: f64) -> Outcome {
     for k in 0..steps {
         let t = sim.t;
         let down = sim.link_is_down();
-        if k % 100 == sim.heartbeat_phase && !down {
+        let heartbeat_lost = sim.heartbeats_lost.is_some_and(|(a, b)| t >= a && t < b);
+        if k % 100 == sim.heartbeat_phase && !down && !heartbeat_lost {
             let (h, m) = (sim.header(), sim.heartbeat());
             c.handle(&h, &m, t);
         }
@@ -384,10 +388,52 @@ fn without_the_margin_the_lagging_vehicle_enters_r() {
     // The margin is what absorbs the vehicle's lag: with none, the law
     // grazes R in theory and the lagging vehicle crosses it.
     let mut c = config();
+    c.law.profile = Profile::Paper;
     c.law.margin_m = 0.0;
     c.law.gain = 1.0;
     let o = fly(head_on(Autopilot::ArduPilot), c, 25.0);
     assert!(o.sim.min_separation < 25.0, "{}", o.sim.min_separation);
+}
+
+#[test]
+fn the_robust_profile_keeps_the_lagging_vehicle_out_without_a_fixed_margin() {
+    // The case above with the robust profile: its delay τ (the period and
+    // the response time) makes it act in time, and its hysteresis holds
+    // the turn until the miss clears (R + m)·1.1 — 38.4 m head-on and
+    // 35.4 m crossing here, against 22.8 m and 25.0 m for the paper's law.
+    for sim in [
+        head_on(Autopilot::ArduPilot),
+        crossing(Autopilot::ArduPilot),
+    ] {
+        let mut c = config();
+        c.law.margin_m = 0.0;
+        c.law.gain = 1.0;
+        let o = fly(sim, c, 25.0);
+        assert!(o.sim.min_separation > 27.5, "{}", o.sim.min_separation);
+        assert_eq!(o.sim.mode, o.sim.modes[0], "modes {:?}", o.sim.modes);
+    }
+}
+
+#[test]
+fn guided_mode_confirmation_lost_is_not_a_refusal() {
+    // Regression (seen under 20 % loss over UDP): the vehicle switched to
+    // GUIDED at the first request but the HEARTBEATs that showed it were
+    // lost; after the sixth request (3 s) the companion declared the mode
+    // refused, stood down and left the vehicle in GUIDED, holding. It now
+    // takes a refusal only from a HEARTBEAT that arrived a retry interval
+    // after the last request and still shows another mode.
+    let mut sim = head_on(Autopilot::ArduPilot);
+    // The avoidance starts at 1.55 s; no HEARTBEAT arrives from 1.5 s to 5.5 s.
+    sim.heartbeats_lost = Some((1.5, 5.5));
+    let o = fly(sim, config(), 25.0);
+    assert!(
+        !o.events.iter().any(|e| e.event == "mode-refused"),
+        "{:?}",
+        o.events
+    );
+    assert!(o.sim.modes.contains(&copter::GUIDED), "{:?}", o.sim.modes);
+    assert!(o.sim.min_separation > 25.0, "{}", o.sim.min_separation);
+    assert_eq!(o.sim.mode, o.sim.modes[0], "modes {:?}", o.sim.modes);
 }
 
 #[test]
@@ -452,10 +498,14 @@ fn link_back_before_a_heartbeat_acts_on_no_stale_mode() {
     // link's return.
     // Down just after the closest approach, when the recovery clock had
     // started; back with positions 0.6 s before the next HEARTBEAT.
+    // (The instants are those of the paper's profile, which acts as soon
+    // as the intruder is in the zone.)
     let mut sim = crossing(Autopilot::Px4);
     sim.link_down = Some((9.3, 13.0));
     sim.heartbeat_phase = 60;
-    let o = fly(sim, config(), 25.0);
+    let mut c = config();
+    c.law.profile = Profile::Paper;
+    let o = fly(sim, c, 25.0);
     let loiter = px4::custom_mode(px4::MAIN_AUTO, px4::SUB_LOITER);
     assert_eq!(o.sim.mode, loiter, "modes {:?}", o.sim.modes);
     assert!(o.events.iter().any(|e| e.event == "link-restored"));
