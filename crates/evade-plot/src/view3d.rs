@@ -56,30 +56,20 @@ fn cube(v: &View3d) -> ([f64; 3], f64) {
 type F64 = plotters::coord::types::RangedCoordf64;
 type Chart3<'a, DB> = ChartContext<'a, DB, plotters::coord::cartesian::Cartesian3d<F64, F64, F64>>;
 
-/// Draws a 3D polyline (plotters' frame), dashed or not; non-finite points
-/// break it; labelled, its first piece is a legend entry (kept in `labels`).
+/// Draws a 3D polyline (our frame), dashed or not; non-finite points break
+/// it; labelled, its first piece is a legend entry.
 fn path3<'a, DB: DrawingBackend + 'a>(
     ctx: &Ctx,
     chart: &mut Chart3<'a, DB>,
-    pts: &[P3],
+    pts: impl IntoIterator<Item = (f64, f64, f64)>,
     style: &Style,
     color: Rgb,
     label: &str,
-    labels: &mut Vec<String>,
 ) -> Res {
+    let pts: Vec<P3> = pts.into_iter().map(to_plotters).collect();
     let pieces = pts.split(|p| !finite(p)).filter(|s| !s.is_empty());
-    stroke(
-        ctx,
-        chart,
-        pieces.map(<[P3]>::to_vec).collect(),
-        style,
-        color,
-        label,
-    )?;
-    if !label.is_empty() && style.visible() {
-        labels.push(label.to_string());
-    }
-    Ok(())
+    let pieces = pieces.map(<[P3]>::to_vec).collect();
+    stroke(ctx, chart, pieces, style, color, label).map(|_| ())
 }
 
 pub(crate) fn draw_view3d<DB: DrawingBackend>(
@@ -175,25 +165,12 @@ pub(crate) fn draw_view3d<DB: DrawingBackend>(
         .draw()
         .map_err(draw_err)?;
     axis_titles(&ctx, &m, &mut chart, v, c, half)?;
-    let mut labels = Vec::new();
     let floor = c[2] - half;
     if v.floor_shadows {
         let shadow = Style::solid().width(1.2);
         for s in &v.paths {
-            let pts: Vec<P3> = s
-                .points
-                .iter()
-                .map(|p| to_plotters((p.0, p.1, floor)))
-                .collect();
-            path3(
-                &ctx,
-                &mut chart,
-                &pts,
-                &shadow,
-                Rgb(190, 190, 190),
-                "",
-                &mut vec![],
-            )?;
+            let pts = s.points.iter().map(|p| (p.0, p.1, floor));
+            path3(&ctx, &mut chart, pts, &shadow, Rgb(190, 190, 190), "")?;
         }
     }
     // Spheres: three faint great circles and the outline (a parallel
@@ -222,16 +199,14 @@ pub(crate) fn draw_view3d<DB: DrawingBackend>(
                 .width(1.0)
                 .alpha(0.35 * s.style.resolved_alpha());
             for (a, b) in [(0, 1), (0, 2), (1, 2)] {
-                let pts: Vec<P3> = (0..=96)
-                    .map(|k| {
-                        let t = std::f64::consts::TAU * k as f64 / 96.0;
-                        let mut q = [s.center.0, s.center.1, s.center.2];
-                        q[a] += s.radius * t.cos();
-                        q[b] += s.radius * t.sin();
-                        to_plotters((q[0], q[1], q[2]))
-                    })
-                    .collect();
-                path3(&ctx, &mut chart, &pts, &ring, color, "", &mut vec![])?;
+                let pts = (0..=96).map(|k| {
+                    let t = std::f64::consts::TAU * k as f64 / 96.0;
+                    let mut q = [s.center.0, s.center.1, s.center.2];
+                    q[a] += s.radius * t.cos();
+                    q[b] += s.radius * t.sin();
+                    (q[0], q[1], q[2])
+                });
+                path3(&ctx, &mut chart, pts, &ring, color, "")?;
             }
         }
         let rad = s.radius * unit;
@@ -251,20 +226,12 @@ pub(crate) fn draw_view3d<DB: DrawingBackend>(
         if !s.label.is_empty() {
             anno.label(s.label.as_str())
                 .legend(line_sample(&ctx, shape, s.style.dash));
-            labels.push(s.label.clone());
         }
     }
     for (i, s) in v.paths.iter().enumerate() {
-        let pts: Vec<P3> = s.points.iter().map(|&p| to_plotters(p)).collect();
-        path3(
-            &ctx,
-            &mut chart,
-            &pts,
-            &s.style,
-            s.style.resolved_color(i),
-            &s.label,
-            &mut labels,
-        )?;
+        let color = s.style.resolved_color(i);
+        let pts = s.points.iter().copied();
+        path3(&ctx, &mut chart, pts, &s.style, color, &s.label)?;
     }
     for mk in v.markers.iter().filter(|m| finite(&m.at)) {
         let color = mk.color.unwrap_or(Rgb::BLACK);
