@@ -94,12 +94,9 @@ pub(crate) fn draw_view3d<DB: DrawingBackend>(
     };
     let (c, half) = cube(v);
     let r = |k: usize| (c[k] - half)..(c[k] + half);
-    let az = v.camera.azimuth_deg.to_radians();
-    let el = v.camera.elevation_deg.clamp(-89.0, 89.0).to_radians();
-    let (az, el) = (
-        if az.is_finite() { az } else { -1.0 },
-        if el.is_finite() { el } else { 0.4 },
-    );
+    let or = |v: f64, default| if v.is_finite() { v } else { default };
+    let az = or(v.camera.azimuth_deg.to_radians(), -1.0);
+    let el = or(v.camera.elevation_deg.clamp(-89.0, 89.0).to_radians(), 0.4);
     let mut chart = ChartBuilder::on(&area)
         .margin(1.6 * m.tick)
         .build_cartesian_3d(r(0), r(2), -(c[1] + half)..-(c[1] - half))
@@ -268,9 +265,13 @@ fn axis_titles<'a, DB: DrawingBackend + 'a>(
     half: f64,
 ) -> Res {
     let area = chart.plotting_area();
+    let (root, base) = (area.strip_coord_spec(), area.get_base_pixel());
     let map = |p: [f64; 3]| area.map_coordinate(&to_plotters((p[0], p[1], p[2])));
     let centre = map(c);
     let font = ctx.font(m.label, false);
+    let style = font
+        .color(&TEXT.rgba(1.0))
+        .pos(Pos::new(HPos::Center, VPos::Center));
     for (k, title) in v
         .axis_labels
         .iter()
@@ -284,32 +285,17 @@ fn axis_titles<'a, DB: DrawingBackend + 'a>(
             p[b] += sb * half;
             map(p)
         });
-        let pick = mids
-            .iter()
-            .copied()
-            .max_by_key(|p| if k == 2 { -p.0 } else { p.1 });
-        let Some(p) = pick else { continue };
+        let lowest = |p: &(i32, i32)| if k == 2 { -p.0 } else { p.1 };
+        let Some(p) = mids.into_iter().max_by_key(lowest) else {
+            continue;
+        };
         let (dx, dy) = ((p.0 - centre.0) as f64, (p.1 - centre.1) as f64);
         let d = dx.hypot(dy).max(1.0);
         let (tw, th) = text_size(area, title, &font);
         let push = 2.4 * m.tick + 0.5 * (tw * (dx / d).abs() + th * (dy / d).abs());
-        let at = (
-            (p.0 as f64 + dx / d * push) as i32,
-            (p.1 as f64 + dy / d * push) as i32,
-        );
-        let f = font
-            .clone()
-            .color(&TEXT.rgba(1.0))
-            .pos(Pos::new(HPos::Center, VPos::Center));
-        area.strip_coord_spec()
-            .draw(&Text::new(
-                title.clone(),
-                (
-                    at.0 - area.get_base_pixel().0,
-                    at.1 - area.get_base_pixel().1,
-                ),
-                f,
-            ))
+        let (x, y) = (p.0 as f64 + dx / d * push, p.1 as f64 + dy / d * push);
+        let at = (x as i32 - base.0, y as i32 - base.1);
+        root.draw(&Text::new(title.clone(), at, style.clone()))
             .map_err(draw_err)?;
     }
     Ok(())
