@@ -56,6 +56,13 @@ fn cube(v: &View3d) -> ([f64; 3], f64) {
 type F64 = plotters::coord::types::RangedCoordf64;
 type Chart3<'a, DB> = ChartContext<'a, DB, plotters::coord::cartesian::Cartesian3d<F64, F64, F64>>;
 
+/// The canvas pixel of a point of our frame.
+fn screen<DB: DrawingBackend>(chart: &Chart3<'_, DB>, p: [f64; 3]) -> (i32, i32) {
+    chart
+        .plotting_area()
+        .map_coordinate(&to_plotters((p[0], p[1], p[2])))
+}
+
 /// Draws a 3D polyline (our frame), dashed or not; non-finite points break
 /// it; labelled, its first piece is a legend entry.
 fn path3<'a, DB: DrawingBackend + 'a>(
@@ -123,8 +130,7 @@ pub(crate) fn draw_view3d<DB: DrawingBackend>(
     let mut e = (Extent::new(), Extent::new());
     for k in 0..8 {
         let sign = |b: usize| if k >> b & 1 == 1 { half } else { -half };
-        let p = to_plotters((c[0] + sign(0), c[1] + sign(1), c[2] + sign(2)));
-        let q = chart.plotting_area().map_coordinate(&p);
+        let q = screen(&chart, [c[0] + sign(0), c[1] + sign(1), c[2] + sign(2)]);
         e.0.add((q.0 - centre.0) as f64);
         e.1.add((q.1 - centre.1) as f64);
     }
@@ -172,20 +178,14 @@ pub(crate) fn draw_view3d<DB: DrawingBackend>(
     }
     // Spheres: three faint great circles and the outline (a parallel
     // projection shows a sphere as a circle of its radius, on screen).
-    let unit = {
-        let map = |k: usize| {
-            let mut p = c;
-            p[k] += half;
-            chart
-                .plotting_area()
-                .map_coordinate(&to_plotters((p[0], p[1], p[2])))
-        };
-        let a = chart
-            .plotting_area()
-            .map_coordinate(&to_plotters((c[0], c[1], c[2])));
-        let len = |p: (i32, i32)| ((p.0 - a.0) as f64).hypot((p.1 - a.1) as f64);
-        len(map(2)).max(len(map(0))).max(len(map(1))) / half
+    let a = screen(&chart, c);
+    let len = |k: usize| {
+        let mut p = c;
+        p[k] += half;
+        let q = screen(&chart, p);
+        ((q.0 - a.0) as f64).hypot((q.1 - a.1) as f64)
     };
+    let unit = len(2).max(len(0)).max(len(1)) / half;
     for (i, s) in v.spheres.iter().enumerate() {
         if !(s.radius.is_finite() && s.radius > 0.0 && finite(&s.center)) {
             continue;
@@ -244,12 +244,8 @@ pub(crate) fn draw_view3d<DB: DrawingBackend>(
     if strip > 0.0 {
         let x = (w as f64 - lw).max(0.0) / 2.0;
         let y = (h as f64 - lh - 0.3 * m.tick).max(0.0);
-        draw_legend(
-            &ctx,
-            &mut chart,
-            &m,
-            SeriesLabelPosition::Coordinate(x as i32, y as i32),
-        )?;
+        let at = SeriesLabelPosition::Coordinate(x as i32, y as i32);
+        draw_legend(&ctx, &mut chart, &m, at)?;
     }
     Ok(None)
 }
@@ -266,8 +262,7 @@ fn axis_titles<'a, DB: DrawingBackend + 'a>(
 ) -> Res {
     let area = chart.plotting_area();
     let (root, base) = (area.strip_coord_spec(), area.get_base_pixel());
-    let map = |p: [f64; 3]| area.map_coordinate(&to_plotters((p[0], p[1], p[2])));
-    let centre = map(c);
+    let centre = screen(chart, c);
     let font = ctx.font(m.label, false);
     let style = font
         .color(&TEXT.rgba(1.0))
@@ -283,7 +278,7 @@ fn axis_titles<'a, DB: DrawingBackend + 'a>(
             let mut p = c;
             p[a] += sa * half;
             p[b] += sb * half;
-            map(p)
+            screen(chart, p)
         });
         let lowest = |p: &(i32, i32)| if k == 2 { -p.0 } else { p.1 };
         let Some(p) = mids.into_iter().max_by_key(lowest) else {
