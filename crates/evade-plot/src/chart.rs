@@ -3,7 +3,7 @@
 
 use crate::draw::{
     draw_legend, fit_font, format_sig, legend_corner, legend_size, log_tick, patch_sample, range,
-    runs, stroke, text_size, tick_format, Ctx, Extent, Metrics, Res, AXIS, GRID, TEXT,
+    runs, stroke, text_size, tick_format, widest, Ctx, Extent, Metrics, Res, AXIS, GRID, TEXT,
 };
 use crate::error::draw_err;
 use crate::panel::{
@@ -161,21 +161,11 @@ impl<'a, DB: DrawingBackend> Axes<'a, DB> {
     {
         let font = self.tick_font();
         let (xf, yf) = self.formatters(chart, w, h);
-        let widest = |v: Vec<String>| {
-            v.iter()
-                .map(|s| text_size(&self.area, s, &font).0)
-                .fold(0.0, f64::max)
-        };
         let spec = chart.as_coord_spec();
-        let ny = self.y_count(h);
-        let yw = widest(spec.y_spec().key_points(ny).iter().map(&yf).collect());
-        let xw = widest(
-            spec.x_spec()
-                .key_points(self.x_count(w))
-                .iter()
-                .map(&xf)
-                .collect(),
-        );
+        let ys = spec.y_spec().key_points(self.y_count(h));
+        let xs = spec.x_spec().key_points(self.x_count(w));
+        let yw = widest(&self.area, &font, ys.iter().map(&yf));
+        let xw = widest(&self.area, &font, xs.iter().map(&xf));
         let desc = if self.labels.y.is_empty() {
             0.0
         } else {
@@ -727,11 +717,9 @@ pub(crate) fn draw_bars<DB: DrawingBackend>(
     // One size for every value label: the largest that keeps each within its
     // own slot (so neighbours never run together), down to 70 % of the ticks.
     let font = ctx.font(ax.m.tick, false);
-    let widest = values()
-        .map(|&v| text_size(&ax.area, &text(v), &font).0)
-        .fold(0.0, f64::max);
-    let size = if widest > 0.0 {
-        (0.9 * ax.m.tick).min(ax.m.tick * 0.96 * slot_px / widest)
+    let wide = widest(&ax.area, &font, values().map(|&v| text(v)));
+    let size = if wide > 0.0 {
+        (0.9 * ax.m.tick).min(ax.m.tick * 0.96 * slot_px / wide)
     } else {
         0.9 * ax.m.tick
     };

@@ -98,6 +98,18 @@ pub(crate) fn text_size<DB: DrawingBackend, CT: CoordTranslate>(
         ))
 }
 
+/// The width of the widest of `texts` in canvas pixels (0 for none).
+pub(crate) fn widest<DB: DrawingBackend, CT: CoordTranslate, S: AsRef<str>>(
+    area: &DrawingArea<DB, CT>,
+    font: &FontDesc,
+    texts: impl IntoIterator<Item = S>,
+) -> f64 {
+    let widths = texts
+        .into_iter()
+        .map(|t| text_size(area, t.as_ref(), font).0);
+    widths.fold(0.0, f64::max)
+}
+
 /// The largest size up to `size` at which `text` fits `width` (down to half).
 pub(crate) fn fit_font<DB: DrawingBackend, CT: CoordTranslate>(
     ctx: &Ctx,
@@ -488,11 +500,7 @@ pub(crate) fn legend_size<DB: DrawingBackend, CT: CoordTranslate>(
     m: &Metrics,
     labels: &[&str],
 ) -> (f64, f64) {
-    let font = ctx.font(m.legend, false);
-    let w = labels
-        .iter()
-        .map(|l| text_size(area, l, &font).0)
-        .fold(0.0, f64::max);
+    let w = widest(area, &ctx.font(m.legend, false), labels);
     (
         w + ctx.px(30.0) + 2.0 * ctx.px(6.0),
         labels.len() as f64 * 1.25 * m.legend + 2.0 * ctx.px(6.0),

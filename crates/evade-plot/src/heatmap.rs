@@ -3,7 +3,7 @@
 //! plotters has no pattern fill for.
 
 use crate::chart::{titled, Axes, Linear, PlotArea};
-use crate::draw::{minus, range, text_size, tick_format, Ctx, Extent, Metrics, AXIS, TEXT};
+use crate::draw::{minus, range, text_size, tick_format, widest, Ctx, Extent, Metrics, AXIS, TEXT};
 use crate::error::draw_err;
 use crate::panel::HeatmapChart;
 use crate::style::Rgb;
@@ -158,11 +158,8 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
     // The colour bar column: the bar, its tick labels and its title.
     let font = ctx.font(m.tick, false);
     let fmt = tick_format(vrange.0, vrange.1, 6);
-    let tick_w = RangedCoordf64::from(vrange.0..vrange.1)
-        .key_points(8usize)
-        .iter()
-        .map(|v| text_size(&area, &fmt(v), &font).0)
-        .fold(0.0, f64::max);
+    let keys = RangedCoordf64::from(vrange.0..vrange.1).key_points(8usize);
+    let tick_w = widest(&area, &font, keys.iter().map(&fmt));
     let key_w = if has_no_data {
         1.4 * m.tick + text_size(&area, NO_DATA_TEXT, &ctx.font(m.legend, false)).0
     } else {
@@ -205,10 +202,7 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
         &used_edges(&c.x_edges),
         |t| {
             let f = tick_format(xr.0, xr.1, t.len());
-            let wide = t
-                .iter()
-                .map(|v| text_size(&ax.area, &f(v), &font).0)
-                .fold(0.0, f64::max);
+            let wide = widest(&ax.area, &font, t.iter().map(f));
             (wide + 1.2 * m.tick) * t.len() as f64 <= pw
         },
         ((pw / (5.0 * m.tick)) as usize).clamp(2, 10),
@@ -257,26 +251,22 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
         }
     }
     chart.draw_series(filled).map_err(draw_err)?;
-    let corners = |ix: usize, iy: usize| px(&chart, ix, iy);
     let texts = cell_texts(c);
 
     if !texts.is_empty() {
         // One size for every cell: the largest that fits them all (each
         // text may have several lines).
-        let (mut min_w, mut min_h, mut widest, mut lines) =
-            (f64::INFINITY, f64::INFINITY, 0.0f64, 1usize);
+        let (mut min_w, mut min_h, mut lines) = (f64::INFINITY, f64::INFINITY, 1);
         for (ix, iy, _, t) in &texts {
-            let (a, b) = corners(*ix, *iy);
+            let (a, b) = px(&chart, *ix, *iy);
             min_w = min_w.min((b.0 - a.0) as f64);
             min_h = min_h.min((b.1 - a.1) as f64);
             lines = lines.max(t.lines().count());
-            for l in t.lines() {
-                widest = widest.max(text_size(&ax.area, l, &font).0 / m.tick);
-            }
         }
+        let wide = widest(&ax.area, &font, texts.iter().flat_map(|t| t.3.lines())) / m.tick;
         let mut size = 0.9 * m.tick;
         while size >= 0.55 * m.tick
-            && (widest * size + 0.3 * size > min_w || (lines as f64 * 1.15 + 0.3) * size > min_h)
+            && (wide * size + 0.3 * size > min_w || (lines as f64 * 1.15 + 0.3) * size > min_h)
         {
             size -= 0.05 * m.tick;
         }
@@ -373,12 +363,9 @@ fn colour_bar<DB: DrawingBackend>(
     if !c.colorbar_label.is_empty() {
         // The title beside the tick labels, reading upwards (plotters would
         // put it at the far edge of the label area).
-        let widest = RangedCoordf64::from(vrange.0..vrange.1)
-            .key_points(6usize)
-            .iter()
-            .map(|v| text_size(side, &fmt(v), &font).0)
-            .fold(0.0, f64::max);
-        let x = lead + bar_w + ctx.px(5.0) + 0.5 * m.tick + widest + 0.9 * m.label;
+        let keys = RangedCoordf64::from(vrange.0..vrange.1).key_points(6usize);
+        let wide = widest(side, &font, keys.iter().map(&fmt));
+        let x = lead + bar_w + ctx.px(5.0) + 0.5 * m.tick + wide + 0.9 * m.label;
         let y = 0.5 * (plot.top + plot.bottom) - sy as f64;
         let f = ctx
             .font(m.label, false)
