@@ -36,33 +36,38 @@ pub(crate) struct Axes<'a, DB: DrawingBackend> {
     pub log_y: bool,
 }
 
-/// Draws the panel title (shrunk to fit) and returns the area under it.
+/// Draws the panel title (shrunk to fit); returns the panel's font sizes
+/// and the area under the title.
 pub(crate) fn titled<DB: DrawingBackend>(
     ctx: &Ctx,
-    m: &Metrics,
     area: &DrawingArea<DB, Shift>,
     title: &str,
-) -> Result<DrawingArea<DB, Shift>, crate::PlotError> {
+) -> Result<(Metrics, DrawingArea<DB, Shift>), crate::PlotError> {
+    let m = Metrics::for_panel(ctx, area.dim_in_pixel());
     if title.is_empty() {
-        return Ok(area.clone());
+        return Ok((m, area.clone()));
     }
     let (w, _) = area.dim_in_pixel();
     let font = fit_font(ctx, area, title, m.title, true, 0.96 * w as f64);
-    let pad = (0.45 * m.title) as u32;
-    let area = area.margin(pad, 0, 0, 0);
-    area.titled(title, font.color(&TEXT.rgba(1.0)))
-        .map_err(draw_err)
+    let area = area.margin((0.45 * m.title) as u32, 0, 0, 0);
+    let under = area.titled(title, font.color(&TEXT.rgba(1.0)));
+    Ok((m, under.map_err(draw_err)?))
 }
 
 impl<'a, DB: DrawingBackend> Axes<'a, DB> {
+    /// Axes under the panel title.
     pub fn new(
         ctx: Ctx,
         area: &DrawingArea<DB, Shift>,
         labels: &'a Labels,
     ) -> Result<Self, crate::PlotError> {
-        let m = Metrics::for_panel(&ctx, area.dim_in_pixel());
-        let area = titled(&ctx, &m, area, &labels.title)?;
-        Ok(Axes {
+        let (m, area) = titled(&ctx, area, &labels.title)?;
+        Ok(Axes::on(ctx, m, area, labels))
+    }
+
+    /// Axes filling `area` (the title, if any, drawn already).
+    pub fn on(ctx: Ctx, m: Metrics, area: DrawingArea<DB, Shift>, labels: &'a Labels) -> Self {
+        Axes {
             ctx,
             m,
             area,
@@ -70,7 +75,7 @@ impl<'a, DB: DrawingBackend> Axes<'a, DB> {
             names: None,
             log_x: false,
             log_y: false,
-        })
+        }
     }
 
     fn tick_font(&self) -> FontDesc<'static> {
@@ -264,6 +269,14 @@ pub(crate) struct Linear {
 impl Linear {
     pub fn new((lo, hi): (f64, f64)) -> Linear {
         Linear { lo, hi, keys: None }
+    }
+
+    /// An axis whose key points are `keys`.
+    pub fn keyed(range: (f64, f64), keys: &[f64]) -> Linear {
+        Linear {
+            keys: Some(keys.to_vec()),
+            ..Linear::new(range)
+        }
     }
 }
 
@@ -691,15 +704,7 @@ pub(crate) fn draw_bars<DB: DrawingBackend>(
     let n = c.categories.len().max(1);
     let yr = bar_range(c);
     let keys: Vec<f64> = (0..n).map(|i| i as f64).collect();
-    let make = |x, y| {
-        (
-            Linear {
-                keys: Some(keys.clone()),
-                ..Linear::new(x)
-            },
-            Linear::new(y),
-        )
-    };
+    let make = |x, y| (Linear::keyed(x, &keys), Linear::new(y));
     let mut chart = ax.build(make, ((-0.5, n as f64 - 0.5), yr), false)?;
     ax.mesh(&mut chart)?;
     let slot = 0.84 / c.groups.len().max(1) as f64;
@@ -808,8 +813,7 @@ pub(crate) fn draw_note<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     c: &Note,
 ) -> Result<Option<PlotArea>, crate::PlotError> {
-    let m = Metrics::for_panel(&ctx, area.dim_in_pixel());
-    let area = titled(&ctx, &m, area, &c.title)?;
+    let (m, area) = titled(&ctx, area, &c.title)?;
     let (w, h) = area.dim_in_pixel();
     let pad = 1.2 * m.tick;
     // Shrink the text until every wrapped line fits the panel.

@@ -48,6 +48,14 @@ fn used_edges(edges: &[f64]) -> Vec<f64> {
     v
 }
 
+/// The span of sorted `edges`; `(0, 1)` for none.
+fn edge_span(edges: &[f64]) -> (f64, f64) {
+    edges
+        .first()
+        .zip(edges.last())
+        .map_or((0.0, 1.0), |(&a, &b)| range(a, b))
+}
+
 /// Ticks on the bin edges: every `k`-th edge for the smallest `k` dividing
 /// the number of bins whose labels `fit`; plotters' own key points when the
 /// bins are too many (> 24) or too fine.
@@ -64,10 +72,7 @@ fn edge_ticks(edges: &[f64], fits: impl Fn(&[f64]) -> bool, n_auto: usize) -> Ve
             }
         }
     }
-    let (lo, hi) = match (edges.first(), edges.last()) {
-        (Some(&a), Some(&b)) => range(a, b),
-        _ => (0.0, 1.0),
-    };
+    let (lo, hi) = edge_span(edges);
     RangedCoordf64::from(lo..hi).key_points(n_auto)
 }
 
@@ -144,8 +149,7 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     c: &HeatmapChart,
 ) -> Result<Option<PlotArea>, crate::PlotError> {
-    let m = Metrics::for_panel(&ctx, area.dim_in_pixel());
-    let area = titled(&ctx, &m, area, &c.labels.title)?;
+    let (m, area) = titled(&ctx, area, &c.labels.title)?;
     let vrange = match c.value_range {
         Some((a, b)) => range(a, b),
         None => {
@@ -174,32 +178,13 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
     let column = (bar_w + 0.9 * m.tick + tick_w + title_w).max(key_w) + 1.4 * m.tick;
     let (w, _) = area.dim_in_pixel();
     let (main, side) = area.split_horizontally((w as f64 - column).max(0.5 * w as f64) as u32);
-    let labels = c.labels.clone();
-    let labels = crate::panel::Labels {
-        title: String::new(),
-        ..labels
-    };
-    let ax = Axes {
-        ctx,
-        m,
-        area: main,
-        labels: &labels,
-        names: None,
-        log_x: false,
-        log_y: false,
-    };
-    let span = |e: &[f64]| {
-        let u = used_edges(e);
-        match (u.first(), u.last()) {
-            (Some(&a), Some(&b)) => range(a, b),
-            _ => (0.0, 1.0),
-        }
-    };
-    let (xr, yr) = (span(&c.x_edges), span(&c.y_edges));
+    let ax = Axes::on(ctx, m, main, &c.labels);
+    let (xe, ye) = (used_edges(&c.x_edges), used_edges(&c.y_edges));
+    let (xr, yr) = (edge_span(&xe), edge_span(&ye));
     let (aw, ah) = ax.area.dim_in_pixel();
     let (pw, ph) = (0.8 * aw as f64, 0.8 * ah as f64);
     let x_ticks = edge_ticks(
-        &used_edges(&c.x_edges),
+        &xe,
         |t| {
             let f = tick_format(xr.0, xr.1, t.len());
             let wide = widest(&ax.area, &font, t.iter().map(f));
@@ -208,23 +193,11 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
         ((pw / (5.0 * m.tick)) as usize).clamp(2, 10),
     );
     let y_ticks = edge_ticks(
-        &used_edges(&c.y_edges),
+        &ye,
         |t| t.len() as f64 * 1.9 * m.tick <= ph,
         ((ph / (3.0 * m.tick)) as usize).clamp(2, 8),
     );
-    let make = |x, y| {
-        let x = Linear {
-            keys: Some(x_ticks.clone()),
-            ..Linear::new(x)
-        };
-        (
-            x,
-            Linear {
-                keys: Some(y_ticks.clone()),
-                ..Linear::new(y)
-            },
-        )
-    };
+    let make = |x, y| (Linear::keyed(x, &x_ticks), Linear::keyed(y, &y_ticks));
     let mut chart = ax.build(make, (xr, yr), false)?;
     ax.mesh(&mut chart)?;
     let norm = |v: f64| (v - vrange.0) / (vrange.1 - vrange.0);

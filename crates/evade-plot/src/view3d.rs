@@ -84,8 +84,7 @@ pub(crate) fn draw_view3d<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     v: &View3d,
 ) -> Result<Option<PlotArea>, crate::PlotError> {
-    let m = Metrics::for_panel(&ctx, area.dim_in_pixel());
-    let area = titled(&ctx, &m, area, &v.title)?;
+    let (m, area) = titled(&ctx, area, &v.title)?;
     let named: Vec<&str> = v
         .paths
         .iter()
