@@ -2,8 +2,9 @@
 //! geometry, grouped bars, and the text panel.
 
 use crate::draw::{
-    draw_legend, fit_font, format_sig, legend_corner, legend_size, log_tick, patch_sample, range,
-    runs, stroke, text_size, tick_format, widest, Ctx, Extent, Metrics, Res, AXIS, GRID, TEXT,
+    draw_legend, fit_font, format_sig, inside, legend_corner, legend_size, log_tick, patch_sample,
+    range, runs, stroke, text_size, tick_format, widest, Ctx, Extent, Metrics, Res, AXIS, GRID,
+    TEXT,
 };
 use crate::error::draw_err;
 use crate::panel::{
@@ -435,10 +436,6 @@ impl Ink {
         }
         Ok(())
     }
-}
-
-fn inside((xr, yr): ((f64, f64), (f64, f64)), p: &(f64, f64)) -> bool {
-    p.0 >= xr.0 && p.0 <= xr.1 && p.1 >= yr.0 && p.1 <= yr.1
 }
 
 /// Draws a marker of half-width `size` canvas pixels at `at` (any chart).

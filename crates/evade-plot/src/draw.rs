@@ -297,11 +297,15 @@ fn clip(
     ))
 }
 
+/// Whether `p` lies in the box `xr` × `yr` (its edges included).
+pub(crate) fn inside((xr, yr): ((f64, f64), (f64, f64)), p: &(f64, f64)) -> bool {
+    p.0 >= xr.0 && p.0 <= xr.1 && p.1 >= yr.0 && p.1 <= yr.1
+}
+
 /// Turns a series into the polylines to draw: non-finite points break the
 /// line and everything is clipped to the box `xr` × `yr` (plotters does not
 /// clip). A lone visible point is a one-point run.
 pub(crate) fn runs(points: &[(f64, f64)], xr: (f64, f64), yr: (f64, f64)) -> Vec<Vec<(f64, f64)>> {
-    let inside = |p: (f64, f64)| p.0 >= xr.0 && p.0 <= xr.1 && p.1 >= yr.0 && p.1 <= yr.1;
     let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
     let mut cur: Vec<(f64, f64)> = Vec::new();
     let mut flush = |cur: &mut Vec<(f64, f64)>| {
@@ -317,16 +321,16 @@ pub(crate) fn runs(points: &[(f64, f64)], xr: (f64, f64), yr: (f64, f64)) -> Vec
             continue;
         }
         match prev.map(|a| (a, clip(a, p, xr, yr))) {
-            None if inside(p) => cur.push(p),
+            None if inside((xr, yr), &p) => cur.push(p),
             None => {}
             Some((_, None)) => flush(&mut cur),
             Some((a, Some((s, e)))) => {
-                if !inside(a) || cur.is_empty() {
+                if !inside((xr, yr), &a) || cur.is_empty() {
                     flush(&mut cur);
                     cur.push(s);
                 }
                 cur.push(e);
-                if !inside(p) {
+                if !inside((xr, yr), &p) {
                     flush(&mut cur);
                 }
             }
@@ -456,21 +460,17 @@ pub(crate) fn legend_corner(
     }
     let (xs, ys) = plot;
     let (w, h) = (size.0 as i32 + 10, size.1 as i32 + 10);
-    let count = |right: bool, bottom: bool| {
-        let x0 = if right { xs.end - w } else { xs.start };
-        let y0 = if bottom { ys.end - h } else { ys.start };
+    // Corner `i` of `corners` is on the right for even `i`, at the bottom
+    // from 2 on; the first of equally covered ones wins.
+    let count = |i: usize| {
+        let x0 = if i % 2 == 0 { xs.end - w } else { xs.start };
+        let y0 = if i >= 2 { ys.end - h } else { ys.start };
         occupied
             .iter()
             .filter(|p| p.0 >= x0 && p.0 <= x0 + w && p.1 >= y0 && p.1 <= y0 + h)
             .count()
     };
-    let scores = [
-        count(true, false),
-        count(false, false),
-        count(true, true),
-        count(false, true),
-    ];
-    let best = (0..4).min_by_key(|&i| (scores[i], i)).unwrap_or(0);
+    let best = (0..4).min_by_key(|&i| count(i)).unwrap_or(0);
     corners[best].1.clone()
 }
 
