@@ -729,14 +729,9 @@ pub(crate) fn draw_bars<DB: DrawingBackend>(
     let mut ink = Ink::new(ctx);
     for (gi, g) in c.groups.iter().enumerate() {
         let color = g.color.unwrap_or_else(|| palette(gi));
-        let bars = g
-            .values
-            .iter()
-            .take(c.categories.len())
-            .enumerate()
-            .filter(|(_, v)| v.is_finite());
+        let row = g.values.iter().take(c.categories.len()).enumerate();
         let xc = |ci: usize| ci as f64 - 0.42 + slot * (gi as f64 + 0.5);
-        let rects = bars.clone().map(|(ci, &v)| {
+        let rects = row.clone().filter(|(_, v)| v.is_finite()).map(|(ci, &v)| {
             let corners = [
                 (xc(ci) - 0.46 * slot, 0.0),
                 (xc(ci) + 0.46 * slot, v.clamp(yr.0, yr.1)),
@@ -749,13 +744,7 @@ pub(crate) fn draw_bars<DB: DrawingBackend>(
                 .legend(patch_sample(&ctx, color));
             ink.labels.push(g.label.clone());
         }
-        for (ci, &v) in g
-            .values
-            .iter()
-            .take(c.categories.len())
-            .enumerate()
-            .filter(|_| show)
-        {
+        for (ci, &v) in row.filter(|_| show) {
             let (pos, off) = if v >= 0.0 || !v.is_finite() {
                 (Pos::new(HPos::Center, VPos::Bottom), -ctx.px(3.0) as i32)
             } else {
@@ -773,10 +762,9 @@ pub(crate) fn draw_bars<DB: DrawingBackend>(
     }
     let zero = [(-0.5, 0.0), (n as f64 - 0.5, 0.0)];
     Ink::new(ctx).line(&mut chart, &zero, &Style::solid().width(1.0), AXIS, "")?;
-    let legend = if c.legend == LegendPos::Auto {
-        LegendPos::UpperRight
-    } else {
-        c.legend
+    let legend = match c.legend {
+        LegendPos::Auto => LegendPos::UpperRight,
+        other => other,
     };
     ink.finish(&ax, &mut chart, legend).map(Some)
 }
