@@ -5,6 +5,7 @@ use crate::draw::{fit_font, Ctx, TEXT};
 use crate::error::{draw_err, PlotError};
 use crate::heatmap::draw_heatmap;
 use crate::panel::Panel;
+use crate::style::Rgb;
 use crate::view3d::draw_view3d;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -35,12 +36,7 @@ pub struct Cell {
 impl Cell {
     /// A single cell.
     pub fn at(row: usize, col: usize) -> Cell {
-        Cell {
-            row,
-            col,
-            row_span: 1,
-            col_span: 1,
-        }
+        Cell::span(row, col, 1, 1)
     }
 
     /// A block of `row_span` × `col_span` cells with its top-left at `(row, col)`.
@@ -247,24 +243,20 @@ impl Figure {
         root.fill(&WHITE).map_err(draw_err)?;
         let size = self.title_size(&ctx, w, h);
         let mut y = 0.45 * size;
-        let centre = Pos::new(HPos::Center, VPos::Top);
+        let top = Pos::new(HPos::Center, VPos::Top);
+        // One centred line of the title block, then `advance` title sizes down.
+        let mut line = |text: &String, s: f64, bold: bool, color: Rgb, advance: f64| {
+            let font = fit_font(&ctx, root, text, s, bold, 0.97 * w as f64);
+            let (at, style) = ((w as i32 / 2, y as i32), font.color(&color.rgba(1.0)));
+            y += advance * size;
+            root.draw(&Text::new(text.clone(), at, style.pos(top)))
+                .map_err(draw_err)
+        };
         if !self.title.is_empty() {
-            let font = fit_font(&ctx, root, &self.title, size, true, 0.97 * w as f64);
-            let style = font.color(&TEXT.rgba(1.0)).pos(centre);
-            root.draw(&Text::new(
-                self.title.clone(),
-                (w as i32 / 2, y as i32),
-                style,
-            ))
-            .map_err(draw_err)?;
-            y += 1.45 * size;
+            line(&self.title, size, true, TEXT, 1.45)?;
         }
-        for line in &self.subtitle {
-            let font = fit_font(&ctx, root, line, 0.62 * size, false, 0.97 * w as f64);
-            let style = font.color(&crate::Rgb(70, 70, 70).rgba(1.0)).pos(centre);
-            root.draw(&Text::new(line.clone(), (w as i32 / 2, y as i32), style))
-                .map_err(draw_err)?;
-            y += 0.96 * size;
+        for l in &self.subtitle {
+            line(l, 0.62 * size, false, Rgb(70, 70, 70), 0.96)?;
         }
         let mut out = Vec::new();
         for ((panel, _), (x0, y0, x1, y1)) in self.items.iter().zip(self.rects(&ctx, w, h)) {
@@ -367,25 +359,20 @@ impl Figure {
                 px[k] = ((acc[k] + n / 2) / n) as u8;
             }
         }
-        let _ = h;
         Ok(out)
     }
 
     /// Renders to PNG bytes.
     pub fn render_png(&self, width: u32, height: u32) -> Result<Vec<u8>, PlotError> {
         let rgb = self.render_rgb(width, height)?;
+        let encode_err = |e: png::EncodingError| PlotError::Encode(e.to_string());
         let mut bytes = Vec::new();
-        {
-            let mut enc = png::Encoder::new(&mut bytes, width, height);
-            enc.set_color(png::ColorType::Rgb);
-            enc.set_depth(png::BitDepth::Eight);
-            let mut wr = enc
-                .write_header()
-                .map_err(|e| PlotError::Encode(e.to_string()))?;
-            wr.write_image_data(&rgb)
-                .map_err(|e| PlotError::Encode(e.to_string()))?;
-            wr.finish().map_err(|e| PlotError::Encode(e.to_string()))?;
-        }
+        let mut enc = png::Encoder::new(&mut bytes, width, height);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut wr = enc.write_header().map_err(encode_err)?;
+        wr.write_image_data(&rgb).map_err(encode_err)?;
+        wr.finish().map_err(encode_err)?;
         Ok(bytes)
     }
 
