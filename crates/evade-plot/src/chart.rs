@@ -21,6 +21,9 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 /// figure scales it to output pixels).
 pub(crate) type PlotArea = crate::Frame;
 
+/// A tick-label formatter.
+type Fmt<'a> = Box<dyn Fn(&f64) -> String + 'a>;
+
 /// A chart on plain f64 axes.
 pub(crate) type Chart<'a, DB, X, Y> = ChartContext<'a, DB, Cartesian2d<X, Y>>;
 
@@ -191,23 +194,13 @@ impl<'a, DB: DrawingBackend> Axes<'a, DB> {
     }
 
     /// Tick-label formatters for the axes of `chart`.
-    #[allow(clippy::type_complexity)]
-    fn formatters<X, Y>(
-        &self,
-        chart: &Chart<'_, DB, X, Y>,
-        w: f64,
-        h: f64,
-    ) -> (
-        Box<dyn Fn(&f64) -> String + 'a>,
-        Box<dyn Fn(&f64) -> String + 'a>,
-    )
+    fn formatters<X, Y>(&self, chart: &Chart<'_, DB, X, Y>, w: f64, h: f64) -> (Fmt<'a>, Fmt<'a>)
     where
         X: Ranged<ValueType = f64>,
         Y: Ranged<ValueType = f64>,
     {
-        let spec = chart.as_coord_spec();
-        let (xr, yr) = (spec.x_spec().range(), spec.y_spec().range());
-        let xf: Box<dyn Fn(&f64) -> String> = match self.names {
+        let (xr, yr) = ranges(chart);
+        let xf: Fmt<'a> = match self.names {
             Some(names) => Box::new(move |v: &f64| {
                 let i = v.round();
                 if (v - i).abs() < 1e-6 && i >= 0.0 {
@@ -217,12 +210,12 @@ impl<'a, DB: DrawingBackend> Axes<'a, DB> {
                 }
             }),
             None if self.log_x => Box::new(log_tick),
-            None => Box::new(tick_format(xr.start, xr.end, self.x_count(w))),
+            None => Box::new(tick_format(xr.0, xr.1, self.x_count(w))),
         };
-        let yf: Box<dyn Fn(&f64) -> String> = if self.log_y {
+        let yf: Fmt<'a> = if self.log_y {
             Box::new(log_tick)
         } else {
-            Box::new(tick_format(yr.start, yr.end, self.y_count(h)))
+            Box::new(tick_format(yr.0, yr.1, self.y_count(h)))
         };
         (xf, yf)
     }
