@@ -419,13 +419,8 @@ impl Ink {
         Y: Ranged<ValueType = f64>,
     {
         for (i, s) in series.iter().enumerate() {
-            self.line(
-                chart,
-                &s.points,
-                &s.style,
-                s.style.resolved_color(i),
-                &s.label,
-            )?;
+            let color = s.style.resolved_color(i);
+            self.line(chart, &s.points, &s.style, color, &s.label)?;
         }
         Ok(())
     }
@@ -527,13 +522,8 @@ pub(crate) fn draw_time_series<DB: DrawingBackend>(
                     Axis::Y => [(xr.0, l.value), (xr.1, l.value)],
                     Axis::X => [(l.value, yr.0), (l.value, yr.1)],
                 };
-                ink.line(
-                    &mut chart,
-                    &pts,
-                    &l.style,
-                    l.style.color.unwrap_or(Rgb::GREY),
-                    &l.label,
-                )?;
+                let color = l.style.color.unwrap_or(Rgb::GREY);
+                ink.line(&mut chart, &pts, &l.style, color, &l.label)?;
             }
             ink.series(&mut chart, &c.series)?;
             ink.finish(&ax, &mut chart, c.legend).map(Some)
@@ -602,22 +592,12 @@ pub(crate) fn draw_geometry<DB: DrawingBackend>(
         .enumerate()
         .filter(|(_, c)| c.radius.is_finite() && c.radius > 0.0)
     {
+        let ((cx, cy), r, color) = (ci.center, ci.radius, ci.style.resolved_color(i));
         let pts: Vec<(f64, f64)> = (0..=360)
             .map(|k| (k as f64).to_radians())
-            .map(|t| {
-                (
-                    ci.center.0 + ci.radius * t.cos(),
-                    ci.center.1 + ci.radius * t.sin(),
-                )
-            })
+            .map(|t| (cx + r * t.cos(), cy + r * t.sin()))
             .collect();
-        circles.line(
-            &mut chart,
-            &pts,
-            &ci.style,
-            ci.style.resolved_color(i),
-            &ci.label,
-        )?;
+        circles.line(&mut chart, &pts, &ci.style, color, &ci.label)?;
     }
     ink.series(&mut chart, &c.series)?;
     // Circles are listed after the series in the legend.
