@@ -579,11 +579,8 @@ pub(crate) fn draw_geometry<DB: DrawingBackend>(
     c: &GeometryChart,
 ) -> Result<Option<PlotArea>, crate::PlotError> {
     let ax = Axes::new(ctx, area, &c.labels)?;
-    let mut chart = ax.build(
-        |x, y| (Linear::new(x), Linear::new(y)),
-        geometry_ranges(c),
-        true,
-    )?;
+    let linear = |x, y| (Linear::new(x), Linear::new(y));
+    let mut chart = ax.build(linear, geometry_ranges(c), true)?;
     ax.mesh(&mut chart)?;
     let (mut ink, mut circles) = (Ink::new(ctx), Ink::new(ctx));
     for (i, ci) in c
@@ -609,11 +606,8 @@ pub(crate) fn draw_geometry<DB: DrawingBackend>(
         let (dx, dy) = ((p1.0 - p0.0) as f64, (p1.1 - p0.1) as f64);
         let d = dx.hypot(dy);
         let head = ctx.px(4.0 * a.style.width).max(ctx.px(9.0));
-        let k = if d > 0.0 {
-            ((d - 0.8 * head) / d).max(0.0)
-        } else {
-            0.0
-        };
+        // The shaft stops under the head (0 for an arrow of no length).
+        let k = ((d - 0.8 * head) / d).max(0.0);
         let end = (
             a.from.0 + (a.to.0 - a.from.0) * k,
             a.from.1 + (a.to.1 - a.from.1) * k,
