@@ -12,11 +12,7 @@ use evade_plot::{
 
 /// A toy pass: B flies past A's line, A bends away after t = 2 s.
 fn pass(t: f64) -> ((f64, f64, f64), (f64, f64, f64)) {
-    let bend = if t > 2.0 {
-        0.6 * (t - 2.0).powi(2)
-    } else {
-        0.0
-    };
+    let bend = 0.6 * (t - 2.0).max(0.0).powi(2);
     (
         (-bend, -46.0 + 6.0 * t, 0.2 * bend),
         (-46.0 + 6.0 * t, 0.0, 0.0),
