@@ -233,8 +233,8 @@ impl<'a, DB: DrawingBackend> Axes<'a, DB> {
         let mut mesh = chart.configure_mesh();
         mesh.x_desc(self.labels.x.as_str())
             .y_desc(self.labels.y.as_str())
-            .label_style(self.tick_font().color(&TEXT.rgba(1.0)))
-            .axis_desc_style(self.ctx.font(self.m.label, false).color(&TEXT.rgba(1.0)))
+            .label_style(self.ctx.text(self.m.tick))
+            .axis_desc_style(self.ctx.text(self.m.label))
             .bold_line_style(GRID.rgba(1.0).stroke_width(self.ctx.px(1.0) as u32))
             .max_light_lines(0)
             .axis_style(AXIS.rgba(1.0).stroke_width(self.ctx.px(1.0) as u32))
@@ -722,7 +722,7 @@ pub(crate) fn draw_bars<DB: DrawingBackend>(
             } else {
                 0.0
             };
-            let font = ctx.font(size, false).color(&TEXT.rgba(1.0)).pos(pos);
+            let font = ctx.text(size).pos(pos);
             let e = EmptyElement::at((xc(ci), y)) + Text::new(text(v), (0, off), font);
             chart.draw_series(std::iter::once(e)).map_err(draw_err)?;
         }
@@ -782,7 +782,7 @@ pub(crate) fn draw_note<DB: DrawingBackend>(
         }
         size *= 0.92;
     };
-    let font = ctx.font(size, false).color(&TEXT.rgba(1.0));
+    let font = ctx.text(size);
     for (i, l) in lines.iter().enumerate() {
         let at = (pad as i32, (pad + i as f64 * 1.4 * size) as i32);
         area.draw(&Text::new(l.clone(), at, font.clone()))

@@ -10,7 +10,7 @@ use plotters::coord::ranged1d::Ranged;
 use plotters::coord::types::RangedCoordf64;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
-use plotters::style::{FontDesc, FontFamily, FontStyle, IntoTextStyle};
+use plotters::style::{FontDesc, FontFamily, FontStyle, IntoTextStyle, TextStyle};
 use plotters_backend::BackendCoord;
 
 pub(crate) type Res = Result<(), PlotError>;
@@ -47,6 +47,11 @@ impl Ctx {
             FontStyle::Normal
         };
         FontDesc::new(FontFamily::Name(FONT_FAMILY), size.max(1.0), style)
+    }
+
+    /// The regular font at `size` canvas pixels in the text colour.
+    pub fn text(&self, size: f64) -> TextStyle<'static> {
+        self.font(size, false).color(&TEXT.rgba(1.0))
     }
 
     /// A stroke of `style` (width in output pixels) in colour `color`.
@@ -486,7 +491,7 @@ pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
         .position(pos)
         .margin(ctx.px(6.0) as u32)
         .legend_area_size(ctx.px(30.0) as u32)
-        .label_font(ctx.font(m.legend, false).color(&TEXT.rgba(1.0)))
+        .label_font(ctx.text(m.legend))
         .background_style(WHITE.mix(0.88))
         .border_style(Rgb(160, 160, 160).rgba(1.0))
         .draw()

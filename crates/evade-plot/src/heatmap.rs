@@ -244,6 +244,7 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
             size -= 0.05 * m.tick;
         }
         if size >= 0.55 * m.tick {
+            let (font, mid) = (ctx.font(size, false), Pos::new(HPos::Center, VPos::Center));
             let mut elements = Vec::new();
             for (ix, iy, v, t) in &texts {
                 let fill = if v.is_nan() {
@@ -259,10 +260,7 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
                 let n = t.lines().count() as f64;
                 for (k, l) in t.lines().enumerate() {
                     let dy = ((k as f64 - 0.5 * (n - 1.0)) * 1.15 * size) as i32;
-                    let f = ctx
-                        .font(size, false)
-                        .color(&color.rgba(1.0))
-                        .pos(Pos::new(HPos::Center, VPos::Center));
+                    let f = font.color(&color.rgba(1.0)).pos(mid);
                     elements.push(EmptyElement::at(centre) + Text::new(l.to_string(), (0, dy), f));
                 }
             }
@@ -311,7 +309,7 @@ fn colour_bar<DB: DrawingBackend>(
         .disable_x_axis()
         .y_labels(6)
         .y_label_formatter(&fmt)
-        .label_style(font.color(&TEXT.rgba(1.0)))
+        .label_style(ctx.text(m.tick))
         .axis_style(AXIS.rgba(1.0).stroke_width(ctx.px(1.0) as u32))
         .set_all_tick_mark_size(ctx.px(5.0) as u32)
         .draw()
@@ -340,27 +338,18 @@ fn colour_bar<DB: DrawingBackend>(
         let wide = widest(side, &font, keys.iter().map(&fmt));
         let x = lead + bar_w + ctx.px(5.0) + 0.5 * m.tick + wide + 0.9 * m.label;
         let y = 0.5 * (plot.top + plot.bottom) - sy as f64;
-        let f = ctx
-            .font(m.label, false)
-            .transform(FontTransform::Rotate270)
-            .color(&TEXT.rgba(1.0))
-            .pos(Pos::new(HPos::Center, VPos::Center));
-        side.draw(&Text::new(
-            c.colorbar_label.clone(),
-            (x as i32, y as i32),
-            f,
-        ))
-        .map_err(draw_err)?;
+        let upwards = ctx.text(m.label).transform(FontTransform::Rotate270);
+        let f = upwards.pos(Pos::new(HPos::Center, VPos::Center));
+        let at = (x as i32, y as i32);
+        side.draw(&Text::new(c.colorbar_label.clone(), at, f))
+            .map_err(draw_err)?;
     }
     if has_no_data {
         let s = (1.1 * m.legend) as i32;
         let root = side.strip_coord_spec();
         let origin = (lead as i32, plot.bottom as i32 - s - sy);
         no_data(ctx, &root, origin, (bar_w as i32, s), Some(axis))?;
-        let f = ctx
-            .font(m.legend, false)
-            .color(&TEXT.rgba(1.0))
-            .pos(Pos::new(HPos::Left, VPos::Center));
+        let f = ctx.text(m.legend).pos(Pos::new(HPos::Left, VPos::Center));
         let at = (
             origin.0 + bar_w as i32 + (0.4 * m.tick) as i32,
             origin.1 + s / 2,

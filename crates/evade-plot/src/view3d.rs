@@ -8,7 +8,7 @@
 use crate::chart::{marker, titled, PlotArea};
 use crate::draw::{
     dashed, draw_legend, legend_size, line_sample, stroke, text_size, tick_format, Ctx, Extent,
-    Metrics, Res, TEXT,
+    Metrics, Res,
 };
 use crate::error::draw_err;
 use crate::panel::{LegendPos, View3d};
@@ -143,7 +143,7 @@ pub(crate) fn draw_view3d<DB: DrawingBackend>(
         py.start + (above + 0.5 * (free - below - above) - scale * 0.5 * (e.1.lo + e.1.hi)) as i32,
     );
     project(&mut chart, scale, after);
-    let font = ctx.font(m.tick, false).color(&TEXT.rgba(1.0));
+    let font = ctx.text(m.tick);
     let fx = tick_format(c[0] - half, c[0] + half, 6);
     let fy = {
         let f = tick_format(c[1] - half, c[1] + half, 6);
@@ -263,9 +263,7 @@ fn axis_titles<'a, DB: DrawingBackend + 'a>(
     let (root, base) = (area.strip_coord_spec(), area.get_base_pixel());
     let centre = screen(chart, c);
     let font = ctx.font(m.label, false);
-    let style = font
-        .color(&TEXT.rgba(1.0))
-        .pos(Pos::new(HPos::Center, VPos::Center));
+    let style = ctx.text(m.label).pos(Pos::new(HPos::Center, VPos::Center));
     for (k, title) in v
         .axis_labels
         .iter()
