@@ -641,13 +641,9 @@ pub(crate) fn draw_geometry<DB: DrawingBackend>(
     ink.finish(&ax, &mut chart, c.legend).map(Some)
 }
 
-fn bar_range(c: &BarChart) -> (f64, f64) {
-    let mut e = Extent::new();
-    e.add(0.0);
-    c.groups
-        .iter()
-        .flat_map(|g| g.values.iter().take(c.categories.len()))
-        .for_each(|&v| e.add(v));
+/// The y range of bars of `values`: from 0, with room for the labels.
+fn bar_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let e = Extent::of([0.0].into_iter().chain(values));
     if e.hi <= e.lo {
         return (0.0, 1.0);
     }
@@ -666,7 +662,12 @@ pub(crate) fn draw_bars<DB: DrawingBackend>(
     let mut ax = Axes::new(ctx, area, &c.labels)?;
     ax.names = Some(&c.categories);
     let n = c.categories.len().max(1);
-    let yr = bar_range(c);
+    let values = || {
+        c.groups
+            .iter()
+            .flat_map(|g| g.values.iter().take(c.categories.len()))
+    };
+    let yr = bar_range(values().copied());
     let keys: Vec<f64> = (0..n).map(|i| i as f64).collect();
     let make = |x, y| (Linear::keyed(x, &keys), Linear::new(y));
     let mut chart = ax.build(make, ((-0.5, n as f64 - 0.5), yr), false)?;
@@ -674,11 +675,6 @@ pub(crate) fn draw_bars<DB: DrawingBackend>(
     let slot = 0.84 / c.groups.len().max(1) as f64;
     let (px, _) = chart.plotting_area().get_pixel_range();
     let slot_px = slot * (px.end - px.start) as f64 / n as f64;
-    let values = || {
-        c.groups
-            .iter()
-            .flat_map(|g| g.values.iter().take(c.categories.len()))
-    };
     let largest = values()
         .filter(|v| v.is_finite())
         .fold(0.0f64, |m, v| m.max(v.abs()));

@@ -229,6 +229,13 @@ impl Extent {
         }
     }
 
+    /// The extent of `values`.
+    pub fn of(values: impl IntoIterator<Item = f64>) -> Extent {
+        let mut e = Extent::new();
+        values.into_iter().for_each(|v| e.add(v));
+        e
+    }
+
     pub fn add(&mut self, v: f64) {
         if v.is_finite() {
             self.lo = self.lo.min(v);
@@ -255,9 +262,7 @@ impl Extent {
 pub(crate) fn range(a: f64, b: f64) -> (f64, f64) {
     let (mut lo, mut hi) = if a <= b { (a, b) } else { (b, a) };
     if !(lo.is_finite() && hi.is_finite()) {
-        let mut e = Extent::new();
-        e.add(lo);
-        e.add(hi);
+        let e = Extent::of([lo, hi]);
         if e.is_empty() {
             return (0.0, 1.0);
         }

@@ -278,10 +278,7 @@ impl Figure {
     /// supersampling.
     pub fn frames(&self, width: u32, height: u32) -> Vec<Option<Frame>> {
         let ss = SVG_SUPERSAMPLE as f64;
-        let (cw, ch) = (
-            width.max(1) * SVG_SUPERSAMPLE,
-            height.max(1) * SVG_SUPERSAMPLE,
-        );
+        let [cw, ch] = [width, height].map(|v| v.max(1) * SVG_SUPERSAMPLE);
         let mut sink = String::new();
         let root = SVGBackend::with_string(&mut sink, (cw, ch)).into_drawing_area();
         let areas = self.draw(&root, self.ctx(ss)).unwrap_or_default();

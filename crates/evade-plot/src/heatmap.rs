@@ -152,11 +152,7 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
     let (m, area) = titled(&ctx, area, &c.labels.title)?;
     let vrange = match c.value_range {
         Some((a, b)) => range(a, b),
-        None => {
-            let mut e = Extent::new();
-            cells(c).for_each(|(_, _, v)| e.add(v));
-            e.padded(0.0)
-        }
+        None => Extent::of(cells(c).map(|(_, _, v)| v)).padded(0.0),
     };
     let has_no_data = cells(c).any(|(_, _, v)| v.is_nan());
     // The colour bar column: the bar, its tick labels and its title.
