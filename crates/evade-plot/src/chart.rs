@@ -395,15 +395,10 @@ impl Ink {
             .draw_series(std::iter::once(frame))
             .map_err(draw_err)?;
         if !self.labels.is_empty() && legend != LegendPos::Hidden {
-            let names: Vec<&str> = self.labels.iter().map(String::as_str).collect();
-            let size = legend_size(&ax.ctx, &ax.area, &ax.m, &names);
+            let size = legend_size(&ax.ctx, &ax.area, &ax.m, &self.labels);
             let pixels = chart.plotting_area().get_pixel_range();
-            draw_legend(
-                &ax.ctx,
-                chart,
-                &ax.m,
-                legend_corner(legend, pixels, size, &self.occupied),
-            )?;
+            let corner = legend_corner(legend, pixels, size, &self.occupied);
+            draw_legend(&ax.ctx, chart, &ax.m, corner)?;
         }
         Ok(plot_area(chart))
     }

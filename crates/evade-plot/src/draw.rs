@@ -504,11 +504,11 @@ pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
 }
 
 /// The legend box size (canvas pixels) for `labels`, as plotters lays it out.
-pub(crate) fn legend_size<DB: DrawingBackend, CT: CoordTranslate>(
+pub(crate) fn legend_size<DB: DrawingBackend, CT: CoordTranslate, S: AsRef<str>>(
     ctx: &Ctx,
     area: &DrawingArea<DB, CT>,
     m: &Metrics,
-    labels: &[&str],
+    labels: &[S],
 ) -> (f64, f64) {
     let w = widest(area, &ctx.font(m.legend, false), labels);
     (
