@@ -282,18 +282,14 @@ impl Figure {
         let mut sink = String::new();
         let root = SVGBackend::with_string(&mut sink, (cw, ch)).into_drawing_area();
         let areas = self.draw(&root, self.ctx(ss)).unwrap_or_default();
-        areas
-            .into_iter()
-            .map(|a| {
-                a.map(|a| Frame {
-                    left: a.left / ss,
-                    right: a.right / ss,
-                    top: a.top / ss,
-                    bottom: a.bottom / ss,
-                    ..a
-                })
-            })
-            .collect()
+        let to_output = |a: PlotArea| Frame {
+            left: a.left / ss,
+            right: a.right / ss,
+            top: a.top / ss,
+            bottom: a.bottom / ss,
+            ..a
+        };
+        areas.into_iter().map(|a| a.map(to_output)).collect()
     }
 
     fn ctx(&self, ss: f64) -> Ctx {

@@ -205,15 +205,10 @@ pub(crate) fn draw_view3d<DB: DrawingBackend>(
                 path3(&ctx, &mut chart, pts, &ring, color, "")?;
             }
         }
-        let rad = s.radius * unit;
+        let rad = |v: f64| (s.radius * unit * v).round() as i32;
         let outline: Vec<(i32, i32)> = (0..=160)
-            .map(|k| {
-                let t = std::f64::consts::TAU * k as f64 / 160.0;
-                (
-                    (rad * t.cos()).round() as i32,
-                    (rad * t.sin()).round() as i32,
-                )
-            })
+            .map(|k| std::f64::consts::TAU * k as f64 / 160.0)
+            .map(|t| (rad(t.cos()), rad(t.sin())))
             .collect();
         let shape = ctx.stroke(&s.style, color);
         let at = to_plotters(s.center);
