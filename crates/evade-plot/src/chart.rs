@@ -2,9 +2,9 @@
 //! geometry, grouped bars, and the text panel.
 
 use crate::draw::{
-    draw_legend, fit_font, format_sig, inside, legend_corner, legend_size, log_tick, patch_sample,
-    range, runs, stroke, text_size, tick_format, widest, Ctx, Extent, Metrics, Res, AXIS, GRID,
-    TEXT,
+    draw_legend, drawn_radius, fit_font, format_sig, inside, legend_corner, legend_size, log_tick,
+    patch_sample, range, runs, stroke, text_size, tick_format, widest, Ctx, Extent, Metrics, Res,
+    AXIS, GRID, TEXT,
 };
 use crate::error::draw_err;
 use crate::panel::{
@@ -544,11 +544,7 @@ fn geometry_ranges(c: &GeometryChart) -> ((f64, f64), (f64, f64)) {
         .iter()
         .flat_map(|s| &s.points)
         .for_each(|&p| add(p));
-    for ci in c
-        .circles
-        .iter()
-        .filter(|c| c.radius.is_finite() && c.radius > 0.0)
-    {
+    for ci in c.circles.iter().filter(|c| drawn_radius(c.radius)) {
         add((ci.center.0 - ci.radius, ci.center.1 - ci.radius));
         add((ci.center.0 + ci.radius, ci.center.1 + ci.radius));
     }
@@ -578,12 +574,10 @@ pub(crate) fn draw_geometry<DB: DrawingBackend>(
     let mut chart = ax.build(linear, geometry_ranges(c), true)?;
     ax.mesh(&mut chart)?;
     let (mut ink, mut circles) = (Ink::new(ctx), Ink::new(ctx));
-    for (i, ci) in c
-        .circles
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| c.radius.is_finite() && c.radius > 0.0)
-    {
+    for (i, ci) in c.circles.iter().enumerate() {
+        if !drawn_radius(ci.radius) {
+            continue;
+        }
         let ((cx, cy), r, color) = (ci.center, ci.radius, ci.style.resolved_color(i));
         let pts: Vec<(f64, f64)> = (0..=360)
             .map(|k| (k as f64).to_radians())

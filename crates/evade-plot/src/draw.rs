@@ -307,6 +307,11 @@ fn clip(
     ))
 }
 
+/// Whether a circle or sphere of radius `r` is drawn: `r` finite and positive.
+pub(crate) fn drawn_radius(r: f64) -> bool {
+    r.is_finite() && r > 0.0
+}
+
 /// Whether `p` lies in the box `xr` × `yr` (its edges included).
 pub(crate) fn inside((xr, yr): ((f64, f64), (f64, f64)), p: &(f64, f64)) -> bool {
     p.0 >= xr.0 && p.0 <= xr.1 && p.1 >= yr.0 && p.1 <= yr.1

@@ -7,8 +7,8 @@
 
 use crate::chart::{marker, titled, PlotArea};
 use crate::draw::{
-    dashed, draw_legend, legend_size, line_sample, stroke, text_size, tick_format, Ctx, Extent,
-    Metrics, Res,
+    dashed, draw_legend, drawn_radius, legend_size, line_sample, stroke, text_size, tick_format,
+    Ctx, Extent, Metrics, Res,
 };
 use crate::error::draw_err;
 use crate::panel::{LegendPos, View3d};
@@ -186,7 +186,7 @@ pub(crate) fn draw_view3d<DB: DrawingBackend>(
     };
     let unit = len(2).max(len(0)).max(len(1)) / half;
     for (i, s) in v.spheres.iter().enumerate() {
-        if !(s.radius.is_finite() && s.radius > 0.0 && finite(&s.center)) {
+        if !(drawn_radius(s.radius) && finite(&s.center)) {
             continue;
         }
         let color = s.style.resolved_color(i);
