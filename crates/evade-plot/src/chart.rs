@@ -540,10 +540,9 @@ fn geometry_ranges(c: &GeometryChart) -> ((f64, f64), (f64, f64)) {
             ey.add(y);
         }
     };
-    c.series
-        .iter()
-        .flat_map(|s| &s.points)
-        .for_each(|&p| add(p));
+    for &p in c.series.iter().flat_map(|s| &s.points) {
+        add(p);
+    }
     for ci in c.circles.iter().filter(|c| drawn_radius(c.radius)) {
         add((ci.center.0 - ci.radius, ci.center.1 - ci.radius));
         add((ci.center.0 + ci.radius, ci.center.1 + ci.radius));

@@ -322,11 +322,8 @@ fn colour_bar<DB: DrawingBackend>(
     }))
     .map_err(draw_err)?;
     let axis = AXIS.rgba(1.0).stroke_width(ctx.px(1.0) as u32);
-    bar.draw_series(std::iter::once(Rectangle::new(
-        [(0.0, vrange.0), (1.0, vrange.1)],
-        axis,
-    )))
-    .map_err(draw_err)?;
+    let frame = Rectangle::new([(0.0, vrange.0), (1.0, vrange.1)], axis);
+    bar.draw_series(std::iter::once(frame)).map_err(draw_err)?;
     if !c.colorbar_label.is_empty() {
         // The title beside the tick labels, reading upwards (plotters would
         // put it at the far edge of the label area).

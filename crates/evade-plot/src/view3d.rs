@@ -40,10 +40,9 @@ fn cube(v: &View3d) -> ([f64; 3], f64) {
             }
         }
     };
-    v.paths
-        .iter()
-        .flat_map(|s| &s.points)
-        .for_each(|&p| add(p, 0.0));
+    for &p in v.paths.iter().flat_map(|s| &s.points) {
+        add(p, 0.0);
+    }
     for s in v.spheres.iter().filter(|s| s.radius > 0.0) {
         add(s.center, s.radius);
     }
