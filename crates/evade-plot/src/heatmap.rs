@@ -263,10 +263,10 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
             chart.draw_series(elements).map_err(draw_err)?;
         }
     }
-    let frame = [(xr.0, yr.0), (xr.1, yr.1)];
     let axis = AXIS.rgba(1.0).stroke_width(ctx.px(1.0) as u32);
+    let frame = Rectangle::new([(xr.0, yr.0), (xr.1, yr.1)], axis);
     chart
-        .draw_series(std::iter::once(Rectangle::new(frame, axis)))
+        .draw_series(std::iter::once(frame))
         .map_err(draw_err)?;
     let plot = crate::chart::plot_area(&chart);
     colour_bar(&ctx, &m, &side, c, vrange, has_no_data, &plot)?;
