@@ -123,9 +123,8 @@ fn config(args: &MavlinkArgs) -> Result<Config> {
     let mut c = Config::new(preset, args.protected_radius);
     c.rate_hz = args.rate;
     c.law.margin_m = args.margin;
-    c.law.profile = Profile::from_name(&args.profile).with_context(|| {
-        format!("--profile: {:?} is not robust or paper", args.profile)
-    })?;
+    c.law.profile = Profile::from_name(&args.profile)
+        .with_context(|| format!("--profile: {:?} is not robust or paper", args.profile))?;
     c.law.response_time_s = args.response_time;
     c.law.zone_radius_m = args
         .zone_radius

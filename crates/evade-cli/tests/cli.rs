@@ -171,7 +171,13 @@ fn mavlink_profile_and_response_time_are_checked_by_name() {
         (&["--response-time", "-1"][..], "--response-time"),
         (&["--response-time", "NaN"][..], "--response-time"),
     ] {
-        let mut all = vec!["mavlink", "--connect", "udpin:127.0.0.1:0", "--duration", "1"];
+        let mut all = vec![
+            "mavlink",
+            "--connect",
+            "udpin:127.0.0.1:0",
+            "--duration",
+            "1",
+        ];
         all.extend_from_slice(args);
         let out = evade(&all);
         assert!(!out.status.success(), "{args:?}");
