@@ -256,6 +256,12 @@ pub struct SimSettings {
     /// Time constant with which the velocity-command methods (orca, vo,
     /// potential-field attraction) track their velocity, s.
     pub tracking_time: f64,
+    /// Coast the straight lines while the robust law (`cts`, `cts-coop`)
+    /// waits for its time-based activation, to within half the time it
+    /// still has in hand, instead of evaluating it at every stage. Off by
+    /// default; results agree with the fixed-step ones to rounding and the
+    /// law's start to a step or two (`tests/coast_while_waiting.rs`).
+    pub coast_while_waiting: bool,
 }
 
 impl Default for SimSettings {
@@ -264,6 +270,7 @@ impl Default for SimSettings {
             dt: 0.01,
             violation_tolerance: 1e-3,
             tracking_time: 0.5,
+            coast_while_waiting: false,
         }
     }
 }

@@ -173,7 +173,10 @@ impl Flyer {
             // measurement); the campaign's law acts at every stage.
             let delay = self.spec.latency_s + self.spec.period_s;
             match RobustLaw::new(c.cts.robust(self.law, delay)) {
-                Ok(l) => evade_sim::Method::Robust(RobustController::new(l)),
+                Ok(l) => evade_sim::Method::Robust(RobustController {
+                    coast_while_waiting: c.simulation.coast_while_waiting,
+                    ..RobustController::new(l)
+                }),
                 Err(_) => evade_sim::Method::None,
             }
         };

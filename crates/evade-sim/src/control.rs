@@ -119,7 +119,7 @@ impl Decision {
 
 /// How long a controller is certain to stay idle, if its vehicles and
 /// intruders fly straight lines (no one accelerates).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Quiet {
     /// It may act now or soon: integrate step by step.
     No,
@@ -127,6 +127,9 @@ pub enum Quiet {
     /// engine coasts to the next change of perception: a sensor event, or
     /// another vehicle coming into range).
     UntilPerceptionChanges,
+    /// Idle for at least this long, s, while what it perceives stays the
+    /// same straight lines (and at most until perception changes).
+    For(f64),
 }
 
 /// A vehicle's avoidance method (see the module documentation).

@@ -951,10 +951,13 @@ impl<C: Controller> Engine<C> {
                     return 0;
                 }
             }
-            Self::perceive_into(&self.vehicles, i, t, &self.states, false, &mut scratch);
+            let wants = v.controller.wants_uncertainty();
+            Self::perceive_into(&self.vehicles, i, t, &self.states, wants, &mut scratch);
             let view = self.view(i, t, &self.states[i], &scratch);
-            if v.controller.quiet(&view) == Quiet::No {
-                return 0;
+            match v.controller.quiet(&view) {
+                Quiet::No => return 0,
+                Quiet::For(s) => t_free = t_free.min(s),
+                Quiet::UntilPerceptionChanges => {}
             }
             // Until what it perceives can change.
             let own = &self.states[i];

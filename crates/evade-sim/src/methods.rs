@@ -9,8 +9,8 @@ use crate::control::{Controller, Decision, Demand, Perceived, Quiet, View};
 use crate::files::{non_negative, positive, FieldError};
 use crate::vehicle::VehicleLimits;
 use evade_core::{
-    screen, Body, Capability, Covariance, DVec3, EvasionZone, Law, LawOptions, Memory, RobustLaw,
-    Screen,
+    screen, Activation, Body, Capability, CommandStatus, Covariance, DVec3, EvasionZone,
+    IdleReason, Law, LawOptions, Memory, RobustLaw, Screen,
 };
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
@@ -181,6 +181,15 @@ pub fn may_threaten(r: DVec3, v: DVec3, protected_radius: f64) -> bool {
     r.cross(v).length_squared() < rp2 * (1.0 + 1e-9) * v.length_squared()
 }
 
+/// The tracker's uncertainty of `p` as the core's covariance.
+fn covariance(p: &Perceived) -> Option<Covariance> {
+    p.uncertainty.map(|u| Covariance {
+        position: u.position,
+        velocity: u.velocity,
+        process_noise: u.process_noise,
+    })
+}
+
 fn body(p: &Perceived) -> Body {
     Body::new(p.position, p.velocity, p.radius)
 }
@@ -276,12 +285,73 @@ pub struct RobustController {
     /// The intruder engaged at the last accepted instant, and the memory
     /// kept of it.
     pub engaged: Option<(usize, Memory)>,
+    /// Let the engine coast while the law waits for its time-based
+    /// activation (see [`Controller::quiet`] below). Default off: the law
+    /// is evaluated at every stage while an intruder may threaten.
+    pub coast_while_waiting: bool,
 }
 
 impl RobustController {
     /// The controller with `law`, not engaged.
     pub fn new(law: RobustLaw) -> Self {
-        Self { law, engaged: None }
+        Self {
+            law,
+            engaged: None,
+            coast_while_waiting: false,
+        }
+    }
+
+    /// How long the law certainly keeps waiting against every intruder that
+    /// may threaten, s, all flying straight: each is `Idle(NotYet)` with
+    /// slack s = t_c − factor·(T + τ) > 0, and half the least slack is
+    /// returned (t_c falls at 1 s/s on straight lines; T and the margin
+    /// drift slowly, and the law is evaluated again when it ends); `None`
+    /// when it acts on one or may soon.
+    fn waiting_for(&self, view: &View<'_>, own: &Body) -> Option<f64> {
+        let Activation::Time { factor } = self.law.options().activation else {
+            return None;
+        };
+        let o = self.law.options();
+        let delay = o.delay_s;
+        let cap = capability(view.limits);
+        let mut least = f64::INFINITY;
+        for p in view.intruders.iter().filter(|p| {
+            may_threaten(
+                own.position - p.position,
+                own.velocity - p.velocity,
+                self.reach(view.radius, p),
+            )
+        }) {
+            let (r, v) = (own.position - p.position, own.velocity - p.velocity);
+            if p.uncertainty.is_none() || o.margin.sigmas == 0.0 {
+                // Without a covariance the margin is its floor plus v_t·τ,
+                // and v_t ≤ |v|: on straight lines (y fixed, |v| fixed) a
+                // pass missing the largest such sphere is never acted on.
+                let r_p = view.radius + p.radius + o.law.clearance;
+                let drift = if o.margin.delay {
+                    v.length() * delay
+                } else {
+                    0.0
+                };
+                let largest = r_p + (o.margin.floor + drift).min(o.margin.max_fraction * r_p);
+                if !may_threaten(r, v, largest) {
+                    continue;
+                }
+            }
+            let cov = covariance(p);
+            let c = self
+                .law
+                .command(own, &body(p), cov.as_ref(), &cap, Memory::default());
+            if c.command.status != CommandStatus::Idle(IdleReason::NotYet) {
+                return None;
+            }
+            let slack = c.time_to_collide - factor * (c.time_needed + delay);
+            if !(slack > 0.0) {
+                return None;
+            }
+            least = least.min(0.5 * slack);
+        }
+        Some(least)
     }
 
     /// The largest radius the law can aim at against `p` (margin at its
@@ -336,14 +406,7 @@ impl Controller for RobustController {
                     self.reach(view.radius, p),
                 )
             })
-            .map(|p| {
-                let cov = p.uncertainty.map(|u| Covariance {
-                    position: u.position,
-                    velocity: u.velocity,
-                    process_noise: u.process_noise,
-                });
-                (p.id, body(p), cov, self.memory_of(p.id))
-            });
+            .map(|p| (p.id, body(p), covariance(p), self.memory_of(p.id)));
         let best = self.law.select_priority(&own, &cap, candidates);
         match best {
             None => Decision::IDLE,
@@ -378,10 +441,16 @@ impl Controller for RobustController {
                     self.reach(view.radius, p),
                 )
             });
-        if threat {
-            Quiet::No
-        } else {
-            Quiet::UntilPerceptionChanges
+        if !threat {
+            return Quiet::UntilPerceptionChanges;
+        }
+        if !self.coast_while_waiting || self.law.options().law.gain == 0.0 {
+            return Quiet::No;
+        }
+        let own = Body::new(view.position, view.velocity, view.radius);
+        match self.waiting_for(view, &own) {
+            Some(s) => Quiet::For(s),
+            None => Quiet::No,
         }
     }
 
@@ -1440,5 +1509,50 @@ mod tests {
         };
         assert_eq!(law.decide(&w), Decision::IDLE);
         assert_eq!(law.quiet(&w), Quiet::UntilPerceptionChanges);
+    }
+
+    #[test]
+    fn the_waiting_robust_law_is_quiet_for_half_its_slack() {
+        // A standing obstacle (radius 0.5, R = 1 + 24 = 25 m) 90 m ahead
+        // of a vehicle at 5 m/s under the multirotor limits, inside a
+        // 150 m zone: the robust law waits (t_c = (90 − 25)/5 =
+        // 13 s, beyond 1.5·(T + τ)); with
+        // the option the controller is quiet for half the slack the law
+        // itself reports, without it not at all, and never while engaged.
+        let mut options = evade_core::RobustOptions::new(LawOptions::with_gain(2.0, 24.0));
+        options.delay_s = 0.1;
+        options.law.zone = EvasionZone::Radius(150.0);
+        let law = RobustLaw::new(options).unwrap();
+        let obstacle = [Perceived {
+            id: 1,
+            position: DVec3::new(0.0, 90.0, 0.0),
+            velocity: DVec3::ZERO,
+            radius: 0.5,
+            uncertainty: None,
+        }];
+        let v = DVec3::new(0.0, 5.0, 0.0);
+        let limits = crate::Preset::Multirotor.limits();
+        let w = View {
+            limits: Some(&limits),
+            ..view(DVec3::ZERO, v, v, &obstacle)
+        };
+        let mut c = RobustController::new(law);
+        assert_eq!(c.decide(&w), Decision::IDLE);
+        assert_eq!(c.quiet(&w), Quiet::No);
+        c.coast_while_waiting = true;
+        let own = Body::new(DVec3::ZERO, v, 0.5);
+        let wait = law.command(
+            &own,
+            &body(&obstacle[0]),
+            None,
+            &capability(Some(&limits)),
+            Memory::default(),
+        );
+        assert_eq!(wait.time_to_collide, 13.0);
+        let slack = 13.0 - 1.5 * (wait.time_needed + 0.1);
+        assert!(slack > 0.0, "{slack}");
+        assert_eq!(c.quiet(&w), Quiet::For(0.5 * slack));
+        c.engaged = Some((1, Memory { engaged: true }));
+        assert_eq!(c.quiet(&w), Quiet::No);
     }
 }
