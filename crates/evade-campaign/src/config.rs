@@ -257,10 +257,12 @@ pub struct SimSettings {
     /// potential-field attraction) track their velocity, s.
     pub tracking_time: f64,
     /// Coast the straight lines while the robust law (`cts`, `cts-coop`)
-    /// waits for its time-based activation, to within half the time it
-    /// still has in hand, instead of evaluating it at every stage. Off by
-    /// default; results agree with the fixed-step ones to rounding and the
-    /// law's start to a step or two (`tests/coast_while_waiting.rs`).
+    /// waits for its time-based activation, for half the time it still has
+    /// in hand, instead of evaluating it at every stage. Off by default.
+    /// Every encounter's violation, hit and alert stay those of the
+    /// fixed-step flight; the separation moves where the law's start does
+    /// (1.4 % of 20,000 default encounters, up to 5.9 m;
+    /// `tests/coast_while_waiting.rs`).
     pub coast_while_waiting: bool,
 }
 

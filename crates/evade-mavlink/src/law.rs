@@ -374,6 +374,18 @@ mod tests {
             .collect()
     }
 
+    /// The settings below with the robust profile.
+    fn robust() -> LawSettings {
+        LawSettings {
+            profile: Profile::Robust,
+            ..settings()
+        }
+    }
+
+    fn diagonal(x: f64) -> [[f64; 3]; 3] {
+        [[x, 0.0, 0.0], [0.0, x, 0.0], [0.0, 0.0, x]]
+    }
+
     fn settings() -> LawSettings {
         LawSettings {
             protected_radius_m: 25.0,
@@ -420,10 +432,7 @@ mod tests {
         // The intruder passes 3 m below the own line, so the paper's plane
         // asks for a climb; at the multirotor's climb limit (5 m/s) it
         // cannot climb, and the law turns instead.
-        let s = LawSettings {
-            profile: Profile::Robust,
-            ..settings()
-        };
+        let s = robust();
         let intruder = point(DVec3::new(0.0, 60.0, -3.0), DVec3::new(0.0, -10.0, 0.0));
         let free = decide(
             &point(DVec3::ZERO, DVec3::new(0.0, 10.0, 0.0)),
@@ -459,10 +468,7 @@ mod tests {
         // 1.5·(T + τ) ≥ t_c, τ = 0.05 + 0.5 s, T the time it needs to open
         // the miss under the limits — between 90 m (t_c = 6 s) and 100 m
         // (7 s) here.
-        let robust = LawSettings {
-            profile: Profile::Robust,
-            ..settings()
-        };
+        let robust = robust();
         assert_eq!(robust.law().unwrap().options().delay_s, 0.05 + 0.5);
         let own = point(DVec3::ZERO, DVec3::new(0.0, 10.0, 0.0));
         let at = |d: f64| bare(&[point(DVec3::new(0.0, d, 0.0), DVec3::ZERO)]);
@@ -482,18 +488,14 @@ mod tests {
         // ahead, closing at 20 m/s: m = 5 + 2·√(4 + t²·σ_v²) at least 9 m
         // (below the cap 5 + R/2 = 17.5 m); engaged, the aim is
         // (R + m)·1.1.
-        let robust = LawSettings {
-            profile: Profile::Robust,
-            ..settings()
-        };
+        let robust = robust();
         let own = point(DVec3::ZERO, DVec3::new(0.0, 10.0, 0.0));
         let intruder = point(DVec3::new(0.0, 60.0, 0.0), DVec3::new(0.0, -10.0, 0.0));
-        let d = |x: f64| [[x, 0.0, 0.0], [0.0, x, 0.0], [0.0, 0.0, x]];
         let tracked = Input {
             body: intruder,
             covariance: Some(Covariance {
-                position: d(4.0),
-                velocity: d(0.25),
+                position: diagonal(4.0),
+                velocity: diagonal(0.25),
                 process_noise: 0.0,
             }),
             memory: Memory::default(),
@@ -517,10 +519,7 @@ mod tests {
         // was given back and the law took the vehicle again on the same
         // pass. An intruder 100 m ahead passing 40 m abeam, closing at
         // 20 m/s: v_t = 20·40/√(40² + 100²) = 7.428 m/s.
-        let robust = LawSettings {
-            profile: Profile::Robust,
-            ..settings()
-        };
+        let robust = robust();
         let own = point(DVec3::ZERO, DVec3::new(0.0, 10.0, 0.0));
         let body = point(DVec3::new(40.0, 100.0, 0.0), DVec3::new(0.0, -10.0, 0.0));
         // The paper's profile: 40 ≥ 30 + 5.
@@ -528,11 +527,10 @@ mod tests {
         // Robust, no covariance: m = 5 + 7.428·0.55 = 9.085, 40 ≥ 34.085 + 5.
         assert!(is_clear(&own, &bare(&[body]), &robust));
         // Robust, a track known to 10 m: m at its cap 5 + 12.5, 40 < 42.5 + 5.
-        let d = |x: f64| [[x, 0.0, 0.0], [0.0, x, 0.0], [0.0, 0.0, x]];
         let uncertain = Input {
             covariance: Some(Covariance {
-                position: d(100.0),
-                velocity: d(1.0),
+                position: diagonal(100.0),
+                velocity: diagonal(1.0),
                 process_noise: 0.0,
             }),
             ..bare(&[body])[0]

@@ -127,8 +127,10 @@ pub enum Quiet {
     /// engine coasts to the next change of perception: a sensor event, or
     /// another vehicle coming into range).
     UntilPerceptionChanges,
-    /// Idle for at least this long, s, while what it perceives stays the
-    /// same straight lines (and at most until perception changes).
+    /// Idle for this long, s, as the controller judges it from how far it
+    /// is from acting (the robust law waiting for its activation: half the
+    /// time it has in hand), while what it perceives stays the same
+    /// straight lines; at most until perception changes.
     For(f64),
 }
 
@@ -146,6 +148,12 @@ pub trait Controller: Send + Sync {
     /// change (used to coast along straight lines). Default: [`Quiet::No`].
     fn quiet(&self, _view: &View<'_>) -> Quiet {
         Quiet::No
+    }
+
+    /// Whether [`Controller::quiet`] needs [`Perceived::uncertainty`].
+    /// Default: no.
+    fn quiet_wants_uncertainty(&self) -> bool {
+        false
     }
 
     /// Whether [`Perceived::uncertainty`] should be filled (it costs a

@@ -951,7 +951,7 @@ impl<C: Controller> Engine<C> {
                     return 0;
                 }
             }
-            let wants = v.controller.wants_uncertainty();
+            let wants = v.controller.quiet_wants_uncertainty();
             Self::perceive_into(&self.vehicles, i, t, &self.states, wants, &mut scratch);
             let view = self.view(i, t, &self.states[i], &scratch);
             match v.controller.quiet(&view) {

@@ -301,12 +301,13 @@ impl RobustController {
         }
     }
 
-    /// How long the law certainly keeps waiting against every intruder that
-    /// may threaten, s, all flying straight: each is `Idle(NotYet)` with
-    /// slack s = t_c − factor·(T + τ) > 0, and half the least slack is
-    /// returned (t_c falls at 1 s/s on straight lines; T and the margin
-    /// drift slowly, and the law is evaluated again when it ends); `None`
-    /// when it acts on one or may soon.
+    /// How long the law is taken to keep waiting against every intruder
+    /// that may threaten, s, all flying straight: each is `Idle(NotYet)`
+    /// with slack s = t_c − factor·(T + τ) > 0, and half the least slack
+    /// is returned (t_c falls at 1 s/s on straight lines; T and the margin
+    /// drift slowly, and the law is evaluated again when it ends — a
+    /// judgement, not a bound: the campaign's test measures what it moves);
+    /// `None` when it acts on one or may soon.
     fn waiting_for(&self, view: &View<'_>, own: &Body) -> Option<f64> {
         let Activation::Time { factor } = self.law.options().activation else {
             return None;
@@ -456,6 +457,10 @@ impl Controller for RobustController {
 
     fn wants_uncertainty(&self) -> bool {
         self.law.options().margin.sigmas > 0.0
+    }
+
+    fn quiet_wants_uncertainty(&self) -> bool {
+        self.coast_while_waiting && self.wants_uncertainty()
     }
 }
 
@@ -1419,6 +1424,13 @@ impl Controller for Method {
     fn wants_uncertainty(&self) -> bool {
         match self {
             Method::Robust(c) => c.wants_uncertainty(),
+            _ => false,
+        }
+    }
+
+    fn quiet_wants_uncertainty(&self) -> bool {
+        match self {
+            Method::Robust(c) => c.quiet_wants_uncertainty(),
             _ => false,
         }
     }
