@@ -716,6 +716,26 @@ fn with_interval(v: String, lo: String, hi: String) -> String {
 }
 
 /// A ratio or a physical value with 3 significant digits, tiny ones 0.
+/// A count: a whole number with thousands separators ("20,000"; "—" when
+/// not a finite number).
+fn count(x: f64) -> String {
+    if !x.is_finite() {
+        return "—".into();
+    }
+    let digits = format!("{:.0}", x.abs());
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    if x < 0.0 {
+        out.insert(0, '−');
+    }
+    out
+}
+
 fn plain(x: f64) -> String {
     if x.is_nan() {
         "—".into()
@@ -776,7 +796,12 @@ fn settings_html(html: &mut String, dir: &Path) {
                 t.hysteresis,
             )
         }),
-        ("integration", format!("RK4, dt = {} s, violation tolerance {} m", c.simulation.dt, c.simulation.violation_tolerance)),
+        ("integration", format!(
+            "RK4, dt = {} s, violation tolerance {} m{}",
+            c.simulation.dt,
+            c.simulation.violation_tolerance,
+            if c.simulation.coast_while_waiting { "; straight lines coasted while the robust law waits for its activation" } else { "" },
+        )),
     ];
     html.push_str("<table class=\"settings\">");
     for (k, v) in rows {
@@ -825,7 +850,7 @@ fn write_html(
     let _ = write!(
         html,
         "<p class=\"lead\">{} sampled two-vehicle encounters, each flown by every method from the same start with the same sensor noise. Methods are sorted from the safest (smallest probability of entering the protected sphere R) to the least safe; <code>none</code> does not avoid and is the reference of the risk ratio.</p>",
-        plain(encounters)
+        count(encounters)
     );
     html.push_str("<section id=\"results\"><h2>Results</h2><table><thead><tr><th>method</th><th>P(inside R)<br><span class=\"ci\">95 % Wilson interval</span></th><th>risk ratio against none<br><span class=\"ci\">95 % bootstrap interval</span></th><th>P(hit)<br><span class=\"ci\">95 % Wilson interval</span></th><th>alert rate<br><span class=\"ci\">95 % Wilson interval</span></th><th>induced violations (rate)</th><th>largest deflection: mean / 95th pct. [deg]</th><th>|ΔKE| 95th pct. [m²/s²]</th><th>min. separation 5th pct. [m]</th></tr></thead><tbody>");
     for r in &rows {
@@ -838,7 +863,7 @@ fn write_html(
             with_interval(plain(get(r, "risk_ratio")), plain(get(r, "ci_low")), plain(get(r, "ci_high"))),
             with_interval(pct(get(r, "p_hit")), pct(get(r, "p_hit_low")), pct(get(r, "p_hit_high"))),
             with_interval(pct(get(r, "alert_rate")), pct(get(r, "alert_rate_low")), pct(get(r, "alert_rate_high"))),
-            plain(get(r, "induced_violations")), pct(get(r, "induced_rate")),
+            count(get(r, "induced_violations")), pct(get(r, "induced_rate")),
             plain(get(r, "mean_max_deflection_deg")), plain(get(r, "p95_max_deflection_deg")),
             plain(get(r, "p95_abs_ke_change")),
             plain(get(r, "p5_min_separation")),
@@ -940,7 +965,7 @@ fn write_html(
     .collect();
     let title = format!(
         "Monte Carlo campaign: {} encounters, {} methods",
-        plain(encounters),
+        count(encounters),
         rows.len()
     );
     let page = crate::html::page(&title, &nav, figures.len(), &html);
@@ -1106,5 +1131,17 @@ mod interval_tests {
         assert_eq!(plain(0.0143978), "0.0144");
         assert_eq!(short_p(0.8312), ".83");
         assert_eq!(short_p(0.00412), ".004");
+    }
+
+    #[test]
+    fn counts_are_whole_numbers_with_separators() {
+        // Regression: the page's title read "64.0 encounters" (three
+        // significant digits of a count).
+        assert_eq!(count(64.0), "64");
+        assert_eq!(count(1.0), "1");
+        assert_eq!(count(20_000.0), "20,000");
+        assert_eq!(count(1_234_567.0), "1,234,567");
+        assert_eq!(count(0.0), "0");
+        assert_eq!(count(f64::NAN), "—");
     }
 }

@@ -108,7 +108,7 @@ fn draws_both_figures_and_the_page() {
         results.contains("95 % bootstrap interval") && results.contains("0.0786 %"),
         "{results}"
     );
-    assert!(html.contains("Monte Carlo campaign: 100000 encounters, 3 methods"));
+    assert!(html.contains("Monte Carlo campaign: 100,000 encounters, 3 methods"));
     // It references only files next to it, and all of them exist.
     let refs: Vec<String> = references(&html)
         .into_iter()
