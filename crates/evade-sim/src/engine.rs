@@ -1100,7 +1100,9 @@ impl<C: Controller> Engine<C> {
                 let d = this.vehicles[i].controller.decide(&view);
                 (d, this.explicit_velocity(i, &d, t))
             };
-        let out: Vec<(Decision, DVec3)> = if n >= self.config.parallel_from {
+        // On one thread the pool only adds a hand-over per region.
+        let parallel = n >= self.config.parallel_from && rayon::current_num_threads() > 1;
+        let out: Vec<(Decision, DVec3)> = if parallel {
             (0..n)
                 .into_par_iter()
                 .map_init(
@@ -1142,7 +1144,7 @@ impl<C: Controller> Engine<C> {
                     v.record.alerted = true;
                 }
             };
-            if n >= self.config.parallel_from {
+            if parallel {
                 vehicles.par_iter_mut().enumerate().for_each(commit);
             } else {
                 vehicles.iter_mut().enumerate().for_each(commit);

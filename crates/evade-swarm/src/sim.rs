@@ -605,26 +605,32 @@ impl Swarm {
         let range = grid.cell_size();
         let (agents, order, inherited) = (&self.scene.agents, &self.order, &self.inherited);
         let arrival = self.scene.arrival_radii;
-        let pairs = (0..grid.cell_count())
-            .into_par_iter()
-            .fold(
-                || Observed::EMPTY,
-                |mut obs, c| {
-                    grid.for_each_pair_from(c, range, |f, g, d2| {
-                        let (i, j) = (order[f], order[g]);
-                        let pair = (i.min(j), i.max(j));
-                        obs.pair(d2.sqrt(), agents[i].radius + agents[j].radius, || {
-                            inherited.binary_search(&pair).is_ok()
-                        });
-                    });
-                    obs
-                },
-            )
-            .reduce(|| Observed::EMPTY, Observed::merge);
-        let arrived = bodies.par_iter().enumerate().all(|(f, b)| {
+        let cell = |mut obs: Observed, c: usize| {
+            grid.for_each_pair_from(c, range, |f, g, d2| {
+                let (i, j) = (order[f], order[g]);
+                let pair = (i.min(j), i.max(j));
+                obs.pair(d2.sqrt(), agents[i].radius + agents[j].radius, || {
+                    inherited.binary_search(&pair).is_ok()
+                });
+            });
+            obs
+        };
+        let at_goal = |(f, b): (usize, &evade_core::Body)| {
             let a = &agents[order[f]];
             (b.position - a.goal).length() <= arrival * a.radius
-        });
+        };
+        // Counts and maxima: the same in any order. On one thread the pool
+        // would only add a hand-over per region.
+        let (pairs, arrived) = if rayon::current_num_threads() > 1 {
+            let pairs = (0..grid.cell_count())
+                .into_par_iter()
+                .fold(|| Observed::EMPTY, cell)
+                .reduce(|| Observed::EMPTY, Observed::merge);
+            (pairs, bodies.par_iter().enumerate().all(at_goal))
+        } else {
+            let pairs = (0..grid.cell_count()).fold(Observed::EMPTY, cell);
+            (pairs, bodies.iter().enumerate().all(at_goal))
+        };
         self.record(&Observed { arrived, ..pairs });
     }
 
