@@ -49,14 +49,9 @@ impl Observer<evade_sim::Method> for Trace {
         let Some(seen) = o.perceive(1, t, a, b) else {
             return;
         };
-        let cov = o.estimate(1, t, a).map(|est| {
-            let u = est.uncertainty();
-            evade_core::Covariance {
-                position: u.position,
-                velocity: u.velocity,
-                process_noise: u.process_noise,
-            }
-        });
+        let cov = o
+            .estimate(1, t, a)
+            .map(|est| est.uncertainty().covariance());
         let engaged = match e.controller(0) {
             evade_sim::Method::Robust(r) => r.engaged.is_some(),
             _ => false,

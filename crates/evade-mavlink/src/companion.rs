@@ -1131,12 +1131,7 @@ impl Companion {
                         return None;
                     }
                     let e = tracker.estimate(t_s, own.position, own.velocity)?;
-                    let u = e.uncertainty();
-                    let covariance = Covariance {
-                        position: u.position,
-                        velocity: u.velocity,
-                        process_noise: u.process_noise,
-                    };
+                    let covariance = e.uncertainty().covariance();
                     Some((
                         law::point(
                             own.position + e.intruder_in_own_m,

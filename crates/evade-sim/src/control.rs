@@ -43,6 +43,19 @@ pub struct Uncertainty {
     pub process_noise: f64,
 }
 
+impl Uncertainty {
+    /// The same as the core's covariance of a tracked relative state (the
+    /// margin of the robust law, MODEL §9.1; the sign of the relative state
+    /// does not matter to it).
+    pub fn covariance(&self) -> evade_core::Covariance {
+        evade_core::Covariance {
+            position: self.position,
+            velocity: self.velocity,
+            process_noise: self.process_noise,
+        }
+    }
+}
+
 /// Everything a controller sees at one evaluation.
 #[derive(Clone, Copy, Debug)]
 pub struct View<'a> {

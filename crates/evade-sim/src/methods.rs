@@ -183,11 +183,7 @@ pub fn may_threaten(r: DVec3, v: DVec3, protected_radius: f64) -> bool {
 
 /// The tracker's uncertainty of `p` as the core's covariance.
 fn covariance(p: &Perceived) -> Option<Covariance> {
-    p.uncertainty.map(|u| Covariance {
-        position: u.position,
-        velocity: u.velocity,
-        process_noise: u.process_noise,
-    })
+    p.uncertainty.map(|u| u.covariance())
 }
 
 fn body(p: &Perceived) -> Body {
@@ -309,10 +305,10 @@ impl RobustController {
     /// judgement, not a bound: the campaign's test measures what it moves);
     /// `None` when it acts on one or may soon.
     fn waiting_for(&self, view: &View<'_>, own: &Body) -> Option<f64> {
-        let Activation::Time { factor } = self.law.options().activation else {
+        let o = self.law.options();
+        let Activation::Time { factor } = o.activation else {
             return None;
         };
-        let o = self.law.options();
         let delay = o.delay_s;
         let cap = capability(view.limits);
         let mut least = f64::INFINITY;
