@@ -183,8 +183,8 @@ fn assert_encounter(f: &Flight, guided: &str) {
 fn assert_encounter_on(f: &Flight, guided: &str, texts_arrive: bool) {
     let sep = f.f("min_separation_m");
     eprintln!(
-        "min separation {sep:.2} m, modes {:?}, texts {:?}, counters {:?}, events {:?}",
-        f.modes(),
+        "min separation {sep:.2} m, modes {}, texts {:?}, counters {:?}, events {:?}",
+        f.peer["modes"],
         f.texts(),
         f.counters,
         f.events()
@@ -353,8 +353,23 @@ fn non_cooperative_radar_track_head_on() {
 
 #[test]
 fn twenty_percent_loss_both_ways() {
+    // 20 s, not 14: the mode is given back at 10-11 s and the companion
+    // ends the episode on the HEARTBEAT that shows it; at 1 Hz with a fifth
+    // of them lost, three lost in a row left the 14 s flight ending before
+    // the confirmation (a CI failure: "avoidance-end" missing, the vehicle
+    // already back in AUTO). Now nine HEARTBEATs follow the restore; all
+    // nine lost: 0.2^9 ≈ 5e-7.
     let Some(f) = fly(
-        &["--autopilot", "ardupilot", "--loss", "0.2", "--seed", "7"],
+        &[
+            "--autopilot",
+            "ardupilot",
+            "--loss",
+            "0.2",
+            "--seed",
+            "7",
+            "--duration",
+            "20",
+        ],
         config(),
     ) else {
         return;
