@@ -10,6 +10,7 @@ pub mod batch;
 pub mod cpa;
 pub mod energy;
 pub mod kinematics;
+pub mod lanes;
 pub mod law;
 pub mod math;
 pub mod plane;

@@ -3,6 +3,7 @@
 //! (MODEL §3–6, \[13\]–\[35\]). No allocation per pair; the columns are
 //! allocated once.
 
+use evade_core::lanes::AssessmentLanes;
 use evade_core::math::is_finite;
 use evade_core::{
     screen_pair, Actuation, Assessment, Capability, Command, CommandStatus, Covariance, DVec3,
@@ -69,10 +70,8 @@ pub fn command_status_code(s: CommandStatus) -> u8 {
 /// which is what [`evade_core::screen`] computes for two bodies.
 #[inline(always)]
 pub fn screen_one(r: DVec3, v: DVec3, hit_radius: f64, protected_radius: f64) -> Screen {
-    let state_ok = is_finite(r) & is_finite(v);
-    let hit_ok = (hit_radius > 0.0) & (hit_radius < f64::INFINITY);
-    let protected_ok = protected_radius.is_finite() & (protected_radius >= hit_radius);
-    if !(state_ok & hit_ok & protected_ok) {
+    if !input_ok(r, v, hit_radius, protected_radius) {
+        let protected_ok = protected_radius.is_finite() & (protected_radius >= hit_radius);
         // The core builds the refusal (with its reason); a clearance it
         // refuses stands for R < r_A + r_B.
         let clearance = if protected_ok {
@@ -83,6 +82,16 @@ pub fn screen_one(r: DVec3, v: DVec3, hit_radius: f64, protected_radius: f64) ->
         return screen_pair(r, v, hit_radius, clearance);
     }
     evade_core::threat::screen_relative(Relative::from_vectors(r, v), hit_radius, protected_radius)
+}
+
+/// The input [`screen_one`] takes to `screen_relative`: finite states, a
+/// finite positive hit radius and a finite protected radius at least as large.
+#[inline(always)]
+fn input_ok(r: DVec3, v: DVec3, hit_radius: f64, protected_radius: f64) -> bool {
+    let state_ok = is_finite(r) & is_finite(v);
+    let hit_ok = (hit_radius > 0.0) & (hit_radius < f64::INFINITY);
+    let protected_ok = protected_radius.is_finite() & (protected_radius >= hit_radius);
+    state_ok & hit_ok & protected_ok
 }
 
 /// The assessment of one relative state (see [`screen_one`]), with its
@@ -230,10 +239,10 @@ pub struct AssessColumns {
 
 impl AssessColumns {
     fn zeros(n: usize) -> Self {
-        let f = || vec![0.0; n];
+        let f = || advised(vec![0.0; n]);
         Self {
-            status: vec![0; n],
-            threat: vec![false; n],
+            status: advised(vec![0; n]),
+            threat: advised(vec![false; n]),
             distance: f(),
             speed: f(),
             radial_speed: f(),
@@ -320,6 +329,7 @@ impl<'a> AssessSlices<'a> {
         )
     }
 
+    /// Element `i` from one assessment.
     #[inline(always)]
     fn set(&mut self, i: usize, a: &Assessment) {
         let s = &a.screen;
@@ -341,6 +351,169 @@ impl<'a> AssessSlices<'a> {
             col[i] = x;
         }
     }
+
+    /// Elements k..k + LANES from every lane of `lanes`.
+    #[inline(always)]
+    fn set_block(&mut self, k: usize, lanes: &AssessmentLanes<LANES>) {
+        for (code, status) in self.status[k..k + LANES].iter_mut().zip(lanes.status) {
+            *code = threat_status_code(status);
+        }
+        self.threat[k..k + LANES].copy_from_slice(&lanes.needs_action);
+        let x = [
+            &lanes.distance,
+            &lanes.speed,
+            &lanes.radial_speed,
+            &lanes.tangential_speed,
+            &lanes.time_to_collide_s,
+            &lanes.encounter_angle,
+            &lanes.miss_angle,
+            &lanes.to_evade_angle,
+            &lanes.miss_distance,
+            &lanes.threat_state,
+        ];
+        for (col, x) in self.f.iter_mut().zip(x) {
+            col[k..k + LANES].copy_from_slice(x);
+        }
+    }
+
+    /// Element `i` from lane `j` of `lanes`.
+    #[inline(always)]
+    fn set_lane(&mut self, i: usize, lanes: &AssessmentLanes<LANES>, j: usize) {
+        self.status[i] = threat_status_code(lanes.status[j]);
+        self.threat[i] = lanes.needs_action[j];
+        let x = [
+            lanes.distance[j],
+            lanes.speed[j],
+            lanes.radial_speed[j],
+            lanes.tangential_speed[j],
+            lanes.time_to_collide_s[j],
+            lanes.encounter_angle[j],
+            lanes.miss_angle[j],
+            lanes.to_evade_angle[j],
+            lanes.miss_distance[j],
+            lanes.threat_state[j],
+        ];
+        for (col, x) in self.f.iter_mut().zip(x) {
+            col[i] = x;
+        }
+    }
+}
+
+/// Pairs assessed together ([`evade_core::lanes`]).
+const LANES: usize = 8;
+
+/// The pairs of one part of a batch: (N, 3) row-major `r` and `v` from the
+/// part's first pair, and the radii of the whole batch with the part's
+/// first index.
+#[derive(Clone, Copy)]
+struct PairsIn<'a> {
+    r: &'a [f64],
+    v: &'a [f64],
+    hit: Radii<'a>,
+    protected: Radii<'a>,
+    first: usize,
+}
+
+impl PairsIn<'_> {
+    /// Pairs k..k + LANES (k + m − 1 repeated past a short block's end).
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn block(
+        &self,
+        k: usize,
+        m: usize,
+    ) -> ([DVec3; LANES], [DVec3; LANES], [f64; LANES], [f64; LANES]) {
+        let mut r = [DVec3::ZERO; LANES];
+        let mut v = [DVec3::ZERO; LANES];
+        let mut hit = [0.0; LANES];
+        let mut protected = [0.0; LANES];
+        for j in 0..LANES {
+            let i = k + j.min(m - 1);
+            r[j] = vec_at(self.r, i);
+            v[j] = vec_at(self.v, i);
+            hit[j] = self.hit.at(self.first + i);
+            protected[j] = self.protected.at(self.first + i);
+        }
+        (r, v, hit, protected)
+    }
+}
+
+/// Fills `part` with the assessments of its pairs [`LANES`] at a time
+/// through [`evade_core::lanes::assess_relative_lanes`] (each equal to
+/// [`assess_one`] to the bit; input [`screen_one`] refuses goes through
+/// it). With AVX2 or AVX-512 at run time the same code is compiled for
+/// their wider registers.
+fn fill_assessments(part: &mut AssessSlices<'_>, pairs: PairsIn<'_>) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F (checked just above), all this
+            // function's target features need.
+            #[allow(unsafe_code)]
+            return unsafe { fill_assessments_avx512(part, pairs) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            #[allow(unsafe_code)]
+            return unsafe { fill_assessments_avx2(part, pairs) };
+        }
+    }
+    fill_assessments_lanes(part, pairs)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn fill_assessments_avx512(part: &mut AssessSlices<'_>, pairs: PairsIn<'_>) {
+    fill_assessments_lanes(part, pairs)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn fill_assessments_avx2(part: &mut AssessSlices<'_>, pairs: PairsIn<'_>) {
+    fill_assessments_lanes(part, pairs)
+}
+
+#[inline(always)]
+fn fill_assessments_lanes(part: &mut AssessSlices<'_>, pairs: PairsIn<'_>) {
+    let n = part.len();
+    let mut k = 0;
+    while k < n {
+        let m = LANES.min(n - k);
+        let (r, v, hit, protected) = pairs.block(k, m);
+        let mut refused = false;
+        for j in 0..LANES {
+            refused |= !input_ok(r[j], v[j], hit[j], protected[j]);
+        }
+        let lanes = evade_core::lanes::assess_relative_lanes(&r, &v, &hit, &protected);
+        if m == LANES && !refused {
+            part.set_block(k, &lanes);
+        } else {
+            for j in 0..m {
+                if input_ok(r[j], v[j], hit[j], protected[j]) {
+                    part.set_lane(k + j, &lanes, j);
+                } else {
+                    part.set(k + j, &assess_one(r[j], v[j], hit[j], protected[j]));
+                }
+            }
+        }
+        k += m;
+    }
+}
+
+#[allow(unsafe_code)]
+fn advised<T>(v: Vec<T>) -> Vec<T> {
+    let bytes = v.capacity() * std::mem::size_of::<T>();
+    if bytes >= 4 << 20 {
+        let p = v.as_ptr() as usize;
+        let start = (p + 4095) & !4095;
+        let end = (p + bytes) & !4095;
+        if end > start {
+            unsafe {
+                libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
+            }
+        }
+    }
+    v
 }
 
 /// Pairs below which a part of a batch is not split further between
@@ -408,18 +581,15 @@ pub fn assess_batch(
     let mut out = AssessColumns::zeros(n);
     let slices = out.slices();
     let fill = |first: usize, mut part: AssessSlices<'_>| {
-        for k in 0..part.len() {
-            let i = first + k;
-            part.set(
-                k,
-                &assess_one(
-                    vec_at(r, i),
-                    vec_at(v, i),
-                    hit.at(i),
-                    protected_radius.at(i),
-                ),
-            );
-        }
+        let len = part.len();
+        let pairs = PairsIn {
+            r: &r[3 * first..3 * (first + len)],
+            v: &v[3 * first..3 * (first + len)],
+            hit,
+            protected: protected_radius,
+            first,
+        };
+        fill_assessments(&mut part, pairs)
     };
     on_threads(threads, || {
         split_fill(
