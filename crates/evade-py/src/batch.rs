@@ -500,14 +500,21 @@ fn fill_assessments_lanes(part: &mut AssessSlices<'_>, pairs: PairsIn<'_>) {
     }
 }
 
-#[allow(unsafe_code)]
+/// `v`, its memory advised for transparent huge pages when it is at least
+/// 4 MiB (as numpy does for its arrays): one page fault per 2 MiB instead
+/// of per 4 KiB when the columns are first written. Advice only; nothing
+/// changes what is stored.
 fn advised<T>(v: Vec<T>) -> Vec<T> {
-    let bytes = v.capacity() * std::mem::size_of::<T>();
-    if bytes >= 4 << 20 {
-        let p = v.as_ptr() as usize;
-        let start = (p + 4095) & !4095;
-        let end = (p + bytes) & !4095;
-        if end > start {
+    #[cfg(target_os = "linux")]
+    {
+        let bytes = v.capacity() * std::mem::size_of::<T>();
+        if bytes >= 4 << 20 {
+            let p = v.as_ptr() as usize;
+            let (start, end) = ((p + 4095) & !4095, (p + bytes) & !4095);
+            // SAFETY: madvise reads no memory; the range is whole pages
+            // inside the allocation `v` owns, and MADV_HUGEPAGE changes
+            // neither its contents nor its mapping. A failure is harmless.
+            #[allow(unsafe_code)]
             unsafe {
                 libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
             }
@@ -626,13 +633,13 @@ pub struct CommandColumns {
 impl CommandColumns {
     fn zeros(n: usize) -> Self {
         Self {
-            status: vec![0; n],
-            rate: vec![0.0; n],
-            saturated: vec![false; n],
-            axis: vec![0.0; 3 * n],
-            acceleration: vec![0.0; 3 * n],
-            delivered_rate: vec![0.0; n],
-            threat_state: vec![0.0; n],
+            status: advised(vec![0; n]),
+            rate: advised(vec![0.0; n]),
+            saturated: advised(vec![false; n]),
+            axis: advised(vec![0.0; 3 * n]),
+            acceleration: advised(vec![0.0; 3 * n]),
+            delivered_rate: advised(vec![0.0; n]),
+            threat_state: advised(vec![0.0; n]),
         }
     }
 
