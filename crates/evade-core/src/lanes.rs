@@ -221,7 +221,7 @@ pub fn asin_lanes<const L: usize>(x: &[Real; L]) -> [Real; L] {
 pub struct AssessmentLanes<const L: usize> {
     /// The threat status.
     pub status: [ThreatStatus; L],
-    /// [`Screen::needs_action`].
+    /// [`crate::threat::Screen::needs_action`].
     pub needs_action: [bool; L],
     /// d = |r|, units.
     pub distance: [Real; L],
