@@ -148,6 +148,20 @@ impl Radii<'_> {
         }
     }
 
+    /// The radii of pairs i..i + LANES (i + m − 1 repeated past the end).
+    #[inline(always)]
+    fn block(&self, i: usize, m: usize) -> [f64; LANES] {
+        match self {
+            Radii::One(x) => [*x; LANES],
+            Radii::Each(xs) if m == LANES => {
+                let mut out = [0.0; LANES];
+                out.copy_from_slice(&xs[i..i + LANES]);
+                out
+            }
+            Radii::Each(xs) => std::array::from_fn(|j| xs[i + j.min(m - 1)]),
+        }
+    }
+
     fn len_ok(&self, n: usize) -> bool {
         match self {
             Radii::One(_) => true,
@@ -425,16 +439,28 @@ impl PairsIn<'_> {
     ) -> ([DVec3; LANES], [DVec3; LANES], [f64; LANES], [f64; LANES]) {
         let mut r = [DVec3::ZERO; LANES];
         let mut v = [DVec3::ZERO; LANES];
-        let mut hit = [0.0; LANES];
-        let mut protected = [0.0; LANES];
-        for j in 0..LANES {
-            let i = k + j.min(m - 1);
-            r[j] = vec_at(self.r, i);
-            v[j] = vec_at(self.v, i);
-            hit[j] = self.hit.at(self.first + i);
-            protected[j] = self.protected.at(self.first + i);
+        if m == LANES {
+            // A whole block: one bounds check per input.
+            let rb = &self.r[3 * k..3 * (k + LANES)];
+            let vb = &self.v[3 * k..3 * (k + LANES)];
+            for j in 0..LANES {
+                r[j] = DVec3::new(rb[3 * j], rb[3 * j + 1], rb[3 * j + 2]);
+                v[j] = DVec3::new(vb[3 * j], vb[3 * j + 1], vb[3 * j + 2]);
+            }
+        } else {
+            for j in 0..LANES {
+                let i = k + j.min(m - 1);
+                r[j] = vec_at(self.r, i);
+                v[j] = vec_at(self.v, i);
+            }
         }
-        (r, v, hit, protected)
+        let first = self.first + k;
+        (
+            r,
+            v,
+            self.hit.block(first, m),
+            self.protected.block(first, m),
+        )
     }
 }
 
@@ -1344,6 +1370,39 @@ mod tests {
                     prop_assert!(same(cmd.axis[3 * i + k], one.axis[k]));
                 }
                 prop_assert!(same(cmd.threat_state[i], one.threat_state[0]));
+            }
+        }
+
+        /// Every column of an assessment batch with one radius per pair
+        /// (some refused), of any length (whole blocks of lanes, a short
+        /// last one, parts split between threads) is, to the bit, the
+        /// scalar `assess_one` of that pair.
+        #[test]
+        fn lanes_batch_equals_assess_one_in_every_column(
+            pairs in proptest::collection::vec(
+                (component(), component(), component(), component(), component(), component(),
+                 prop_oneof![8 => 5.0..30.0f64, 1 => Just(-1.0), 1 => Just(f64::INFINITY)],
+                 0.0..20.0f64),
+                1..70,
+            ),
+            threads in 1usize..3,
+        ) {
+            let r: Vec<f64> = pairs.iter().flat_map(|p| [p.0, p.1, p.2]).collect();
+            let v: Vec<f64> = pairs.iter().flat_map(|p| [p.3, p.4, p.5]).collect();
+            let hit: Vec<f64> = pairs.iter().map(|p| p.6).collect();
+            let protected: Vec<f64> = pairs.iter().map(|p| p.6 + p.7).collect();
+            let got = assess_batch(&r, &v, Radii::Each(&protected), Some(Radii::Each(&hit)), Some(threads)).unwrap();
+            let mut want = AssessColumns::default();
+            for i in 0..pairs.len() {
+                want.push(&assess_one(vec_at(&r, i), vec_at(&v, i), hit[i], protected[i]));
+            }
+            prop_assert_eq!(&got.status, &want.status);
+            prop_assert_eq!(&got.threat, &want.threat);
+            let (mut g, mut w) = (got.clone(), want.clone());
+            for (a, b) in g.slices().f.iter().zip(w.slices().f.iter()) {
+                for (x, y) in a.iter().zip(b.iter()) {
+                    prop_assert!(same(*x, *y), "{} vs {}", x, y);
+                }
             }
         }
 
