@@ -30,8 +30,9 @@
 //! ```
 
 use crate::kinematics::Body;
+use crate::lanes::{relative_lane, LaneRelative};
 use crate::law::{Command, CommandStatus, IdleReason, Law};
-use crate::math::{is_finite, DVec3, Real, MIN_DISTANCE, MIN_RELATIVE_SPEED};
+use crate::math::{is_finite, DVec3, Real, MIN_RELATIVE_SPEED};
 use crate::threat::InvalidInput;
 
 /// N relative states of one own vehicle A against N intruders B_k, as a
@@ -152,33 +153,17 @@ impl<'a> RelativeBatch<'a> {
 /// `Relative::from_vectors` then `screen_relative`) with every branch turned
 /// into a select: the same operations on the same operands, hence the same
 /// bits, and no data-dependent jump.
-/// The correctly rounded square root (IEEE 754), as [`sqrt`]; with `std`
-/// through the compiler's intrinsic, which vectorises (the same bits: both
-/// are the correctly rounded result).
-#[inline(always)]
-fn lane_sqrt(x: Real) -> Real {
-    #[cfg(feature = "std")]
-    {
-        x.sqrt()
-    }
-    #[cfg(not(feature = "std"))]
-    {
-        crate::math::sqrt(x)
-    }
-}
-
 #[inline(always)]
 fn threat_state_lane(r: DVec3, v: DVec3, hit_radius: Real, clearance: Real) -> Real {
     let valid = is_finite(r) & is_finite(v) & (hit_radius > 0.0) & (hit_radius < Real::INFINITY);
     // [13]–[21] as in `Relative::from_vectors`.
-    let distance = lane_sqrt(r.length_squared());
-    let speed = lane_sqrt(v.length_squared());
-    let coincident = distance < MIN_DISTANCE;
-    let inv_d = 1.0 / distance;
-    let radial_speed_far = (r * inv_d).dot(v);
-    let tangential_far = lane_sqrt(r.cross(v).length_squared()) * inv_d;
-    let radial_speed = if coincident { 0.0 } else { radial_speed_far };
-    let tangential_speed = if coincident { speed } else { tangential_far };
+    let LaneRelative {
+        distance,
+        speed,
+        radial_speed,
+        tangential_speed,
+        ..
+    } = relative_lane(r, v);
     // `screen_relative`.
     let valid = valid & distance.is_finite() & speed.is_finite();
     let protected_radius = hit_radius + clearance;
@@ -367,14 +352,13 @@ fn lean_screen(law: &Law, r: DVec3, v: DVec3, hit_radius: Real) -> LaneScreen {
     let o = law.options();
     let finite = is_finite(r) & is_finite(v);
     let radius_ok = (hit_radius > 0.0) & (hit_radius < Real::INFINITY);
-    let distance = lane_sqrt(r.length_squared());
-    let speed = lane_sqrt(v.length_squared());
-    let coincident = distance < MIN_DISTANCE;
-    let inv_d = 1.0 / distance;
-    let radial_speed_far = (r * inv_d).dot(v);
-    let tangential_far = lane_sqrt(r.cross(v).length_squared()) * inv_d;
-    let radial_speed = if coincident { 0.0 } else { radial_speed_far };
-    let tangential_speed = if coincident { speed } else { tangential_far };
+    let LaneRelative {
+        distance,
+        speed,
+        radial_speed,
+        tangential_speed,
+        ..
+    } = relative_lane(r, v);
     let lengths_finite = distance.is_finite() & speed.is_finite();
     let protected_radius = hit_radius + o.clearance;
     let moving = !(speed < MIN_RELATIVE_SPEED);

@@ -99,7 +99,7 @@ fn high_abs(x: Real) -> u32 {
 /// standard library's, with `std`; [`libm::sqrt`] otherwise). Both are IEEE
 /// `sqrt`, so both give the scalar path's bits.
 #[inline(always)]
-fn sqrt(x: Real) -> Real {
+pub(crate) fn sqrt(x: Real) -> Real {
     #[cfg(feature = "std")]
     {
         x.sqrt()
@@ -107,6 +107,36 @@ fn sqrt(x: Real) -> Real {
     #[cfg(not(feature = "std"))]
     {
         libm::sqrt(x)
+    }
+}
+
+/// [`Relative::from_vectors`]'s lengths and speeds of one relative state,
+/// its branches as selects (the same operations on the same operands).
+#[derive(Clone, Copy)]
+pub(crate) struct LaneRelative {
+    pub distance: Real,
+    pub speed: Real,
+    pub radial_speed: Real,
+    pub tangential_speed: Real,
+    /// d < [`MIN_DISTANCE`]: the positions coincide.
+    pub coincident: bool,
+}
+
+/// See [`LaneRelative`]: \[13\]–\[21\].
+#[inline(always)]
+pub(crate) fn relative_lane(r: DVec3, v: DVec3) -> LaneRelative {
+    let distance = sqrt(r.length_squared());
+    let speed = sqrt(v.length_squared());
+    let coincident = distance < MIN_DISTANCE;
+    let inv_d = 1.0 / distance;
+    let radial_far = (r * inv_d).dot(v);
+    let tangential_far = sqrt(r.cross(v).length_squared()) * inv_d;
+    LaneRelative {
+        distance,
+        speed,
+        radial_speed: if coincident { 0.0 } else { radial_far },
+        tangential_speed: if coincident { speed } else { tangential_far },
+        coincident,
     }
 }
 
@@ -293,16 +323,14 @@ pub fn assess_relative_lanes<const L: usize>(
     let mut asin_x = [0.5; L];
     let mut ordinary = [false; L];
     for i in 0..L {
-        let (r, v, rp) = (r[i], v[i], protected_radius[i]);
-        // Relative::from_vectors.
-        let distance = sqrt(r.length_squared());
-        let speed = sqrt(v.length_squared());
-        let coincident = distance < MIN_DISTANCE;
-        let inv_d = 1.0 / distance;
-        let radial_far = (r * inv_d).dot(v);
-        let tangential_far = sqrt(r.cross(v).length_squared()) * inv_d;
-        let radial = if coincident { 0.0 } else { radial_far };
-        let tangential = if coincident { speed } else { tangential_far };
+        let rp = protected_radius[i];
+        let LaneRelative {
+            distance,
+            speed,
+            radial_speed: radial,
+            tangential_speed: tangential,
+            coincident,
+        } = relative_lane(r[i], v[i]);
         // screen_relative, its tests in its order.
         ordinary[i] = distance.is_finite() & speed.is_finite();
         let closing = radial < 0.0;
