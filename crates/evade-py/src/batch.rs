@@ -414,7 +414,7 @@ impl<'a> AssessSlices<'a> {
 }
 
 /// Pairs assessed together ([`evade_core::lanes`]).
-const LANES: usize = 8;
+const LANES: usize = 16;
 
 /// The pairs of one part of a batch: (N, 3) row-major `r` and `v` from the
 /// part's first pair, and the radii of the whole batch with the part's
