@@ -1323,6 +1323,92 @@ mod tests {
         assert!(assess_batch(&r, &v, Radii::One(25.0), None, Some(0)).is_err());
     }
 
+    /// The three compilations of the block loop (the default target, AVX2
+    /// and AVX-512F, each where this CPU has it) give the same bits as the
+    /// scalar `assess_one`, on pairs of every kind and a short last block.
+    #[test]
+    fn every_compilation_of_the_lanes_gives_the_scalar_bits() {
+        let mut s: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut next = move || {
+            s = s
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            ((s >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let n = 16 * 40 + 7;
+        let mut r: Vec<f64> = (0..3 * n).map(|_| 150.0 * next()).collect();
+        let mut v: Vec<f64> = (0..3 * n).map(|_| 20.0 * next()).collect();
+        let hit: Vec<f64> = (0..n).map(|_| 15.0 + 5.0 * next()).collect();
+        let mut protected: Vec<f64> = hit.iter().map(|h| h + 5.0).collect();
+        for k in 0..n / 10 {
+            let i = 10 * k;
+            match k % 7 {
+                0 => r[3 * i..3 * i + 3].copy_from_slice(&[0.0; 3]),
+                1 => v[3 * i..3 * i + 3].copy_from_slice(&[0.0; 3]),
+                2 => {
+                    for c in 0..3 {
+                        v[3 * i + c] = -0.1 * r[3 * i + c];
+                    }
+                }
+                3 => r[3 * i] = f64::NAN,
+                4 => v[3 * i + 2] = f64::INFINITY,
+                5 => protected[i] = -1.0,
+                _ => r[3 * i + 1] = 1e300,
+            }
+        }
+        let mut want = AssessColumns::default();
+        for i in 0..n {
+            want.push(&assess_one(
+                vec_at(&r, i),
+                vec_at(&v, i),
+                hit[i],
+                protected[i],
+            ));
+        }
+        let pairs = PairsIn {
+            r: &r,
+            v: &v,
+            hit: Radii::Each(&hit),
+            protected: Radii::Each(&protected),
+            first: 0,
+        };
+        let mut builds: Vec<(&str, AssessColumns)> = Vec::new();
+        let mut base = AssessColumns::zeros(n);
+        fill_assessments_lanes(&mut base.slices(), pairs);
+        builds.push(("default target", base));
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                let mut c = AssessColumns::zeros(n);
+                // SAFETY: the CPU has AVX2 (checked just above).
+                #[allow(unsafe_code)]
+                unsafe {
+                    fill_assessments_avx2(&mut c.slices(), pairs)
+                };
+                builds.push(("AVX2", c));
+            }
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                let mut c = AssessColumns::zeros(n);
+                // SAFETY: the CPU has AVX-512F (checked just above).
+                #[allow(unsafe_code)]
+                unsafe {
+                    fill_assessments_avx512(&mut c.slices(), pairs)
+                };
+                builds.push(("AVX-512F", c));
+            }
+        }
+        for (name, mut got) in builds {
+            assert_eq!(got.status, want.status, "{name}");
+            assert_eq!(got.threat, want.threat, "{name}");
+            let mut w = want.clone();
+            for (col, (a, b)) in got.slices().f.iter().zip(w.slices().f.iter()).enumerate() {
+                for (i, (x, y)) in a.iter().zip(b.iter()).enumerate() {
+                    assert_eq!(x.to_bits(), y.to_bits(), "{name}: column {col}, pair {i}");
+                }
+            }
+        }
+    }
+
     fn component() -> impl Strategy<Value = f64> {
         prop_oneof![
             8 => -200.0..200.0f64,
