@@ -140,6 +140,10 @@ pub(crate) fn relative_lane(r: DVec3, v: DVec3) -> LaneRelative {
     }
 }
 
+/// 2^-27 and 2^66, s_atan.c's bounds of its polynomial's use.
+const TWO_POW_M27: Real = 7.450580596923828e-9;
+const TWO_POW_66: Real = 7.378697629483821e19;
+
 /// atan2(y_i, x_i) for each lane, equal to [`crate::math::atan2`] bit for bit.
 #[inline(always)]
 pub fn atan2_lanes<const L: usize>(y: &[Real; L], x: &[Real; L]) -> [Real; L] {
@@ -158,9 +162,9 @@ pub fn atan2_lanes<const L: usize>(y: &[Real; L], x: &[Real; L]) -> [Real; L] {
             | (xi == 1.0)
             | (ix.wrapping_add(64 << 20) < iy)
             | (iy.wrapping_add(64 << 20) < ix)
-            | !(t >= 7.450580596923828e-9) // 2^-27
-            | !(t < 7.378697629483821e19); // 2^66
-                                           // s_atan.c: the reduction interval of t = |y/x| and its argument.
+            | !(t >= TWO_POW_M27)
+            | !(t < TWO_POW_66);
+        // s_atan.c: the reduction interval of t = |y/x| and its argument.
         let (num, den, id) = if t < 0.4375 {
             (t, 1.0, 4)
         } else if t < 0.6875 {
