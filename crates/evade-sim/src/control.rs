@@ -152,6 +152,13 @@ pub trait Controller: Send + Sync {
     /// The decision at `view` (pure: may be called on trial states).
     fn decide(&self, view: &View<'_>) -> Decision;
 
+    /// True for a controller that decides [`Decision::IDLE`] whatever it
+    /// sees and keeps no state (no method): the engine then skips its
+    /// perception and view. Default: no.
+    fn is_inert(&self) -> bool {
+        false
+    }
+
     /// Moves the controller's own state forward at an accepted instant
     /// (the start of a step, or a control instant), with the decision made
     /// there. Default: stateless.

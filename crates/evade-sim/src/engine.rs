@@ -646,6 +646,9 @@ impl<C: Controller> Engine<C> {
     /// Vehicle `i`'s decision at `t` on the stage states (`on_stage`) or
     /// the step-start states; committed when `commit`.
     fn decide_on(&mut self, i: usize, t: f64, on_stage: bool, commit: bool) -> Decision {
+        if self.vehicles[i].controller.is_inert() {
+            return Decision::IDLE;
+        }
         let mut scratch = std::mem::take(&mut self.scratch);
         let states = if on_stage { &self.stage } else { &self.states };
         let state = states[i];

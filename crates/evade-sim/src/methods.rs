@@ -1396,6 +1396,10 @@ impl Controller for Method {
         }
     }
 
+    fn is_inert(&self) -> bool {
+        matches!(self, Method::None)
+    }
+
     fn commit(&mut self, view: &View<'_>, decision: &Decision) {
         match self {
             Method::CrowdLaw(c) => c.commit(view, decision),

@@ -344,14 +344,55 @@ pub fn saturate(limits: &VehicleLimits, velocity: DVec3, commanded: DVec3) -> Sa
     if commanded == DVec3::ZERO {
         return zero;
     }
+    if clearly_within(limits, velocity, commanded) {
+        return Saturated {
+            acceleration: commanded,
+            ..zero
+        };
+    }
+    saturate_on_boundaries(limits, velocity, commanded)
+}
+
+/// True when `commanded` is certainly flown as it is from `velocity` (what
+/// [`saturate_on_boundaries`] would decide, without its square roots): off
+/// the climb and descent limits or not pushing out of them, and, compared
+/// on squares with a relative margin of 1e-9 (far beyond their rounding),
+/// well inside the speed boundaries, the acceleration and the turn rate.
+/// Numbers out of 1e-100..1e100 (where squares lose their precision) go to
+/// the general path.
+fn clearly_within(l: &VehicleLimits, v: DVec3, c: DVec3) -> bool {
+    const MARGIN: f64 = 1e-9;
+    let (s2, c2) = (v.length_squared(), c.length_squared());
+    if !(s2 > 1e-100 && s2 < 1e100 && c2 < 1e100) {
+        return false;
+    }
+    let at = |x: f64, bound: f64| x >= bound - (bound * BOUNDARY_SLACK + 1e-12);
+    let b_max = l.max_speed - (l.max_speed * BOUNDARY_SLACK + 1e-12);
+    let b_min = l.min_speed * (1.0 + BOUNDARY_SLACK);
+    let below_max = b_max > 0.0 && s2 < b_max * b_max * (1.0 - MARGIN);
+    let above_min = !(l.min_speed > 0.0) || s2 > b_min * b_min * (1.0 + MARGIN);
+    let climb_free = !(at(v.z, l.max_climb_rate) && c.z > 0.0);
+    let descent_free = !(at(-v.z, l.max_descent_rate) && c.z < 0.0);
+    let magnitude_free = c2 < l.max_acceleration * l.max_acceleration * (1.0 - MARGIN);
+    let turn = l.max_turn_rate * s2;
+    let turn_free = v.cross(c).length_squared() < turn * turn * (1.0 - MARGIN);
+    below_max && above_min && climb_free && descent_free && magnitude_free && turn_free
+}
+
+/// [`saturate`] for a finite, non-zero command that may meet a limit.
+fn saturate_on_boundaries(limits: &VehicleLimits, velocity: DVec3, commanded: DVec3) -> Saturated {
     let mut flags = 0u8;
     let speed = velocity.length();
-    let unit = if speed > 0.0 {
+    let at = |x: f64, bound: f64| x >= bound - (bound * BOUNDARY_SLACK + 1e-12);
+    let at_max_speed = speed > 0.0 && at(speed, limits.max_speed);
+    let at_min_speed =
+        speed > 0.0 && limits.min_speed > 0.0 && speed <= limits.min_speed * (1.0 + BOUNDARY_SLACK);
+    // The direction of flight, needed only on the speed boundaries.
+    let unit = if at_max_speed || at_min_speed {
         velocity / speed
     } else {
         DVec3::ZERO
     };
-    let at = |x: f64, bound: f64| x >= bound - (bound * BOUNDARY_SLACK + 1e-12);
     // Step 1: envelope boundaries, active set grown until nothing pushes out.
     let mut normals: [DVec3; 2] = [DVec3::ZERO; 2];
     let mut count = 0;
@@ -359,18 +400,8 @@ pub fn saturate(limits: &VehicleLimits, velocity: DVec3, commanded: DVec3) -> Sa
     for _ in 0..3 {
         let mut added = false;
         let checks: [(bool, DVec3, u8); 4] = [
-            (
-                speed > 0.0 && at(speed, limits.max_speed),
-                unit,
-                LimitFlags::MAX_SPEED,
-            ),
-            (
-                speed > 0.0
-                    && limits.min_speed > 0.0
-                    && speed <= limits.min_speed * (1.0 + BOUNDARY_SLACK),
-                -unit,
-                LimitFlags::MIN_SPEED,
-            ),
+            (at_max_speed, unit, LimitFlags::MAX_SPEED),
+            (at_min_speed, -unit, LimitFlags::MIN_SPEED),
             (
                 at(velocity.z, limits.max_climb_rate),
                 DVec3::Z,
@@ -410,6 +441,17 @@ pub fn saturate(limits: &VehicleLimits, velocity: DVec3, commanded: DVec3) -> Sa
             flags |= LimitFlags::TURN_RATE;
         }
     }
+    // Nothing removed and nothing scaled: the command itself, all of it
+    // (|c|/|c| is 1, or NaN where |c| overflows or underflows, which
+    // min(1) makes 1).
+    if count == 0 && !(scale < 1.0) {
+        return Saturated {
+            acceleration: commanded,
+            scale,
+            fraction: 1.0,
+            flags: LimitFlags(flags),
+        };
+    }
     let out = if scale < 1.0 { a * scale } else { a };
     let fraction = (out.length() / commanded.length()).min(1.0);
     Saturated {
@@ -423,6 +465,62 @@ pub fn saturate(limits: &VehicleLimits, velocity: DVec3, commanded: DVec3) -> Sa
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    /// A value at `base` moved by `k` of a few relative steps around the
+    /// boundary slack (1e-9), the fast path's margin (1e-9) and rounding.
+    fn near(base: f64, k: i32, unit: u8) -> f64 {
+        let rel = [1e-16, 1e-12, 5e-10, 1e-9, 2e-9, 1e-6, 1e-2][unit as usize % 7];
+        base * (1.0 + f64::from(k) * rel)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(20_000))]
+        /// The square-root-free path (`clearly_within`) gives what the
+        /// general one gives, bit for bit, with speeds, climb rates,
+        /// accelerations and turn rates at and around every boundary.
+        #[test]
+        fn fast_path_of_saturate_gives_the_bits_of_the_general_path(
+            preset in 0usize..2,
+            heading in -3.2f64..3.2,
+            ks in -4i32..5, us in 0u8..7, kz in -4i32..5, uz in 0u8..7,
+            ka in -4i32..5, ua in 0u8..7, kt in -4i32..5, ut in 0u8..7,
+            which in 0u8..4, climb_sign in prop::bool::ANY, along in -1.0f64..1.0,
+        ) {
+            let l = Preset::ALL[preset].limits();
+            // A speed at (or near) the top, the bottom or inside the envelope,
+            // a vertical rate at (or near) the climb or descent limit, or level.
+            let speed = match which {
+                0 => near(l.max_speed, ks, us),
+                1 => near(l.min_speed.max(0.5), ks, us),
+                _ => 0.5 * (l.min_speed + l.max_speed),
+            };
+            let vz_limit = if climb_sign { l.max_climb_rate } else { -l.max_descent_rate };
+            let vz = if which == 3 { 0.0 } else { near(vz_limit, kz, uz).clamp(-speed, speed) };
+            let h = (speed * speed - vz * vz).max(0.0).sqrt();
+            let v = DVec3::new(h * heading.cos(), h * heading.sin(), vz);
+            // A command at (or near) the acceleration limit or the turn-rate
+            // limit, across the velocity with a part along it and vertical.
+            let across = DVec3::new(-heading.sin(), heading.cos(), 0.0);
+            let dir = (across + v.normalize_or_zero() * along + DVec3::Z * (along * 0.3)).normalize();
+            let by_turn = l.max_turn_rate * speed;
+            let mag = if kt % 2 == 0 {
+                near(l.max_acceleration, ka, ua)
+            } else {
+                near(by_turn, kt, ut)
+            };
+            let c = dir * mag;
+            let fast = saturate(&l, v, c);
+            let general = saturate_on_boundaries(&l, v, c);
+            let bits = |s: &Saturated| (
+                s.acceleration.to_array().map(f64::to_bits),
+                s.scale.to_bits(),
+                s.fraction.to_bits(),
+                s.flags.0,
+            );
+            prop_assert_eq!(bits(&fast), bits(&general), "v {:?} c {:?}", v, c);
+        }
+    }
 
     #[test]
     fn scaling_keeps_the_direction() {
