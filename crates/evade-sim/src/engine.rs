@@ -794,12 +794,14 @@ impl<C: Controller> Engine<C> {
                     Schedule::EveryStage => self.decide_on(i, ts, s > 0, s == 0),
                     Schedule::Sampled { .. } => self.vehicles[i].held,
                 };
+                // By reference: a copy of the body read back field by field
+                // stalls on store forwarding.
                 let state = if s == 0 {
-                    self.states[i]
+                    &self.states[i]
                 } else {
-                    self.stage[i]
+                    &self.stage[i]
                 };
-                let flown = self.resolve(i, &d, ts, &state);
+                let flown = self.resolve(i, &d, ts, state);
                 alerted[i] |= d.active;
                 self.k_pos[s][i] = state.velocity;
                 self.k_vel[s][i] = flown.acceleration;
