@@ -264,6 +264,12 @@ pub struct SimSettings {
     /// (1.4 % of 20,000 default encounters, up to 5.9 m;
     /// `tests/coast_while_waiting.rs`).
     pub coast_while_waiting: bool,
+    /// Fly analytically where nothing can change (straight lines, and an
+    /// intruder's manoeuvre while the evader is certainly idle: see the
+    /// crate README, *The simulation loop*). Default true; false integrates
+    /// every step (the fixed-step flight; `tests/coasting.rs` compares the
+    /// two).
+    pub coast: bool,
 }
 
 impl Default for SimSettings {
@@ -273,6 +279,7 @@ impl Default for SimSettings {
             violation_tolerance: 1e-3,
             tracking_time: 0.5,
             coast_while_waiting: false,
+            coast: true,
         }
     }
 }
@@ -821,6 +828,12 @@ impl Campaign {
         }
         non_negative("simulation.violation_tolerance", s.violation_tolerance)?;
         positive("simulation.tracking_time", s.tracking_time)?;
+        if s.coast_while_waiting && !s.coast {
+            return Err(invalid(
+                "simulation.coast_while_waiting",
+                "coasts while the law waits, which needs simulation.coast = true",
+            ));
+        }
         let longest =
             e.time_to_cpa[1].max(e.min_start_separation / e.min_relative_speed) + e.time_after_cpa;
         if longest / s.dt > 1e7 {

@@ -322,7 +322,7 @@ impl Flyer {
             violation_tolerance: c.simulation.violation_tolerance,
             clearance: self.clearance,
             pair_metrics: true,
-            coast: !self.recorded,
+            coast: c.simulation.coast && !self.recorded,
             perception_range: f64::INFINITY,
             parallel_from: usize::MAX,
         };

@@ -50,3 +50,15 @@ fn default_round_trips_through_toml() {
     // An empty file is the default campaign.
     assert_eq!(Campaign::from_toml("").unwrap(), c);
 }
+
+#[test]
+fn coasting_while_waiting_without_coasting_is_refused() {
+    let text = "[simulation]\ncoast = false\ncoast_while_waiting = true\n";
+    match Campaign::from_toml(text).unwrap_err() {
+        ConfigError::Invalid { field, line, .. } => {
+            assert_eq!(field, "simulation.coast_while_waiting");
+            assert_eq!(line, Some(3));
+        }
+        other => panic!("{other:?}"),
+    }
+}

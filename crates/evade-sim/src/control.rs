@@ -170,6 +170,14 @@ pub trait Controller: Send + Sync {
         Quiet::No
     }
 
+    /// [`Controller::quiet`] while the others (or this vehicle, on its
+    /// scripted manoeuvre) may accelerate: every pair's relative
+    /// acceleration is at most `accel`, m/s², and the lines are no longer
+    /// straight. Default: [`Quiet::No`].
+    fn quiet_accelerating(&self, _view: &View<'_>, _accel: f64) -> Quiet {
+        Quiet::No
+    }
+
     /// Whether [`Controller::quiet`] needs [`Perceived::uncertainty`].
     /// Default: no.
     fn quiet_wants_uncertainty(&self) -> bool {

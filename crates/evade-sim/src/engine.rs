@@ -23,18 +23,22 @@
 //!    on them, and the separation of every pair is followed along the step
 //!    (linear between the step's ends).
 //!
-//! When nobody accelerates and every controller is certainly idle until
-//! what it perceives changes ([`Controller::quiet`]), the engine can coast
-//! the straight lines analytically to the next event (a sensor measurement
-//! or delivery, a vehicle coming into sensing range, a manoeuvre's start):
-//! exact for unaccelerated flight.
+//! When every controller is certainly idle until what it perceives changes
+//! ([`Controller::quiet`]) and nobody accelerates, or only vehicles flying
+//! their scripted manoeuvre inside their limits ([`Manoeuvre::flown`], in
+//! closed form; the controllers then judge with the others' acceleration
+//! bounded, [`Controller::quiet_accelerating`]), the engine can coast
+//! analytically to the next event (a sensor measurement or delivery, a
+//! vehicle coming into sensing range, a manoeuvre's start, the end of what
+//! the bound allows), following the pairs' separation step by step as
+//! integrated steps do.
 
 use crate::control::{Controller, Decision, Demand, Perceived, Quiet, View};
 use crate::grid::Grid;
-use crate::guidance::{Guidance, Route, WhenIdle};
+use crate::guidance::{Guidance, Manoeuvre, Route, WhenIdle};
 use crate::rng::Rng;
 use crate::sensor::{Onboard, SensorSpec};
-use crate::vehicle::{saturate, LimitFlags, Saturated, VehicleLimits};
+use crate::vehicle::{manoeuvre_within, saturate, LimitFlags, Saturated, VehicleLimits};
 use evade_core::math::angle_between;
 use evade_core::{Body, CommandStatus, DVec3};
 use rayon::prelude::*;
@@ -139,7 +143,8 @@ pub struct EngineConfig {
     pub clearance: f64,
     /// Follow every pair's separation (O(N²) per step; off for crowds).
     pub pair_metrics: bool,
-    /// Coast straight lines analytically when nothing can change.
+    /// Coast analytically (straight lines, scripted manoeuvres) when nothing
+    /// can change.
     pub coast: bool,
     /// Perception radius of vehicles without a sensor, m: with a finite
     /// value they see only the others within it, found through a uniform
@@ -932,17 +937,40 @@ impl<C: Controller> Engine<C> {
 
     // ------------------------------------------------------------ coasting
 
+    /// The manoeuvre vehicle `i` flies alone now, in closed form: idle,
+    /// holding its velocity otherwise, its manoeuvre started and inside its
+    /// limits from here on ([`manoeuvre_within`]).
+    fn coasting_manoeuvre(&self, i: usize) -> Option<&Manoeuvre> {
+        let v = &self.vehicles[i];
+        let m = v.guidance.manoeuvre.as_ref()?;
+        let idle = matches!(self.decisions[i].demand, Demand::Idle) && !self.decisions[i].active;
+        let holds = v.guidance.when_idle == WhenIdle::Hold
+            && !matches!(v.guidance.route, Route::Recording(_));
+        let vel = self.states[i].velocity;
+        let within = v
+            .limits
+            .as_ref()
+            .is_none_or(|l| manoeuvre_within(l, m, vel));
+        (idle && holds && m.start <= self.time() && m.is_analytic() && within).then_some(m)
+    }
+
     /// Whole steps the vehicles may coast from now (0: integrate this one).
     fn coast_steps(&self, max_steps: u64) -> u64 {
         let n = self.states.len();
         let dt = self.config.dt;
         let t = self.time();
+        // The largest relative acceleration of any pair while coasting.
+        let mut accel = 0.0;
         for i in 0..n {
-            if self.flown[i].acceleration != DVec3::ZERO || self.vehicles[i].pinned {
+            if self.vehicles[i].pinned || !matches!(self.vehicles[i].schedule, Schedule::EveryStage)
+            {
                 return 0;
             }
-            if !matches!(self.vehicles[i].schedule, Schedule::EveryStage) {
-                return 0;
+            if self.flown[i].acceleration != DVec3::ZERO {
+                match self.coasting_manoeuvre(i) {
+                    Some(m) => accel += m.acceleration_bound(self.states[i].velocity),
+                    None => return 0,
+                }
             }
         }
         let mut t_free = (max_steps as f64) * dt;
@@ -952,14 +980,17 @@ impl<C: Controller> Engine<C> {
             if let Some(m) = &v.guidance.manoeuvre {
                 if m.start > t {
                     t_free = t_free.min(m.start - t);
-                } else {
-                    return 0;
                 }
             }
             let wants = v.controller.quiet_wants_uncertainty();
             Self::perceive_into(&self.vehicles, i, t, &self.states, wants, &mut scratch);
             let view = self.view(i, t, &self.states[i], &scratch);
-            match v.controller.quiet(&view) {
+            let quiet = if accel > 0.0 {
+                v.controller.quiet_accelerating(&view, accel)
+            } else {
+                v.controller.quiet(&view)
+            };
+            match quiet {
                 Quiet::No => return 0,
                 Quiet::For(s) => t_free = t_free.min(s),
                 Quiet::UntilPerceptionChanges => {}
@@ -972,11 +1003,12 @@ impl<C: Controller> Engine<C> {
                     let range = o.spec().range_m;
                     for (j, b) in self.states.iter().enumerate() {
                         if j != i && !scratch.iter().any(|p| p.id == j) {
-                            t_free = t_free.min(entry_time(
+                            t_free = t_free.min(entry_time_accelerating(
                                 own.position - b.position,
                                 own.velocity - b.velocity,
                                 range,
                                 dt,
+                                accel,
                             ));
                         }
                     }
@@ -996,11 +1028,12 @@ impl<C: Controller> Engine<C> {
                         let range = o.spec().range_m;
                         for (j, b) in self.states.iter().enumerate() {
                             if j != i {
-                                t_free = t_free.min(entry_time(
+                                t_free = t_free.min(entry_time_accelerating(
                                     own.position - b.position,
                                     own.velocity - b.velocity,
                                     range,
                                     dt,
+                                    accel,
                                 ));
                             }
                         }
@@ -1024,22 +1057,58 @@ impl<C: Controller> Engine<C> {
         }
     }
 
-    /// Flies `k` steps along the straight lines (nobody accelerates).
+    /// Flies `k` steps along the straight lines, and the manoeuvres of the
+    /// vehicles flying one alone ([`Engine::coasting_manoeuvre`]) in closed
+    /// form; with a manoeuvre the separation and the headings are followed
+    /// over each of the `k` steps, as integrated steps follow them.
     fn coast(&mut self, k: u64) {
-        let h = k as f64 * self.config.dt;
+        let dt = self.config.dt;
+        let h = k as f64 * dt;
         let t = self.time();
-        let r0: Vec<DVec3> = self
-            .pairs
-            .iter()
-            .map(|p| self.states[p.i].position - self.states[p.j].position)
-            .collect();
+        let mut r0 = std::mem::take(&mut self.r0);
+        r0.clear();
+        r0.extend(
+            self.pairs
+                .iter()
+                .map(|p| self.states[p.i].position - self.states[p.j].position),
+        );
         self.observe_step();
-        for s in self.states.iter_mut() {
-            s.position += s.velocity * h;
+        let turning: Vec<(usize, Manoeuvre)> = (0..self.states.len())
+            .filter(|&i| self.flown[i].acceleration != DVec3::ZERO)
+            .filter_map(|i| self.coasting_manoeuvre(i).map(|m| (i, *m)))
+            .collect();
+        if turning.is_empty() {
+            for s in self.states.iter_mut() {
+                s.position += s.velocity * h;
+            }
+            self.after_step(&r0, t, h);
+        } else {
+            let start = self.states.clone();
+            for j in 1..=k {
+                let hj = j as f64 * dt;
+                for (s, b) in self.states.iter_mut().zip(&start) {
+                    s.position = b.position + b.velocity * hj;
+                }
+                for (i, m) in &turning {
+                    let (dp, v) = m.flown(start[*i].velocity, hj);
+                    self.states[*i].position = start[*i].position + dp;
+                    self.states[*i].velocity = v;
+                }
+                self.after_step(&r0, t + (j - 1) as f64 * dt, dt);
+                r0.clear();
+                r0.extend(
+                    self.pairs
+                        .iter()
+                        .map(|p| self.states[p.i].position - self.states[p.j].position),
+                );
+            }
+            for (i, m) in &turning {
+                self.vehicles[*i].record.accel_cost += m.acceleration_cost(start[*i].velocity, h);
+            }
         }
+        self.r0 = r0;
         self.grid_current = false;
         self.step += k;
-        self.after_step(&r0, t, h);
     }
 
     // ------------------------------------------------------------ explicit
@@ -1226,6 +1295,23 @@ fn entry_time(r: DVec3, v: DVec3, range: f64, dt: f64) -> f64 {
     } else {
         (-rv - disc.sqrt()) / v2
     }
+}
+
+/// A lower bound of the time until a pair at `r`, closing with `v`, its
+/// relative acceleration at most `accel`, comes within `range` (plus the
+/// guard of two steps): the distance falls at most as |v|·t + accel·t²/2.
+/// [`entry_time`] when nothing accelerates.
+fn entry_time_accelerating(r: DVec3, v: DVec3, range: f64, dt: f64, accel: f64) -> f64 {
+    if !(accel > 0.0) {
+        return entry_time(r, v, range, dt);
+    }
+    let s = v.length();
+    let gap = r.length() - range - 2.0 * (s + accel * dt) * dt;
+    if !(gap > 0.0) {
+        return 0.0;
+    }
+    // The positive root of accel·t²/2 + s·t = gap, without cancellation.
+    2.0 * gap / (s + (s * s + 2.0 * accel * gap).sqrt())
 }
 
 /// The next step after `step` at which a sensor of period `every` steps and

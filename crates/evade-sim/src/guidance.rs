@@ -191,6 +191,58 @@ impl Manoeuvre {
             (self.climb_rate - v.z) / self.time_constant,
         )
     }
+
+    /// True when the manoeuvre has a closed form ([`Manoeuvre::flown`]):
+    /// finite rates and a positive, finite time constant.
+    pub fn is_analytic(&self) -> bool {
+        self.turn_rate.is_finite()
+            && self.climb_rate.is_finite()
+            && self.time_constant > 0.0
+            && self.time_constant.is_finite()
+    }
+
+    /// The displacement and the velocity after flying the started manoeuvre
+    /// (unlimited) for `h` s from velocity `v`, in closed form: the
+    /// horizontal velocity turned by ω·h at its speed, the vertical rate
+    /// c + (v_z − c)·e^(−h/T). The turn's integrals are sin(ωh)/ω and
+    /// (1 − cos ωh)/ω = 2·sin²(ωh/2)/ω, h and 0 for ω = 0.
+    pub fn flown(&self, v: DVec3, h: f64) -> (DVec3, DVec3) {
+        let (w, c, tc) = (self.turn_rate, self.climb_rate, self.time_constant);
+        let (s, co) = (w * h).sin_cos();
+        let (along, across) = if w == 0.0 {
+            (h, 0.0)
+        } else {
+            let half = (0.5 * w * h).sin();
+            (s / w, 2.0 * half * half / w)
+        };
+        // 1 − e^(−h/T), exact for short h.
+        let relaxed = -(-h / tc).exp_m1();
+        let displacement = DVec3::new(
+            v.x * along - v.y * across,
+            v.y * along + v.x * across,
+            c * h + (v.z - c) * tc * relaxed,
+        );
+        let velocity = DVec3::new(
+            v.x * co - v.y * s,
+            v.x * s + v.y * co,
+            c + (v.z - c) * (1.0 - relaxed),
+        );
+        (displacement, velocity)
+    }
+
+    /// The largest acceleration the manoeuvre asks for from velocity `v` on,
+    /// m/s²: |ω|·|v_h| + |c − v_z|/T (the vertical term only decays).
+    pub fn acceleration_bound(&self, v: DVec3) -> f64 {
+        self.turn_rate.abs() * v.x.hypot(v.y) + (self.climb_rate - v.z).abs() / self.time_constant
+    }
+
+    /// ∫|a|² dt over `h` s of the manoeuvre from velocity `v` (its
+    /// acceleration cost): ω²·|v_h|²·h + (c − v_z)²·(1 − e^(−2h/T))/(2T).
+    pub fn acceleration_cost(&self, v: DVec3, h: f64) -> f64 {
+        let (w, c, tc) = (self.turn_rate, self.climb_rate, self.time_constant);
+        let gap = c - v.z;
+        w * w * (v.x * v.x + v.y * v.y) * h + gap * gap * (-(-2.0 * h / tc).exp_m1()) / (2.0 * tc)
+    }
 }
 
 /// A vehicle's guidance: route, idle behaviour, scripted manoeuvre.
@@ -256,5 +308,67 @@ mod tests {
         let a = m.acceleration(1.0, v);
         assert_eq!(a, DVec3::new(-1.0, 0.0, 0.0));
         assert_eq!(a.dot(v), 0.0);
+    }
+
+    fn turning() -> Manoeuvre {
+        Manoeuvre {
+            start: 0.0,
+            turn_rate: std::f64::consts::PI / 10.0,
+            climb_rate: 2.0,
+            time_constant: 2.0,
+        }
+    }
+
+    #[test]
+    fn a_quarter_turn_in_closed_form() {
+        // ω = π/10 rad/s for 5 s from (10, 0, 0): a quarter circle of radius
+        // 10/ω = 31.83 m, to (31.83, 31.83) flying (0, 10); the vertical rate
+        // 2 − 2·e^(−2.5) = 1.83583, the height 2·5 − 2·2·(1 − e^(−2.5)) = 6.32834.
+        let (dp, v) = turning().flown(DVec3::new(10.0, 0.0, 0.0), 5.0);
+        let r = 100.0 / std::f64::consts::PI;
+        assert!((dp.x - r).abs() < 1e-12 && (dp.y - r).abs() < 1e-12, "{dp}");
+        assert!((dp.z - 6.328_339_8).abs() < 1e-6, "{dp}");
+        assert!(v.x.abs() < 1e-12 && (v.y - 10.0).abs() < 1e-12, "{v}");
+        assert!((v.z - 1.835_830_0).abs() < 1e-6, "{v}");
+    }
+
+    #[test]
+    fn the_closed_form_is_what_rk4_integrates() {
+        // RK4 of the manoeuvre's acceleration at 1 ms for 30 s against the
+        // closed form, and the acceleration cost against the RK4 sum of |a|².
+        let m = Manoeuvre {
+            turn_rate: -0.17,
+            climb_rate: -1.5,
+            ..turning()
+        };
+        let (mut p, mut v, mut cost) = (DVec3::ZERO, DVec3::new(12.0, -5.0, 0.8), 0.0);
+        let v0 = v;
+        let h = 1e-3;
+        for _ in 0..30_000 {
+            let a = |v: DVec3| m.acceleration(1.0, v);
+            let (k1, l1) = (v, a(v));
+            let (k2, l2) = (v + l1 * (h / 2.0), a(v + l1 * (h / 2.0)));
+            let (k3, l3) = (v + l2 * (h / 2.0), a(v + l2 * (h / 2.0)));
+            let (k4, l4) = (v + l3 * h, a(v + l3 * h));
+            cost += (l1.length_squared()
+                + 2.0 * (l2.length_squared() + l3.length_squared())
+                + l4.length_squared())
+                * (h / 6.0);
+            p += (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
+            v += (l1 + (l2 + l3) * 2.0 + l4) * (h / 6.0);
+        }
+        let (dp, w) = m.flown(v0, 30.0);
+        assert!((dp - p).length() < 1e-9, "{dp} {p}");
+        assert!((w - v).length() < 1e-12, "{w} {v}");
+        let c = m.acceleration_cost(v0, 30.0);
+        assert!((c - cost).abs() < 1e-9 * cost, "{c} {cost}");
+        // Flying straight (no turn, already at the target rate).
+        let still = Manoeuvre {
+            turn_rate: 0.0,
+            climb_rate: 0.8,
+            ..m
+        };
+        assert_eq!(still.flown(v0, 3.0), (v0 * 3.0, v0));
+        assert_eq!(still.acceleration_cost(v0, 3.0), 0.0);
     }
 }

@@ -181,6 +181,55 @@ pub fn may_threaten(r: DVec3, v: DVec3, protected_radius: f64) -> bool {
     r.cross(v).length_squared() < rp2 * (1.0 + 1e-9) * v.length_squared()
 }
 
+/// How long the pair at `r`, `v` (own minus intruder) stays certainly out
+/// of the law's reach, s, its relative acceleration at most `accel` (> 0):
+/// the law acts only on intruders inside its evasion zone (radius `zone`;
+/// MODEL §6) that are closing (MODEL §4), so the pair is out of reach while
+/// either holds:
+/// - outside the zone: the distance falls at most as |v|·t + accel·t²/2;
+/// - not closing (r·v ≥ 0): d(r·v)/dt = |v|² + r·a ≥ (|v| − accel·t)² −
+///   accel·(d + |v|·t + accel·t²/2), positive up to the smaller root of
+///   accel²·t²/2 − 3·accel·|v|·t + |v|² − accel·d, so r·v stays ≥ 0.
+///
+/// 0 when neither holds.
+fn out_of_reach_for(r: DVec3, v: DVec3, zone: f64, accel: f64) -> f64 {
+    let (d, s) = (r.length(), v.length());
+    let gap = d - zone;
+    let outside = if gap > 0.0 {
+        2.0 * gap / (s + (s * s + 2.0 * accel * gap).sqrt())
+    } else {
+        0.0
+    };
+    let room = s * s - accel * d;
+    let opening = if r.dot(v) >= 0.0 && room > 0.0 {
+        2.0 * room / (accel * (3.0 * s + (7.0 * s * s + 2.0 * accel * d).sqrt()))
+    } else {
+        0.0
+    };
+    // Rounding: a millionth less.
+    outside.max(opening) * (1.0 - 1e-6)
+}
+
+/// [`Controller::quiet_accelerating`] of the laws: idle against every
+/// perceived intruder for the least time it stays out of reach
+/// ([`out_of_reach_for`]) with the zone `zone_of` it gives.
+fn quiet_out_of_reach(view: &View<'_>, accel: f64, zone_of: impl Fn(&Perceived) -> f64) -> Quiet {
+    let mut least = f64::INFINITY;
+    for p in view.intruders {
+        let t = out_of_reach_for(
+            view.position - p.position,
+            view.velocity - p.velocity,
+            zone_of(p),
+            accel,
+        );
+        if !(t > 0.0) {
+            return Quiet::No;
+        }
+        least = least.min(t);
+    }
+    Quiet::For(least)
+}
+
 /// The tracker's uncertainty of `p` as the core's covariance.
 fn covariance(p: &Perceived) -> Option<Covariance> {
     p.uncertainty.map(|u| u.covariance())
@@ -264,6 +313,16 @@ impl Controller for LawController {
         } else {
             Quiet::UntilPerceptionChanges
         }
+    }
+
+    fn quiet_accelerating(&self, view: &View<'_>, accel: f64) -> Quiet {
+        let o = self.law.options();
+        if o.gain == 0.0 {
+            return Quiet::UntilPerceptionChanges;
+        }
+        quiet_out_of_reach(view, accel, |p| {
+            o.zone.radius(view.radius + p.radius + o.clearance)
+        })
     }
 }
 
@@ -449,6 +508,18 @@ impl Controller for RobustController {
             Some(s) => Quiet::For(s),
             None => Quiet::No,
         }
+    }
+
+    fn quiet_accelerating(&self, view: &View<'_>, accel: f64) -> Quiet {
+        if self.law.options().law.gain == 0.0 {
+            return Quiet::UntilPerceptionChanges;
+        }
+        if self.engaged.is_some() {
+            return Quiet::No;
+        }
+        // The largest zone the law can use: its radius at the largest aim.
+        let zone = &self.law.options().law.zone;
+        quiet_out_of_reach(view, accel, |p| zone.radius(self.reach(view.radius, p)))
     }
 
     fn wants_uncertainty(&self) -> bool {
@@ -1421,6 +1492,15 @@ impl Controller for Method {
         }
     }
 
+    fn quiet_accelerating(&self, view: &View<'_>, accel: f64) -> Quiet {
+        match self {
+            Method::None => Quiet::UntilPerceptionChanges,
+            Method::Law(c) => c.quiet_accelerating(view, accel),
+            Method::Robust(c) => c.quiet_accelerating(view, accel),
+            _ => Quiet::No,
+        }
+    }
+
     fn wants_uncertainty(&self) -> bool {
         match self {
             Method::Robust(c) => c.wants_uncertainty(),
@@ -1439,6 +1519,73 @@ impl Controller for Method {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// While `out_of_reach_for` says so, a pair whose relative
+        /// acceleration is any constant vector of length at most the bound —
+        /// toward the other vehicle, against the relative velocity, or any
+        /// direction — is outside the zone or not closing at every instant.
+        #[test]
+        fn a_pair_out_of_reach_stays_outside_the_zone_or_opening(
+            r in prop::array::uniform3(-400.0f64..400.0),
+            v in prop::array::uniform3(-40.0f64..40.0),
+            accel in 0.05f64..8.0, zone in 20.0f64..200.0,
+            kind in 0u8..3, dir in prop::array::uniform3(-1.0f64..1.0), scale in 0.0f64..1.0,
+        ) {
+            let (r, v) = (DVec3::from_array(r), DVec3::from_array(v));
+            let t_max = out_of_reach_for(r, v, zone, accel);
+            prop_assume!(t_max > 0.0);
+            let a = match kind {
+                0 => -r.normalize_or_zero() * accel,
+                1 => -v.normalize_or_zero() * accel,
+                _ => DVec3::from_array(dir).normalize_or_zero() * (accel * scale),
+            };
+            for k in 0..=400 {
+                let t = t_max * f64::from(k) / 400.0;
+                let (rt, vt) = (r + v * t + a * (0.5 * t * t), v + a * t);
+                prop_assert!(
+                    rt.length() > zone || rt.dot(vt) >= 0.0,
+                    "t {} of {}: d {} r.v {}", t, t_max, rt.length(), rt.dot(vt)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn out_of_reach_by_hand() {
+        // 300 m apart closing head-on at 20 m/s, zone 150, 2 m/s² at most:
+        // 150 = 20·t + t², t = −10 + √250 = 5.811 s.
+        let t = out_of_reach_for(
+            DVec3::new(300.0, 0.0, 0.0),
+            DVec3::new(-20.0, 0.0, 0.0),
+            150.0,
+            2.0,
+        );
+        assert!((t - (-10.0 + 250f64.sqrt())).abs() < 1e-5, "{t}");
+        // Opening at 20 m/s from 50 m, 2 m/s²: |v|² − a·d = 300 > 0, the root
+        // 2·300/(2·(60 + √(2800 + 200))) = 2.5404 s.
+        let t = out_of_reach_for(
+            DVec3::new(50.0, 0.0, 0.0),
+            DVec3::new(20.0, 0.0, 0.0),
+            150.0,
+            2.0,
+        );
+        assert!(
+            (t - 600.0 / (2.0 * (60.0 + 3000f64.sqrt()))).abs() < 1e-5,
+            "{t}"
+        );
+        // Closing inside the zone: no time at all.
+        assert_eq!(
+            out_of_reach_for(
+                DVec3::new(50.0, 0.0, 0.0),
+                DVec3::new(-1.0, 0.0, 0.0),
+                150.0,
+                2.0
+            ),
+            0.0
+        );
+    }
 
     fn view<'a>(p: DVec3, v: DVec3, pref: DVec3, intruders: &'a [Perceived]) -> View<'a> {
         View {

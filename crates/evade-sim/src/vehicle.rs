@@ -379,6 +379,48 @@ fn clearly_within(l: &VehicleLimits, v: DVec3, c: DVec3) -> bool {
     below_max && above_min && climb_free && descent_free && magnitude_free && turn_free
 }
 
+/// True when every velocity `manoeuvre` can reach from `v` lies clearly
+/// inside `limits` and its acceleration is clearly within them, so that
+/// [`saturate`] flies it as it is all along ([`clearly_within`]'s margins):
+/// the horizontal speed stays |v_h|, the vertical rate between v_z and the
+/// target c, the acceleration's magnitude is largest at the start
+/// ([`Manoeuvre::acceleration_bound`]) and the turn rate at most
+/// |a|/|v|.
+pub fn manoeuvre_within(
+    limits: &VehicleLimits,
+    manoeuvre: &crate::guidance::Manoeuvre,
+    v: DVec3,
+) -> bool {
+    const MARGIN: f64 = 1e-9;
+    let l = limits;
+    let (lo_z, hi_z) = (v.z.min(manoeuvre.climb_rate), v.z.max(manoeuvre.climb_rate));
+    let h2 = v.x * v.x + v.y * v.y;
+    let z2_min = if lo_z <= 0.0 && hi_z >= 0.0 {
+        0.0
+    } else {
+        (lo_z * lo_z).min(hi_z * hi_z)
+    };
+    let (s2_min, s2_max) = (h2 + z2_min, h2 + (lo_z * lo_z).max(hi_z * hi_z));
+    let a = manoeuvre.acceleration_bound(v);
+    if !(s2_min > 1e-100 && s2_max < 1e100 && a < 1e50) {
+        return false;
+    }
+    // Below `at`'s boundary of a vertical-rate limit, with the margin.
+    let below = |x: f64, bound: f64| {
+        let b = bound - (bound * BOUNDARY_SLACK + 1e-12);
+        x < b - (b.abs() * MARGIN + 1e-12)
+    };
+    let b_max = l.max_speed - (l.max_speed * BOUNDARY_SLACK + 1e-12);
+    let b_min = l.min_speed * (1.0 + BOUNDARY_SLACK);
+    b_max > 0.0
+        && s2_max < b_max * b_max * (1.0 - MARGIN)
+        && (!(l.min_speed > 0.0) || s2_min > b_min * b_min * (1.0 + MARGIN))
+        && below(hi_z, l.max_climb_rate)
+        && below(-lo_z, l.max_descent_rate)
+        && a * a < l.max_acceleration * l.max_acceleration * (1.0 - MARGIN)
+        && a * a < l.max_turn_rate * l.max_turn_rate * s2_min * (1.0 - MARGIN)
+}
+
 /// [`saturate`] for a finite, non-zero command that may meet a limit.
 fn saturate_on_boundaries(limits: &VehicleLimits, velocity: DVec3, commanded: DVec3) -> Saturated {
     let mut flags = 0u8;
@@ -472,6 +514,41 @@ mod tests {
     fn near(base: f64, k: i32, unit: u8) -> f64 {
         let rel = [1e-16, 1e-12, 5e-10, 1e-9, 2e-9, 1e-6, 1e-2][unit as usize % 7];
         base * (1.0 + f64::from(k) * rel)
+    }
+
+    proptest! {
+        /// A manoeuvre `manoeuvre_within` accepts is flown as it is at every
+        /// velocity it reaches: `saturate` returns its acceleration unchanged
+        /// along the closed-form path, up to a minute of it.
+        #[test]
+        fn an_accepted_manoeuvre_is_never_saturated_along_its_path(
+            preset in 0usize..2,
+            speed in 0.0f64..1.1, heading in -3.2f64..3.2, vz in -1.1f64..1.1,
+            turn in -0.6f64..0.6, climb in -1.1f64..1.1, tc in 0.3f64..5.0,
+            times in prop::collection::vec(0.0f64..60.0, 12),
+        ) {
+            let l = Preset::ALL[preset].limits();
+            let m = crate::guidance::Manoeuvre {
+                start: 0.0,
+                turn_rate: turn,
+                climb_rate: climb * l.max_climb_rate,
+                time_constant: tc,
+            };
+            let s = l.min_speed + speed * (l.max_speed - l.min_speed);
+            let z = (vz * l.max_climb_rate).clamp(-0.9 * s, 0.9 * s);
+            let h = (s * s - z * z).sqrt();
+            let v = DVec3::new(h * heading.cos(), h * heading.sin(), z);
+            if manoeuvre_within(&l, &m, v) {
+                for t in times {
+                    let w = m.flown(v, t).1;
+                    let a = m.acceleration(t, w);
+                    let out = saturate(&l, w, a);
+                    prop_assert_eq!(out.acceleration, a, "t {} w {:?}", t, w);
+                    prop_assert_eq!(out.flags.0, 0);
+                    prop_assert_eq!(l.project_velocity(w), w);
+                }
+            }
+        }
     }
 
     proptest! {

@@ -1,0 +1,80 @@
+//! `[simulation] coast` (on by default): the engine flies in closed form
+//! where nothing can change — straight lines, and an intruder's scripted
+//! manoeuvre while the evader is certainly idle (outside its zone, or not
+//! closing and staying so under the manoeuvre's bounded acceleration).
+//! Against the fixed-step flight (`coast = false`, every step integrated)
+//! of the same encounters, every method, onboard and ideal sensing, with
+//! and without manoeuvres: every encounter's hit, violation and alert are
+//! the same, the minimum separation agrees to 1e-3 m in all of them and to
+//! 1e-6 m in all but 2 %, the deflection and the largest deflection (°)
+//! and the kinetic-energy change to 1e-6 in all but 3 %. Rounding differs between the closed form and the RK4 sums
+//! (1e-12 m), and a method that acts can grow such a difference where its
+//! decision is discontinuous (the law's choice among planes, the CBF's
+//! active constraint): here one cooperative encounter's separation moves by
+//! 5.6e-5 m, and 3 of 120 CBF encounters' deflections (one by 3.8°, its
+//! separation by 7e-7 m); on 1,000
+//! encounters of each kind through the CLI no separation moved by more than
+//! 1.4e-7 m.
+
+mod common;
+use evade_campaign::{generate, Flyer, Method, SensorModel};
+
+fn compare(sensor: SensorModel, manoeuvre_probability: f64, n: u64) {
+    let mut coasting = common::small(n);
+    coasting.seed = 5;
+    coasting.sensor.model = sensor;
+    coasting.encounter.manoeuvre_probability = manoeuvre_probability;
+    coasting.validate().unwrap();
+    let mut fixed = coasting.clone();
+    fixed.simulation.coast = false;
+    let (a, b) = (Flyer::new(&fixed), Flyer::new(&coasting));
+    for method in Method::ALL {
+        let (mut separated, mut turned, mut largest) = (0u64, 0u64, [0.0f64; 4]);
+        for i in 0..n {
+            let e = generate(&fixed, i);
+            let (x, y) = (a.fly(&e, method), b.fly(&e, method));
+            let at = format!("{sensor:?} {method:?} encounter {i}: {x:?} / {y:?}");
+            assert_eq!(
+                (x.violation, x.hit, x.alert),
+                (y.violation, y.hit, y.alert),
+                "{at}"
+            );
+            let d = [
+                (x.min_separation - y.min_separation).abs(),
+                (x.deflection_deg - y.deflection_deg).abs(),
+                (x.max_deflection_deg - y.max_deflection_deg).abs(),
+                (x.ke_change - y.ke_change).abs(),
+            ];
+            assert!(d[0] <= 1e-3, "{at}");
+            separated += u64::from(d[0] > 1e-6);
+            turned += u64::from(d[1..].iter().any(|&d| d > 1e-6));
+            for (l, d) in largest.iter_mut().zip(d) {
+                *l = l.max(d);
+            }
+        }
+        eprintln!(
+            "{sensor:?} {method:?}, {n} encounters: separation moved by more than 1e-6 m in {separated}, deflections or energy by more than 1e-6 in {turned}; largest differences {:.1e} m, {:.1e}°, {:.1e}°, {:.1e}",
+            largest[0], largest[1], largest[2], largest[3]
+        );
+        assert!(
+            50 * separated <= n,
+            "{sensor:?} {method:?}: {separated} of {n}"
+        );
+        assert!(33 * turned <= n, "{sensor:?} {method:?}: {turned} of {n}");
+    }
+}
+
+#[test]
+fn coasting_keeps_the_fixed_step_outcomes_of_manoeuvring_intruders_ideal() {
+    compare(SensorModel::Ideal, 1.0, 120);
+}
+
+#[test]
+fn coasting_keeps_the_fixed_step_outcomes_of_manoeuvring_intruders_onboard() {
+    compare(SensorModel::Onboard, 1.0, 80);
+}
+
+#[test]
+fn coasting_keeps_the_fixed_step_outcomes_of_the_default_campaign() {
+    compare(SensorModel::Onboard, 0.25, 80);
+}
