@@ -1,9 +1,12 @@
 //! Encounters per second per core for each method (one thread), on the
 //! built-in default campaign's encounters: dt = 0.01 s, 45–55 s encounters
-//! (25–35 s to the closest point plus 20 s after it).
+//! (25–35 s to the closest point plus 20 s after it); and the robust law
+//! with ideal sensing, the settings of the campaign speed aim, coasting
+//! (with `coast_while_waiting`) beside the fixed-step flight
+//! (`coast = false`) in the same run.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use evade_campaign::{generate, Campaign, Encounter, Flyer, Method};
+use evade_campaign::{generate, Campaign, Encounter, Flyer, Method, SensorModel};
 use std::hint::black_box;
 
 const BATCH: u64 = 256;
@@ -24,6 +27,25 @@ fn bench(cr: &mut Criterion) {
             b.iter(|| {
                 for e in &encs {
                     black_box(flyer.fly(black_box(e), m));
+                }
+            })
+        });
+    }
+    let mut ideal = c.clone();
+    ideal.sensor.model = SensorModel::Ideal;
+    ideal.simulation.coast_while_waiting = true;
+    let mut fixed = ideal.clone();
+    fixed.simulation.coast_while_waiting = false;
+    fixed.simulation.coast = false;
+    for (name, campaign) in [
+        ("cts_ideal_coasting", ideal),
+        ("cts_ideal_fixed_step", fixed),
+    ] {
+        let flyer = Flyer::new(&campaign);
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                for e in &encs {
+                    black_box(flyer.fly(black_box(e), Method::Cts));
                 }
             })
         });
