@@ -739,32 +739,13 @@ pub fn crowd_avoidance(own: &Body, intruders: &[Perceived], params: &CrowdParams
     let mut near_threat = false;
     let mut separation = DVec3::ZERO;
     let mut inside = false;
-    // Cheap screen before the law: only closing intruders in the zone,
-    // urgent enough, whose straight-line miss distance is below the
-    // protected radius, can be threats.
-    let candidate = |b: &Body, clearance: f64| -> bool {
-        let r = own.position - b.position;
-        let v = own.velocity - b.velocity;
-        let rv = r.dot(v);
-        let d2 = r.length_squared();
-        if !(rv < 0.0) || !(d2 < params.zone * params.zone) {
-            return false;
-        }
-        let big_r = own.radius + b.radius + clearance;
-        if d2 <= big_r * big_r {
-            return true;
-        }
-        let v2 = v.length_squared();
-        let d = d2.sqrt();
-        if !((d - big_r) * d < params.time_horizon * -rv) {
-            return false;
-        }
-        r.cross(v).length_squared() < big_r * big_r * v2
-    };
+    let mut threatened = false;
+    let mut acceleration = DVec3::ZERO;
+    let mut best: Option<(f64, DVec3)> = None;
     for p in intruders {
         let b = body(p);
+        let r = own.position - b.position;
         if params.separation_gain > 0.0 {
-            let r = own.position - b.position;
             let d = r.length();
             let big_r = own.radius + b.radius + params.clearance;
             if d < big_r {
@@ -779,16 +760,31 @@ pub fn crowd_avoidance(own: &Body, intruders: &[Perceived], params: &CrowdParams
                 separation += dir * (params.separation_gain * (big_r - d));
             }
         }
-        if !near_threat && candidate(&b, wide_clearance) {
+        // Cheap screen before the law: only closing intruders in the zone,
+        // urgent enough, whose straight-line miss distance is below the
+        // protected radius (of clearance `clearance`), can be threats. Its
+        // pieces are shared by the two clearances.
+        let v = own.velocity - b.velocity;
+        let rv = r.dot(v);
+        let d2 = r.length_squared();
+        if !(rv < 0.0) || !(d2 < params.zone * params.zone) {
+            continue;
+        }
+        let (d, v2, cross2) = (d2.sqrt(), v.length_squared(), r.cross(v).length_squared());
+        let candidate = |clearance: f64| -> bool {
+            let big_r = own.radius + b.radius + clearance;
+            if d2 <= big_r * big_r {
+                return true;
+            }
+            if !((d - big_r) * d < params.time_horizon * -rv) {
+                return false;
+            }
+            cross2 < big_r * big_r * v2
+        };
+        if !near_threat && candidate(wide_clearance) {
             near_threat = screen(own, &b, wide_clearance).needs_action();
         }
-    }
-    let mut threatened = false;
-    let mut acceleration = DVec3::ZERO;
-    let mut best: Option<(f64, DVec3)> = None;
-    for p in intruders {
-        let b = body(p);
-        if !candidate(&b, params.clearance) {
+        if !candidate(params.clearance) {
             continue;
         }
         let threat = screen(own, &b, params.clearance);
