@@ -324,6 +324,16 @@ fn cap(v: DVec3, limit: f64) -> DVec3 {
     }
 }
 
+/// The pairs' relative positions p_i − p_j in `states`, into `out`.
+fn pair_offsets(pairs: &[PairRecord], states: &[Body], out: &mut Vec<DVec3>) {
+    out.clear();
+    out.extend(
+        pairs
+            .iter()
+            .map(|p| states[p.i].position - states[p.j].position),
+    );
+}
+
 fn segment_min(r0: DVec3, r1: DVec3) -> (f64, f64) {
     let dr = r1 - r0;
     let dr2 = dr.length_squared();
@@ -831,12 +841,7 @@ impl<C: Controller> Engine<C> {
             }
         }
         let mut r0 = std::mem::take(&mut self.r0);
-        r0.clear();
-        r0.extend(
-            self.pairs
-                .iter()
-                .map(|p| self.states[p.i].position - self.states[p.j].position),
-        );
+        pair_offsets(&self.pairs, &self.states, &mut r0);
         for i in 0..n {
             let w =
                 |k: &[Vec<DVec3>; 4]| (k[0][i] + (k[1][i] + k[2][i]) * 2.0 + k[3][i]) * (dt / 6.0);
@@ -1066,12 +1071,7 @@ impl<C: Controller> Engine<C> {
         let h = k as f64 * dt;
         let t = self.time();
         let mut r0 = std::mem::take(&mut self.r0);
-        r0.clear();
-        r0.extend(
-            self.pairs
-                .iter()
-                .map(|p| self.states[p.i].position - self.states[p.j].position),
-        );
+        pair_offsets(&self.pairs, &self.states, &mut r0);
         self.observe_step();
         let turning: Vec<(usize, Manoeuvre)> = (0..self.states.len())
             .filter(|&i| self.flown[i].acceleration != DVec3::ZERO)
@@ -1095,12 +1095,7 @@ impl<C: Controller> Engine<C> {
                     self.states[*i].velocity = v;
                 }
                 self.after_step(&r0, t + (j - 1) as f64 * dt, dt);
-                r0.clear();
-                r0.extend(
-                    self.pairs
-                        .iter()
-                        .map(|p| self.states[p.i].position - self.states[p.j].position),
-                );
+                pair_offsets(&self.pairs, &self.states, &mut r0);
             }
             for (i, m) in &turning {
                 self.vehicles[*i].record.accel_cost += m.acceleration_cost(start[*i].velocity, h);
