@@ -270,6 +270,8 @@ struct Vehicle<C> {
     /// Still on its recording (its method has not acted yet).
     pinned: bool,
     record: VehicleRecord,
+    /// |record.initial_velocity|, for the heading each step.
+    initial_speed: f64,
 }
 
 const UNSATURATED: Saturated = Saturated {
@@ -424,6 +426,7 @@ impl<C: Controller> Engine<C> {
                         alerted: false,
                         min_heading_cos: 1.0,
                     },
+                    initial_speed: v.velocity.length(),
                 }
             })
             .collect();
@@ -894,6 +897,14 @@ impl<C: Controller> Engine<C> {
                 continue;
             }
             let r1 = self.states[p.i].position - self.states[p.j].position;
+            // The step comes no nearer than |r0| − |r1 − r0|, and
+            // |r0|² > 2·(m² + |r1 − r0|²) makes that more than the minimum
+            // m so far (with a margin over rounding): it stands.
+            let m = p.min_separation;
+            if r0[k].length_squared() > 2.0 * (m * m + (r1 - r0[k]).length_squared()) * (1.0 + 1e-9)
+            {
+                continue;
+            }
             let (d, s) = segment_min(r0[k], r1);
             if d < p.min_separation {
                 p.min_separation = d;
@@ -903,7 +914,7 @@ impl<C: Controller> Engine<C> {
         for (i, v) in self.vehicles.iter_mut().enumerate() {
             let v0 = v.record.initial_velocity;
             let v1 = self.states[i].velocity;
-            let (l0, l1) = (v0.length(), v1.length());
+            let (l0, l1) = (v.initial_speed, v1.length());
             if l0 > 0.0 && l1 > 0.0 {
                 v.record.min_heading_cos = v.record.min_heading_cos.min(v1.dot(v0) / (l0 * l1));
             }
@@ -967,8 +978,13 @@ impl<C: Controller> Engine<C> {
         // The largest relative acceleration of any pair while coasting.
         let mut accel = 0.0;
         for i in 0..n {
-            if self.vehicles[i].pinned || !matches!(self.vehicles[i].schedule, Schedule::EveryStage)
-            {
+            // A sampled controller may coast while it holds an idle
+            // decision with nothing in its delay line: its evaluations in
+            // between would be the idle ones its quiet promises.
+            let v = &self.vehicles[i];
+            let sampled_busy = matches!(v.schedule, Schedule::Sampled { .. })
+                && (!v.delay.is_empty() || v.held.active || !matches!(v.held.demand, Demand::Idle));
+            if v.pinned || sampled_busy {
                 return 0;
             }
             if self.flown[i].acceleration != DVec3::ZERO {
@@ -1084,15 +1100,22 @@ impl<C: Controller> Engine<C> {
             self.after_step(&r0, t, h);
         } else {
             let start = self.states.clone();
+            // The closed form over one step, applied step after step.
+            let mut turns: Vec<_> = turning
+                .iter()
+                .map(|(i, m)| (*i, m.over(dt), start[*i].position, start[*i].velocity))
+                .collect();
             for j in 1..=k {
                 let hj = j as f64 * dt;
                 for (s, b) in self.states.iter_mut().zip(&start) {
                     s.position = b.position + b.velocity * hj;
                 }
-                for (i, m) in &turning {
-                    let (dp, v) = m.flown(start[*i].velocity, hj);
-                    self.states[*i].position = start[*i].position + dp;
-                    self.states[*i].velocity = v;
+                for (i, step, p, v) in turns.iter_mut() {
+                    let (dp, w) = step.apply(*v);
+                    *p += dp;
+                    *v = w;
+                    self.states[*i].position = *p;
+                    self.states[*i].velocity = w;
                 }
                 self.after_step(&r0, t + (j - 1) as f64 * dt, dt);
                 pair_offsets(&self.pairs, &self.states, &mut r0);

@@ -204,30 +204,35 @@ impl Manoeuvre {
     /// The displacement and the velocity after flying the started manoeuvre
     /// (unlimited) for `h` s from velocity `v`, in closed form: the
     /// horizontal velocity turned by ω·h at its speed, the vertical rate
-    /// c + (v_z − c)·e^(−h/T). The turn's integrals are sin(ωh)/ω and
-    /// (1 − cos ωh)/ω = 2·sin²(ωh/2)/ω, h and 0 for ω = 0.
+    /// c + (v_z − c)·e^(−h/T) ([`Manoeuvre::over`]`(h)` applied to `v`).
     pub fn flown(&self, v: DVec3, h: f64) -> (DVec3, DVec3) {
-        let (w, c, tc) = (self.turn_rate, self.climb_rate, self.time_constant);
-        let (s, co) = (w * h).sin_cos();
+        self.over(h).apply(v)
+    }
+
+    /// The closed form of the manoeuvre over `h` s, its sines and
+    /// exponentials computed once, to apply step after step. The turn's
+    /// integrals are sin(ωh)/ω and (1 − cos ωh)/ω = 2·sin²(ωh/2)/ω, h and 0
+    /// for ω = 0.
+    pub fn over(&self, h: f64) -> ManoeuvreStep {
+        let (w, tc) = (self.turn_rate, self.time_constant);
+        let (sin, cos) = (w * h).sin_cos();
         let (along, across) = if w == 0.0 {
             (h, 0.0)
         } else {
             let half = (0.5 * w * h).sin();
-            (s / w, 2.0 * half * half / w)
+            (sin / w, 2.0 * half * half / w)
         };
-        // 1 − e^(−h/T), exact for short h.
-        let relaxed = -(-h / tc).exp_m1();
-        let displacement = DVec3::new(
-            v.x * along - v.y * across,
-            v.y * along + v.x * across,
-            c * h + (v.z - c) * tc * relaxed,
-        );
-        let velocity = DVec3::new(
-            v.x * co - v.y * s,
-            v.x * s + v.y * co,
-            c + (v.z - c) * (1.0 - relaxed),
-        );
-        (displacement, velocity)
+        ManoeuvreStep {
+            h,
+            sin,
+            cos,
+            along,
+            across,
+            // 1 − e^(−h/T), exact for short h.
+            relaxed: -(-h / tc).exp_m1(),
+            climb_rate: self.climb_rate,
+            time_constant: tc,
+        }
     }
 
     /// The largest acceleration the manoeuvre asks for from velocity `v` on,
@@ -242,6 +247,37 @@ impl Manoeuvre {
         let (w, c, tc) = (self.turn_rate, self.climb_rate, self.time_constant);
         let gap = c - v.z;
         w * w * (v.x * v.x + v.y * v.y) * h + gap * gap * (-(-2.0 * h / tc).exp_m1()) / (2.0 * tc)
+    }
+}
+
+/// A manoeuvre's closed form over a fixed time ([`Manoeuvre::over`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ManoeuvreStep {
+    h: f64,
+    sin: f64,
+    cos: f64,
+    along: f64,
+    across: f64,
+    relaxed: f64,
+    climb_rate: f64,
+    time_constant: f64,
+}
+
+impl ManoeuvreStep {
+    /// The displacement and the velocity after the step from velocity `v`.
+    pub fn apply(&self, v: DVec3) -> (DVec3, DVec3) {
+        let (c, tc) = (self.climb_rate, self.time_constant);
+        let displacement = DVec3::new(
+            v.x * self.along - v.y * self.across,
+            v.y * self.along + v.x * self.across,
+            c * self.h + (v.z - c) * tc * self.relaxed,
+        );
+        let velocity = DVec3::new(
+            v.x * self.cos - v.y * self.sin,
+            v.x * self.sin + v.y * self.cos,
+            c + (v.z - c) * (1.0 - self.relaxed),
+        );
+        (displacement, velocity)
     }
 }
 
