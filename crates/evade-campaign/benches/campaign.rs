@@ -3,7 +3,8 @@
 //! (25–35 s to the closest point plus 20 s after it); and the robust law
 //! with ideal sensing, the settings of the campaign speed aim, coasting
 //! (with `coast_while_waiting`) beside the fixed-step flight
-//! (`coast = false`) in the same run.
+//! (`coast = false`) and the law held at 20 Hz (`control_period = 0.05`)
+//! in the same run.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use evade_campaign::{generate, Campaign, Encounter, Flyer, Method, SensorModel};
@@ -37,9 +38,12 @@ fn bench(cr: &mut Criterion) {
     let mut fixed = ideal.clone();
     fixed.simulation.coast_while_waiting = false;
     fixed.simulation.coast = false;
+    let mut held = ideal.clone();
+    held.simulation.control_period = 0.05;
     for (name, campaign) in [
         ("cts_ideal_coasting", ideal),
         ("cts_ideal_fixed_step", fixed),
+        ("cts_ideal_coasting_20hz", held),
     ] {
         let flyer = Flyer::new(&campaign);
         g.bench_function(name, |b| {

@@ -270,6 +270,15 @@ pub struct SimSettings {
     /// every step (the fixed-step flight; `tests/coasting.rs` compares the
     /// two).
     pub coast: bool,
+    /// The evaders' control period, s: 0 (default) evaluates every method
+    /// at every RK4 stage (continuous-time control, the reference); a
+    /// positive period evaluates it every `control_period` (rounded to
+    /// whole steps, at least `dt`) and holds its command in between, as a
+    /// flight computer running the law at a fixed rate does (1/20 s: the
+    /// MAVLink companion's default `--rate 20`). The robust law counts the
+    /// period in its delay. `tests/control_period.rs` measures what it
+    /// changes.
+    pub control_period: f64,
 }
 
 impl Default for SimSettings {
@@ -280,6 +289,7 @@ impl Default for SimSettings {
             tracking_time: 0.5,
             coast_while_waiting: false,
             coast: true,
+            control_period: 0.0,
         }
     }
 }
@@ -828,6 +838,16 @@ impl Campaign {
         }
         non_negative("simulation.violation_tolerance", s.violation_tolerance)?;
         positive("simulation.tracking_time", s.tracking_time)?;
+        non_negative("simulation.control_period", s.control_period)?;
+        if s.control_period > 0.0 && s.control_period < s.dt {
+            return Err(invalid(
+                "simulation.control_period",
+                format!(
+                    "must be 0 (every stage) or at least simulation.dt = {}, found {}",
+                    s.dt, s.control_period
+                ),
+            ));
+        }
         if s.coast_while_waiting && !s.coast {
             return Err(invalid(
                 "simulation.coast_while_waiting",

@@ -170,8 +170,9 @@ impl Flyer {
         let robust = || {
             // The delay between a measurement and the command acting on it:
             // the sensor's latency plus its period (the age of the newest
-            // measurement); the campaign's law acts at every stage.
-            let delay = self.spec.latency_s + self.spec.period_s;
+            // measurement), plus the control period when the law's command
+            // is held between evaluations (at every stage: none).
+            let delay = self.spec.latency_s + self.spec.period_s + c.simulation.control_period;
             match RobustLaw::new(c.cts.robust(self.law, delay)) {
                 Ok(l) => evade_sim::Method::Robust(RobustController {
                     coast_while_waiting: c.simulation.coast_while_waiting,
@@ -263,7 +264,14 @@ impl Flyer {
                 controller,
                 guidance,
                 limits: Some(self.limits),
-                timing: Timing::EveryStage,
+                timing: if c.simulation.control_period > 0.0 {
+                    Timing::Sampled {
+                        period_s: c.simulation.control_period,
+                        latency_s: 0.0,
+                    }
+                } else {
+                    Timing::EveryStage
+                },
                 sensor: None,
                 tracking_time: c.simulation.tracking_time,
                 noise_seed: sensor_seed(c.seed, index, vehicle),

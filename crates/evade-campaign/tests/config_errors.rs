@@ -62,3 +62,15 @@ fn coasting_while_waiting_without_coasting_is_refused() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn a_control_period_below_the_step_is_refused() {
+    let text = "[simulation]\ndt = 0.01\ncontrol_period = 0.004\n";
+    match Campaign::from_toml(text).unwrap_err() {
+        ConfigError::Invalid { field, line, .. } => {
+            assert_eq!(field, "simulation.control_period");
+            assert_eq!(line, Some(3));
+        }
+        other => panic!("{other:?}"),
+    }
+}
