@@ -381,11 +381,12 @@ fn clearly_within(l: &VehicleLimits, v: DVec3, c: DVec3) -> bool {
 
 /// True when every velocity `manoeuvre` can reach from `v` lies clearly
 /// inside `limits` and its acceleration is clearly within them, so that
-/// [`saturate`] flies it as it is all along ([`clearly_within`]'s margins):
-/// the horizontal speed stays |v_h|, the vertical rate between v_z and the
-/// target c, the acceleration's magnitude is largest at the start
-/// ([`Manoeuvre::acceleration_bound`]) and the turn rate at most
-/// |a|/|v|.
+/// [`saturate`] flies it as it is all along (with the margins of its
+/// square-root-free check): the horizontal speed stays |v_h|, the vertical
+/// rate between v_z and the target c, the acceleration's magnitude is
+/// largest at the start
+/// ([`crate::guidance::Manoeuvre::acceleration_bound`]) and the turn rate
+/// at most |a|/|v|.
 pub fn manoeuvre_within(
     limits: &VehicleLimits,
     manoeuvre: &crate::guidance::Manoeuvre,
