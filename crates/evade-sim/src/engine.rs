@@ -326,6 +326,22 @@ fn cap(v: DVec3, limit: f64) -> DVec3 {
     }
 }
 
+/// The whole steps a coast of at most `t_free` s may take (one step short
+/// of it, all of `max_steps` when it covers them), 0 when fewer than two.
+fn whole_steps(t_free: f64, dt: f64, max_steps: u64) -> u64 {
+    let k = (t_free / dt).floor();
+    let k = if k >= max_steps as f64 {
+        max_steps
+    } else {
+        (k - 1.0).max(0.0) as u64
+    };
+    if k >= 2 {
+        k
+    } else {
+        0
+    }
+}
+
 /// The pairs' relative positions p_i − p_j in `states`, into `out`.
 fn pair_offsets(pairs: &[PairRecord], states: &[Body], out: &mut Vec<DVec3>) {
     out.clear();
@@ -995,6 +1011,24 @@ impl<C: Controller> Engine<C> {
             }
         }
         let mut t_free = (max_steps as f64) * dt;
+        // A sensor with tracks or a delivery pending limits the coast to its
+        // next event whatever the controllers say: when that leaves fewer
+        // than two steps, nobody need be asked (perceiving with the
+        // uncertainty and the robust law's wait cost as much as a step).
+        for v in &self.vehicles {
+            if let Some(o) = v.onboard.as_ref().filter(|o| !o.spec().is_ideal()) {
+                let pending = v
+                    .last_detection
+                    .is_some_and(|d| self.step <= d + v.sensor_latency);
+                if pending || o.has_tracks() {
+                    let next = next_sensor_event(self.step, v.sensor_every, v.sensor_latency);
+                    t_free = t_free.min((next - self.step) as f64 * dt);
+                }
+            }
+        }
+        if whole_steps(t_free, dt, max_steps) == 0 {
+            return 0;
+        }
         let mut scratch = Vec::new();
         for i in 0..n {
             let v = &self.vehicles[i];
@@ -1065,17 +1099,7 @@ impl<C: Controller> Engine<C> {
                 }
             }
         }
-        let k = (t_free / dt).floor();
-        let k = if k >= max_steps as f64 {
-            max_steps
-        } else {
-            (k - 1.0).max(0.0) as u64
-        };
-        if k >= 2 {
-            k
-        } else {
-            0
-        }
+        whole_steps(t_free, dt, max_steps)
     }
 
     /// Flies `k` steps along the straight lines, and the manoeuvres of the
