@@ -51,26 +51,32 @@ fn default_round_trips_through_toml() {
     assert_eq!(Campaign::from_toml("").unwrap(), c);
 }
 
-#[test]
-fn coasting_while_waiting_without_coasting_is_refused() {
-    let text = "[simulation]\ncoast = false\ncoast_while_waiting = true\n";
+/// `text` is refused as invalid, naming `field` at `line`.
+fn refused_at(text: &str, field: &str, line: usize) {
     match Campaign::from_toml(text).unwrap_err() {
-        ConfigError::Invalid { field, line, .. } => {
-            assert_eq!(field, "simulation.coast_while_waiting");
-            assert_eq!(line, Some(3));
+        ConfigError::Invalid {
+            field: f, line: l, ..
+        } => {
+            assert_eq!((f.as_str(), l), (field, Some(line)), "{text}");
         }
         other => panic!("{other:?}"),
     }
 }
 
 #[test]
+fn coasting_while_waiting_without_coasting_is_refused() {
+    refused_at(
+        "[simulation]\ncoast = false\ncoast_while_waiting = true\n",
+        "simulation.coast_while_waiting",
+        3,
+    );
+}
+
+#[test]
 fn a_control_period_below_the_step_is_refused() {
-    let text = "[simulation]\ndt = 0.01\ncontrol_period = 0.004\n";
-    match Campaign::from_toml(text).unwrap_err() {
-        ConfigError::Invalid { field, line, .. } => {
-            assert_eq!(field, "simulation.control_period");
-            assert_eq!(line, Some(3));
-        }
-        other => panic!("{other:?}"),
-    }
+    refused_at(
+        "[simulation]\ndt = 0.01\ncontrol_period = 0.004\n",
+        "simulation.control_period",
+        3,
+    );
 }
