@@ -2,9 +2,10 @@
 //! built-in default campaign's encounters: dt = 0.01 s, 45–55 s encounters
 //! (25–35 s to the closest point plus 20 s after it); and the robust law
 //! with ideal sensing, the settings of the campaign speed aim, coasting
-//! (with `coast_while_waiting`) beside the fixed-step flight
-//! (`coast = false`) and the law held at 20 Hz (`control_period = 0.05`)
-//! in the same run.
+//! (with `coast_while_waiting`) and adaptive steps (the default) beside
+//! coasting at the fixed step (`adaptive = false`), the fixed-step flight
+//! (`coast = false`, `adaptive = false`) and the law held at 20 Hz
+//! (`control_period = 0.05`) in the same run.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use evade_campaign::{generate, Campaign, Encounter, Flyer, Method, SensorModel};
@@ -35,13 +36,16 @@ fn bench(cr: &mut Criterion) {
     let mut ideal = c.clone();
     ideal.sensor.model = SensorModel::Ideal;
     ideal.simulation.coast_while_waiting = true;
-    let mut fixed = ideal.clone();
+    let mut every_dt = ideal.clone();
+    every_dt.simulation.adaptive = false;
+    let mut fixed = every_dt.clone();
     fixed.simulation.coast_while_waiting = false;
     fixed.simulation.coast = false;
     let mut held = ideal.clone();
     held.simulation.control_period = 0.05;
     for (name, campaign) in [
         ("cts_ideal_coasting", ideal),
+        ("cts_ideal_coasting_every_dt", every_dt),
         ("cts_ideal_fixed_step", fixed),
         ("cts_ideal_coasting_20hz", held),
     ] {

@@ -279,6 +279,17 @@ pub struct SimSettings {
     /// period in its delay. `tests/control_period.rs` measures what it
     /// changes.
     pub control_period: f64,
+    /// Adaptive stepping (`evade_sim::Adaptive`): where the methods keep
+    /// their mode, RK4 steps of up to `adaptive_max_step` whose embedded
+    /// error estimate is within `adaptive_tolerance`; the fixed step `dt`
+    /// elsewhere. Default true; false flies every integrated step at `dt`
+    /// (`tests/adaptive.rs` compares the two).
+    pub adaptive: bool,
+    /// Largest error estimate of an adaptive step, m (position) and m/s
+    /// (velocity) (> 0).
+    pub adaptive_tolerance: f64,
+    /// Longest adaptive step, s (≥ dt; whole steps of dt).
+    pub adaptive_max_step: f64,
 }
 
 impl Default for SimSettings {
@@ -290,6 +301,9 @@ impl Default for SimSettings {
             coast_while_waiting: false,
             coast: true,
             control_period: 0.0,
+            adaptive: true,
+            adaptive_tolerance: 1e-6,
+            adaptive_max_step: 0.16,
         }
     }
 }
@@ -845,6 +859,16 @@ impl Campaign {
                 format!(
                     "must be 0 (every stage) or at least simulation.dt = {}, found {}",
                     s.dt, s.control_period
+                ),
+            ));
+        }
+        positive("simulation.adaptive_tolerance", s.adaptive_tolerance)?;
+        if !(s.adaptive_max_step.is_finite() && s.adaptive_max_step >= s.dt) {
+            return Err(invalid(
+                "simulation.adaptive_max_step",
+                format!(
+                    "must be at least simulation.dt = {}, found {}",
+                    s.dt, s.adaptive_max_step
                 ),
             ));
         }

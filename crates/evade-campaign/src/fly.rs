@@ -16,7 +16,8 @@ use evade_sim::methods::{
 };
 use evade_sim::rng::{encounter_seed, mix64};
 use evade_sim::{
-    Engine, EngineConfig, Integrator, Observer, SensorSpec, Timing, VehicleLimits, VehicleSetup,
+    Adaptive, Engine, EngineConfig, Integrator, Observer, SensorSpec, Timing, VehicleLimits,
+    VehicleSetup,
 };
 use std::sync::Arc;
 
@@ -333,6 +334,12 @@ impl Flyer {
             coast: c.simulation.coast && !self.recorded,
             perception_range: f64::INFINITY,
             parallel_from: usize::MAX,
+            adaptive: (c.simulation.adaptive && !self.recorded).then(|| Adaptive {
+                tolerance: c.simulation.adaptive_tolerance,
+                max_steps: ((c.simulation.adaptive_max_step / dt) * (1.0 + 1e-12))
+                    .floor()
+                    .max(1.0) as u64,
+            }),
         };
         let mut engine = Engine::new(config, vec![own, intruder]);
         let steps = (duration / dt).ceil() as u64;

@@ -31,6 +31,9 @@ fn compare_at(sensor: SensorModel, manoeuvre_probability: f64, control_period: f
     coasting.sensor.model = sensor;
     coasting.encounter.manoeuvre_probability = manoeuvre_probability;
     coasting.simulation.control_period = control_period;
+    // Coasting alone: adaptive steps have their own comparison
+    // (`tests/adaptive.rs`).
+    coasting.simulation.adaptive = false;
     coasting.validate().unwrap();
     let mut fixed = coasting.clone();
     fixed.simulation.coast = false;

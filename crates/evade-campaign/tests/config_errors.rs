@@ -73,6 +73,20 @@ fn coasting_while_waiting_without_coasting_is_refused() {
 }
 
 #[test]
+fn an_adaptive_step_below_dt_or_a_tolerance_of_zero_is_refused() {
+    refused_at(
+        "[simulation]\ndt = 0.01\nadaptive_max_step = 0.005\n",
+        "simulation.adaptive_max_step",
+        3,
+    );
+    refused_at(
+        "[simulation]\nadaptive_tolerance = 0.0\n",
+        "simulation.adaptive_tolerance",
+        2,
+    );
+}
+
+#[test]
 fn a_control_period_below_the_step_is_refused() {
     refused_at(
         "[simulation]\ndt = 0.01\ncontrol_period = 0.004\n",

@@ -585,6 +585,7 @@ pub fn closed_loop(
         coast: false,
         perception_range: f64::INFINITY,
         parallel_from: usize::MAX,
+        adaptive: None,
     };
     let mut engine = Engine::new(config, vehicles);
     let times: Vec<f64> = own_track.states.iter().map(|s| s.time_s).collect();

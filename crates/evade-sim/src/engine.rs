@@ -32,6 +32,10 @@
 //! vehicle coming into sensing range, a manoeuvre's start, the end of what
 //! the bound allows), following the pairs' separation step by step as
 //! integrated steps do.
+//!
+//! With [`Adaptive`] stepping, a step spans several steps of dt where no
+//! event falls inside it, no decision changes its mode and the embedded
+//! error estimate is small (MODEL §8.1); elsewhere it is the fixed step.
 
 use crate::control::{Controller, Decision, Demand, Perceived, Quiet, View};
 use crate::grid::Grid;
@@ -153,6 +157,43 @@ pub struct EngineConfig {
     /// Evaluate controllers on all cores when there are at least this many
     /// vehicles (explicit integrator only; results do not depend on it).
     pub parallel_from: usize,
+    /// Longer RK4 steps where every controller keeps its mode, with an
+    /// error estimate ([`Adaptive`]); `None`: every step is `dt`.
+    pub adaptive: Option<Adaptive>,
+}
+
+/// Adaptive stepping (RK4 only): a step of m·dt (m whole) is taken where
+/// it changes nothing discrete and its estimated error is small, and the
+/// fixed step `dt` otherwise (MODEL §8.1).
+///
+/// A step of m > 1 is accepted when
+/// - it reaches no event: a sensor measurement or delivery, a sampled
+///   controller's instant or due decision, a manoeuvre's start (recorded
+///   routes are always flown at `dt`);
+/// - at its four stages and at its end every vehicle's decision has the
+///   mode of its first stage (alert, target, command status, kind of
+///   demand, the controller's memo) and its limits shape it the same way,
+///   and its end velocity lies inside its envelope;
+/// - an idle controller stays idle at every half step inside (where fixed
+///   steps would evaluate it), on the cubic through the step's ends: an
+///   activation is latched when committed, so a brief one between the
+///   stages would be lost;
+/// - the embedded third-order estimate of its error, the difference
+///   between RK4 and the third-order method that shares its stages and
+///   evaluates the end (b̂ = (1/6, 1/3, 1/3, 0, 1/6)): h/6·|f(t+h, y₁) −
+///   k₄|, is at most `tolerance` for every vehicle's position (m) and
+///   velocity (m/s, over one second).
+///
+/// Otherwise m is halved down to 1, the fixed step, which is the
+/// reference bit for bit. Controllers commit once per step, at its start;
+/// the separation is followed over every `dt` inside a long step along the
+/// cubic through its ends' positions and velocities.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Adaptive {
+    /// Largest error estimate accepted per step, m and m/s (> 0).
+    pub tolerance: f64,
+    /// Longest step, in steps of `dt` (≥ 1).
+    pub max_steps: u64,
 }
 
 impl Default for EngineConfig {
@@ -167,6 +208,7 @@ impl Default for EngineConfig {
             coast: false,
             perception_range: f64::INFINITY,
             parallel_from: 256,
+            adaptive: None,
         }
     }
 }
@@ -307,6 +349,14 @@ pub struct Engine<C> {
     /// The grid is built over the current positions.
     grid_current: bool,
     step: u64,
+    /// Adaptive stepping: the step length to try next, in steps of dt.
+    macro_steps: u64,
+    /// Adaptive stepping: fixed steps left before a long one is tried again.
+    macro_cooldown: u64,
+    /// Adaptive stepping: the states at the start of a long step.
+    macro_start: Vec<Body>,
+    /// Adaptive stepping: the alerts of the first stage.
+    alerted0: Vec<bool>,
 }
 
 fn finite_or_zero(a: DVec3) -> DVec3 {
@@ -350,6 +400,20 @@ fn pair_offsets(pairs: &[PairRecord], states: &[Body], out: &mut Vec<DVec3>) {
             .iter()
             .map(|p| states[p.i].position - states[p.j].position),
     );
+}
+
+/// Position and velocity at fraction `s` of a step of `h` on the cubic
+/// through the step's ends (their positions and velocities).
+fn hermite(b0: &Body, b1: &Body, h: f64, s: f64) -> (DVec3, DVec3) {
+    let (s2, s3) = (s * s, s * s * s);
+    let p = b0.position * (2.0 * s3 - 3.0 * s2 + 1.0)
+        + b0.velocity * (h * (s3 - 2.0 * s2 + s))
+        + b1.position * (3.0 * s2 - 2.0 * s3)
+        + b1.velocity * (h * (s3 - s2));
+    let v = (b0.position - b1.position) * ((6.0 * s2 - 6.0 * s) / h)
+        + b0.velocity * (3.0 * s2 - 4.0 * s + 1.0)
+        + b1.velocity * (3.0 * s2 - 2.0 * s);
+    (p, v)
 }
 
 fn segment_min(r0: DVec3, r1: DVec3) -> (f64, f64) {
@@ -466,6 +530,10 @@ impl<C: Controller> Engine<C> {
             grid: Grid::new(),
             grid_current: false,
             step: 0,
+            macro_steps: config.adaptive.map_or(1, |a| a.max_steps.max(1)),
+            macro_cooldown: 0,
+            macro_start: Vec::new(),
+            alerted0: Vec::new(),
         };
         engine.pin_recorded(config.t0);
         engine
@@ -807,65 +875,85 @@ impl<C: Controller> Engine<C> {
                 }
             }
         }
-        const C: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
         let mut alerted = std::mem::take(&mut self.alerted);
         alerted.clear();
         alerted.resize(n, false);
-        for s in 0..4 {
-            let ts = t + C[s] * dt;
-            if s > 0 {
-                for i in 0..n {
-                    let b = self.states[i];
-                    self.stage[i] = Body {
-                        position: b.position + self.k_pos[s - 1][i] * (dt * C[s]),
-                        velocity: b.velocity + self.k_vel[s - 1][i] * (dt * C[s]),
-                        radius: b.radius,
-                    };
-                }
+        // The first stage: the step's decisions, committed and observed.
+        for i in 0..n {
+            let d = match self.vehicles[i].schedule {
+                Schedule::EveryStage => self.decide_on(i, t, false, true),
+                Schedule::Sampled { .. } => self.vehicles[i].held,
+            };
+            let flown = self.resolve(i, &d, t, &self.states[i]);
+            alerted[i] |= d.active;
+            self.k_pos[0][i] = self.states[i].velocity;
+            self.k_vel[0][i] = flown.acceleration;
+            self.k_u2[0][i] = d.rate * d.rate;
+            self.k_a2[0][i] = flown.acceleration.length_squared();
+            self.decisions[i] = d;
+            self.flown[i] = flown;
+        }
+        if self.config.coast && max_steps > 1 {
+            let k = self.coast_steps(max_steps);
+            if k >= 1 {
+                self.alerted = alerted;
+                self.coast(k);
+                return k;
             }
-            for i in 0..n {
-                let d = match self.vehicles[i].schedule {
-                    Schedule::EveryStage => self.decide_on(i, ts, s > 0, s == 0),
-                    Schedule::Sampled { .. } => self.vehicles[i].held,
-                };
-                // By reference: a copy of the body read back field by field
-                // stalls on store forwarding.
-                let state = if s == 0 {
-                    &self.states[i]
-                } else {
-                    &self.stage[i]
-                };
-                let flown = self.resolve(i, &d, ts, state);
-                alerted[i] |= d.active;
-                self.k_pos[s][i] = state.velocity;
-                self.k_vel[s][i] = flown.acceleration;
-                self.k_u2[s][i] = d.rate * d.rate;
-                self.k_a2[s][i] = flown.acceleration.length_squared();
-                if s == 0 {
-                    self.decisions[i] = d;
-                    self.flown[i] = flown;
-                }
+        }
+        self.observe_step();
+        observer.on_step(self);
+        // The other three stages over m steps of dt: m = 1 unless adaptive
+        // stepping accepts a longer step.
+        let mut m = match self.config.adaptive {
+            Some(_) if max_steps > 1 && self.macro_cooldown == 0 => {
+                self.macro_steps.min(self.macro_limit(max_steps))
             }
-            if s == 0 {
-                if self.config.coast && max_steps > 1 {
-                    let k = self.coast_steps(max_steps);
-                    if k >= 1 {
-                        self.alerted = alerted;
-                        self.coast(k);
-                        return k;
+            _ => 1,
+        };
+        self.macro_cooldown = self.macro_cooldown.saturating_sub(1);
+        if m > 1 {
+            self.alerted0.clone_from(&alerted);
+        }
+        loop {
+            let h = m as f64 * dt;
+            if m == 1 {
+                self.later_stages(t, h, &mut alerted, false);
+                break;
+            }
+            if self.later_stages(t, h, &mut alerted, true) {
+                if let Some(e) = self.macro_error(t, h) {
+                    let tol = self.config.adaptive.map_or(0.0, |a| a.tolerance);
+                    if e <= tol {
+                        let most = self.config.adaptive.map_or(1, |a| a.max_steps.max(1));
+                        if e <= tol / 32.0 && m >= self.macro_steps {
+                            // Fourth order: twice as long, 32 times the error.
+                            self.macro_steps = (2 * m).min(most);
+                        }
+                        break;
                     }
                 }
-                self.observe_step();
-                observer.on_step(self);
             }
+            alerted.clone_from(&self.alerted0);
+            m /= 2;
+            self.macro_steps = m.max(1);
+            if m == 1 {
+                // Where modes switch, try again only after a few steps.
+                self.macro_steps = 2;
+                self.macro_cooldown = 8;
+            }
+        }
+        let h = m as f64 * dt;
+        if m > 1 {
+            self.macro_start.clone_from(&self.states);
         }
         let mut r0 = std::mem::take(&mut self.r0);
         pair_offsets(&self.pairs, &self.states, &mut r0);
         for i in 0..n {
             let w =
-                |k: &[Vec<DVec3>; 4]| (k[0][i] + (k[1][i] + k[2][i]) * 2.0 + k[3][i]) * (dt / 6.0);
+                |k: &[Vec<DVec3>; 4]| (k[0][i] + (k[1][i] + k[2][i]) * 2.0 + k[3][i]) * (h / 6.0);
             let ws =
-                |k: &[Vec<f64>; 4]| (k[0][i] + 2.0 * (k[1][i] + k[2][i]) + k[3][i]) * (dt / 6.0);
+                |k: &[Vec<f64>; 4]| (k[0][i] + 2.0 * (k[1][i] + k[2][i]) + k[3][i]) * (h / 6.0);
             let dp = w(&self.k_pos);
             let dv = w(&self.k_vel);
             let v = &mut self.vehicles[i];
@@ -874,10 +962,10 @@ impl<C: Controller> Engine<C> {
             v.record.control_cost += ws(&self.k_u2);
             v.record.accel_cost += ws(&self.k_a2);
             if self.flown[i].is_saturated() {
-                v.record.saturated_steps += 1;
+                v.record.saturated_steps += m;
             }
             if self.decisions[i].status == Some(CommandStatus::GeometryLimited) {
-                v.record.geometry_limited_steps += 1;
+                v.record.geometry_limited_steps += m;
             }
             if let Some(l) = &v.limits {
                 let vel = self.states[i].velocity;
@@ -895,12 +983,207 @@ impl<C: Controller> Engine<C> {
         }
         self.alerted = alerted;
         self.grid_current = false;
-        self.step += 1;
+        self.step += m;
         let t1 = self.time();
         self.pin_recorded(t1);
-        self.after_step(&r0, t, dt);
+        if m == 1 {
+            self.after_step(&r0, t, dt);
+        } else {
+            self.after_long_step(&mut r0, t, m);
+        }
         self.r0 = r0;
-        1
+        m
+    }
+
+    /// RK4's stages 2–4 over a step of `h` from the first stage's slopes;
+    /// with `same_mode`, false as soon as a decision leaves the first
+    /// stage's mode ([`Adaptive`]).
+    fn later_stages(&mut self, t: f64, h: f64, alerted: &mut [bool], same_mode: bool) -> bool {
+        const C: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
+        let n = self.states.len();
+        for s in 1..4 {
+            let ts = t + C[s] * h;
+            for i in 0..n {
+                let b = self.states[i];
+                self.stage[i] = Body {
+                    position: b.position + self.k_pos[s - 1][i] * (h * C[s]),
+                    velocity: b.velocity + self.k_vel[s - 1][i] * (h * C[s]),
+                    radius: b.radius,
+                };
+            }
+            for i in 0..n {
+                let d = match self.vehicles[i].schedule {
+                    Schedule::EveryStage => self.decide_on(i, ts, true, false),
+                    Schedule::Sampled { .. } => self.vehicles[i].held,
+                };
+                // By reference: a copy of the body read back field by field
+                // stalls on store forwarding.
+                let flown = self.resolve(i, &d, ts, &self.stage[i]);
+                if same_mode && !self.keeps_mode(i, &d, &flown) {
+                    return false;
+                }
+                alerted[i] |= d.active;
+                self.k_pos[s][i] = self.stage[i].velocity;
+                self.k_vel[s][i] = flown.acceleration;
+                self.k_u2[s][i] = d.rate * d.rate;
+                self.k_a2[s][i] = flown.acceleration.length_squared();
+            }
+        }
+        true
+    }
+
+    /// Decision `d` flown as `flown` has the mode of vehicle `i`'s first
+    /// stage.
+    fn keeps_mode(&self, i: usize, d: &Decision, flown: &Saturated) -> bool {
+        self.keeps_mode_of(i, d) && flown.flags == self.flown[i].flags
+    }
+
+    /// Decision `d` has the mode of vehicle `i`'s first-stage decision.
+    fn keeps_mode_of(&self, i: usize, d: &Decision) -> bool {
+        let d0 = &self.decisions[i];
+        d.active == d0.active
+            && d.target == d0.target
+            && d.status == d0.status
+            && d.memo == d0.memo
+            && std::mem::discriminant(&d.demand) == std::mem::discriminant(&d0.demand)
+    }
+
+    /// The error estimate of the step of `h` whose stages are in place
+    /// (the largest over the vehicles, m and m/s), or `None` when its end
+    /// changes a mode or leaves an envelope ([`Adaptive`]).
+    fn macro_error(&mut self, t: f64, h: f64) -> Option<f64> {
+        let n = self.states.len();
+        for i in 0..n {
+            let w =
+                |k: &[Vec<DVec3>; 4]| (k[0][i] + (k[1][i] + k[2][i]) * 2.0 + k[3][i]) * (h / 6.0);
+            let b = self.states[i];
+            let end = Body {
+                position: b.position + w(&self.k_pos),
+                velocity: b.velocity + w(&self.k_vel),
+                radius: b.radius,
+            };
+            if let Some(l) = &self.vehicles[i].limits {
+                if l.project_velocity(end.velocity) != end.velocity {
+                    return None;
+                }
+            }
+            self.stage[i] = end;
+        }
+        let mut err: f64 = 0.0;
+        for i in 0..n {
+            let d = match self.vehicles[i].schedule {
+                Schedule::EveryStage => self.decide_on(i, t + h, true, false),
+                Schedule::Sampled { .. } => self.vehicles[i].held,
+            };
+            let flown = self.resolve(i, &d, t + h, &self.stage[i]);
+            if !self.keeps_mode(i, &d, &flown) {
+                return None;
+            }
+            let e_pos = (self.stage[i].velocity - self.k_pos[3][i]).length() * (h / 6.0);
+            let e_vel = (flown.acceleration - self.k_vel[3][i]).length() * (h / 6.0);
+            err = err.max(e_pos).max(e_vel);
+        }
+        if !err.is_finite() {
+            return None;
+        }
+        // An idle controller's activation is latched where it is committed:
+        // it is looked for at every step instant inside, as fixed steps
+        // would commit it, on the cubic through the ends.
+        let watch = |v: &Vehicle<C>, d: &Decision| {
+            matches!(v.schedule, Schedule::EveryStage) && !d.active && !v.controller.is_inert()
+        };
+        if self
+            .vehicles
+            .iter()
+            .zip(&self.decisions)
+            .any(|(v, d)| watch(v, d))
+        {
+            let dt = self.config.dt;
+            let m = (h / dt).round() as u64;
+            let mut end = std::mem::take(&mut self.macro_start);
+            end.clone_from(&self.stage);
+            let mut same = true;
+            'inside: for j in 1..2 * m {
+                let s = j as f64 / (2 * m) as f64;
+                for i in 0..n {
+                    let (p, v) = hermite(&self.states[i], &end[i], h, s);
+                    self.stage[i].position = p;
+                    self.stage[i].velocity = v;
+                }
+                for i in 0..n {
+                    if watch(&self.vehicles[i], &self.decisions[i]) {
+                        let d = self.decide_on(i, t + j as f64 * (0.5 * dt), true, false);
+                        if d.active || !self.keeps_mode_of(i, &d) {
+                            same = false;
+                            break 'inside;
+                        }
+                    }
+                }
+            }
+            self.macro_start = end;
+            if !same {
+                return None;
+            }
+        }
+        Some(err)
+    }
+
+    /// The most steps of dt the next step may span without reaching an
+    /// event ([`Adaptive`]).
+    fn macro_limit(&self, max_steps: u64) -> u64 {
+        let dt = self.config.dt;
+        let t = self.time();
+        let mut limit = max_steps;
+        for v in &self.vehicles {
+            if v.pinned || matches!(v.guidance.route, Route::Recording(_)) {
+                return 1;
+            }
+            if let Schedule::Sampled { every, .. } = v.schedule {
+                let next = (self.step / every + 1) * every;
+                limit = limit.min(next - self.step);
+                if let Some(&(due, _)) = v.delay.front() {
+                    limit = limit.min(due.saturating_sub(self.step).max(1));
+                }
+            }
+            if v.onboard.as_ref().is_some_and(|o| !o.spec().is_ideal()) {
+                let next = next_sensor_event(self.step, v.sensor_every, v.sensor_latency);
+                limit = limit.min(next.saturating_sub(self.step).max(1));
+            }
+            if let Some(m) = &v.guidance.manoeuvre {
+                if m.start > t {
+                    let k = ((m.start - t) / dt * (1.0 + 1e-12)).floor() as u64;
+                    limit = limit.min(k.max(1));
+                }
+            }
+        }
+        limit.max(1)
+    }
+
+    /// The separation and headings over a long step of `m` steps of dt just
+    /// taken (from the states in `macro_start`), followed over each dt
+    /// along the cubic through its ends ([`Adaptive`]).
+    fn after_long_step(&mut self, r0: &mut Vec<DVec3>, t: f64, m: u64) {
+        let dt = self.config.dt;
+        let h = m as f64 * dt;
+        let end = std::mem::take(&mut self.states);
+        let mut at = end.clone();
+        for j in 1..=m {
+            if j == m {
+                at.clone_from(&end);
+            } else {
+                let s = j as f64 / m as f64;
+                for ((a, b0), b1) in at.iter_mut().zip(&self.macro_start).zip(&end) {
+                    let (p, v) = hermite(b0, b1, h, s);
+                    a.position = p;
+                    a.velocity = v;
+                }
+            }
+            self.states = std::mem::take(&mut at);
+            self.after_step(r0, t + (j - 1) as f64 * dt, dt);
+            pair_offsets(&self.pairs, &self.states, r0);
+            at = std::mem::take(&mut self.states);
+        }
+        self.states = at;
     }
 
     /// Separation along the step just taken (from the relative positions
@@ -1425,5 +1708,91 @@ mod tests {
             ),
             f64::INFINITY
         );
+    }
+
+    #[test]
+    fn the_cubic_through_a_step_is_a_constant_acceleration_exactly() {
+        // p = v0·t + a·t²/2 with v0 = (1, 0, 0), a = (0, 1, 0), h = 2:
+        // at t = 1, p = (1, 0.5, 0) and v = (1, 1, 0).
+        let b0 = Body::new(DVec3::ZERO, DVec3::X, 0.5);
+        let b1 = Body::new(DVec3::new(2.0, 2.0, 0.0), DVec3::new(1.0, 2.0, 0.0), 0.5);
+        let (p, v) = hermite(&b0, &b1, 2.0, 0.5);
+        assert!((p - DVec3::new(1.0, 0.5, 0.0)).length() < 1e-15, "{p}");
+        assert!((v - DVec3::new(1.0, 1.0, 0.0)).length() < 1e-15, "{v}");
+        // The ends are the ends.
+        assert_eq!(hermite(&b0, &b1, 2.0, 1.0).0, b1.position);
+        assert_eq!(hermite(&b0, &b1, 2.0, 0.0).1, b0.velocity);
+    }
+
+    /// Accelerates along x at `a` while closer than `until` to the origin
+    /// (a mode change the adaptive step must not step over).
+    #[derive(Clone, Copy, Debug)]
+    struct Push {
+        a: f64,
+        until: f64,
+    }
+
+    impl Controller for Push {
+        fn decide(&self, view: &View<'_>) -> Decision {
+            if view.position.length() < self.until {
+                Decision {
+                    demand: Demand::Acceleration(DVec3::new(self.a, 0.0, 0.0)),
+                    active: true,
+                    ..Decision::IDLE
+                }
+            } else {
+                Decision::IDLE
+            }
+        }
+    }
+
+    fn pushed(adaptive: Option<Adaptive>) -> (Engine<Push>, u64) {
+        struct Count(u64);
+        impl Observer<Push> for Count {
+            fn on_step(&mut self, _: &Engine<Push>) {
+                self.0 += 1;
+            }
+        }
+        let config = EngineConfig {
+            dt: 0.01,
+            adaptive,
+            ..EngineConfig::default()
+        };
+        let push = Push { a: 2.0, until: 9.0 };
+        let v = VehicleSetup::new("a", 0.5, DVec3::ZERO, DVec3::X, push);
+        let mut e = Engine::new(config, vec![v]);
+        let mut count = Count(0);
+        e.run_until(5.0, &mut count);
+        (e, count.0)
+    }
+
+    #[test]
+    fn long_steps_fly_a_constant_acceleration_and_stop_at_its_end() {
+        let (fixed, n_fixed) = pushed(None);
+        // A tolerance that a constant acceleration cannot exceed (RK4 flies
+        // it exactly): the mode alone ends the long steps at the push's end.
+        let adaptive = Adaptive {
+            tolerance: 1.0,
+            max_steps: 16,
+        };
+        let (long, n_long) = pushed(Some(adaptive));
+        assert_eq!(n_fixed, 500);
+        assert_eq!(long.steps(), 500);
+        // x = t + t² while x < 9 (until t = (−1 + √37)/2 = 2.541 s), then
+        // straight: the long steps end at the fixed step that crosses x = 9
+        // (the mode changes inside it), which both flights integrate alike.
+        let (x0, x1) = (fixed.bodies()[0].position.x, long.bodies()[0].position.x);
+        let (v0, v1) = (fixed.bodies()[0].velocity.x, long.bodies()[0].velocity.x);
+        assert!((x0 - x1).abs() < 1e-9, "{x0} {x1}");
+        assert!((v0 - v1).abs() < 1e-12, "{v0} {v1}");
+        // The accelerating stretch and the straight one in long steps: at
+        // least 4× fewer integrated steps.
+        assert!(4 * n_long <= n_fixed, "{n_long}");
+        // Its control cost is the same integral.
+        let (c0, c1) = (
+            fixed.vehicle_record(0).accel_cost,
+            long.vehicle_record(0).accel_cost,
+        );
+        assert!((c0 - c1).abs() < 1e-9 * c0, "{c0} {c1}");
     }
 }

@@ -214,6 +214,7 @@ impl Simulator {
             coast: false,
             perception_range: f64::INFINITY,
             parallel_from: usize::MAX,
+            adaptive: None,
         };
         let mut pairs = Vec::new();
         for i in 0..n {

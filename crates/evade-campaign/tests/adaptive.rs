@@ -1,0 +1,117 @@
+//! `[simulation] adaptive` (on by default): RK4 steps of up to
+//! `adaptive_max_step` (0.16 s) where every method keeps its mode, with the
+//! embedded third-order error estimate within `adaptive_tolerance` (1e-6),
+//! an idle method watched at every half step inside (MODEL §8.1). Against
+//! every step integrated at `dt` (`adaptive = false`) on the same
+//! encounters, every method, onboard and ideal sensing, with and without
+//! manoeuvres, the law at every stage or held at 20 Hz: every encounter's
+//! hit, violation and alert are the same and the minimum separation
+//! agrees to 1e-3 m (here at most 5.4e-4 m, a CBF encounter; the robust
+//! law 1.4e-4 m); for every method but the CBF the deflection, the largest
+//! deflection (°) and the kinetic-energy change agree to 1e-3 (here at most
+//! 3.1e-4). A local error of 1e-6 grows where a method's decision is
+//! discontinuous: the CBF's active constraint (a difference of 1e-9 m can
+//! turn its last manoeuvre by degrees, `tests/coasting.rs`), the robust
+//! law's plane among twelve and its time-based activation. Through the CLI
+//! on 2,000 default encounters, every method: no flag moved, the largest
+//! separation difference 1.0e-2 m (`cts-coop`; `cts` 8.1e-3 m, 8.3e-4 m with
+//! `adaptive_tolerance = 1e-8`); on the 20,000 of seed 7 the summary is
+//! the fixed-step one to the last digit.
+
+mod common;
+use evade_campaign::{generate, Flyer, Method, SensorModel};
+
+fn compare(sensor: SensorModel, manoeuvre_probability: f64, control_period: f64, n: u64) {
+    let mut adaptive = common::small(n);
+    adaptive.seed = 11;
+    adaptive.sensor.model = sensor;
+    adaptive.encounter.manoeuvre_probability = manoeuvre_probability;
+    adaptive.simulation.control_period = control_period;
+    adaptive.validate().unwrap();
+    assert!(adaptive.simulation.adaptive, "on by default");
+    let mut fixed = adaptive.clone();
+    fixed.simulation.adaptive = false;
+    let (a, b) = (Flyer::new(&fixed), Flyer::new(&adaptive));
+    for method in Method::ALL {
+        let (mut moved, mut largest) = (0u64, [0.0f64; 4]);
+        for i in 0..n {
+            let e = generate(&fixed, i);
+            let (x, y) = (a.fly(&e, method), b.fly(&e, method));
+            let at = format!("{sensor:?} {method:?} encounter {i}: {x:?} / {y:?}");
+            assert_eq!(
+                (x.violation, x.hit, x.alert),
+                (y.violation, y.hit, y.alert),
+                "{at}"
+            );
+            let d = [
+                (x.min_separation - y.min_separation).abs(),
+                (x.deflection_deg - y.deflection_deg).abs(),
+                (x.max_deflection_deg - y.max_deflection_deg).abs(),
+                (x.ke_change - y.ke_change).abs(),
+            ];
+            assert!(d[0] <= 1e-3, "{at}");
+            // The CBF's active constraint switches discontinuously with
+            // the state: a difference of 1e-9 m can turn its last
+            // manoeuvre by degrees (`tests/coasting.rs`); it is held to
+            // the flags and the separation.
+            if method != Method::Cbf {
+                assert!(d[1..].iter().all(|&d| d <= 1e-3), "{at}");
+            }
+            moved += u64::from(d[0] > 1e-6);
+            for (l, d) in largest.iter_mut().zip(d) {
+                *l = l.max(d);
+            }
+        }
+        eprintln!(
+            "{sensor:?} {method:?} at {control_period} s, {n} encounters: separation moved by more than 1e-6 m in {moved}; largest differences {:.1e} m, {:.1e}°, {:.1e}°, {:.1e}",
+            largest[0], largest[1], largest[2], largest[3]
+        );
+    }
+}
+
+#[test]
+fn adaptive_steps_keep_the_fixed_step_outcomes_of_the_default_campaign() {
+    compare(SensorModel::Onboard, 0.25, 0.0, 100);
+}
+
+#[test]
+fn adaptive_steps_keep_the_fixed_step_outcomes_of_manoeuvring_intruders() {
+    compare(SensorModel::Ideal, 1.0, 0.0, 100);
+    compare(SensorModel::Onboard, 1.0, 0.0, 60);
+}
+
+#[test]
+fn adaptive_steps_keep_the_fixed_step_outcomes_of_a_law_held_at_20_hz() {
+    compare(SensorModel::Ideal, 0.25, 0.05, 80);
+    compare(SensorModel::Onboard, 0.25, 0.05, 60);
+}
+
+/// Long steps are taken, and an adaptive campaign integrates fewer steps:
+/// counted with an observer over the same encounters.
+#[test]
+fn adaptive_steps_take_fewer_integrated_steps() {
+    struct Count(u64, u64);
+    impl evade_sim::Observer<evade_sim::Method> for Count {
+        fn on_step(&mut self, e: &evade_sim::Engine<evade_sim::Method>) {
+            self.0 += 1;
+            self.1 = e.steps();
+        }
+    }
+    let mut c = common::small(40);
+    c.sensor.model = SensorModel::Ideal;
+    c.methods = vec![Method::Cts];
+    let mut fixed = c.clone();
+    fixed.simulation.adaptive = false;
+    let (mut n_fixed, mut n_adaptive) = (0, 0);
+    for i in 0..40 {
+        let e = generate(&c, i);
+        let mut k = Count(0, 0);
+        Flyer::new(&fixed).fly_observed(&e, Method::Cts, &mut k);
+        n_fixed += k.0;
+        let mut k = Count(0, 0);
+        Flyer::new(&c).fly_observed(&e, Method::Cts, &mut k);
+        n_adaptive += k.0;
+    }
+    eprintln!("integrated steps: fixed {n_fixed}, adaptive {n_adaptive}");
+    assert!(2 * n_adaptive < n_fixed, "{n_adaptive} vs {n_fixed}");
+}
