@@ -922,7 +922,7 @@ impl<C: Controller> Engine<C> {
                 break;
             }
             if self.later_stages(t, h, &mut alerted, true) {
-                if let Some(e) = self.macro_error(t, h) {
+                if let Some(e) = self.macro_error(t, m) {
                     let tol = self.config.adaptive.map_or(0.0, |a| a.tolerance);
                     if e <= tol {
                         let most = self.config.adaptive.map_or(1, |a| a.max_steps.max(1));
@@ -1048,11 +1048,14 @@ impl<C: Controller> Engine<C> {
             && std::mem::discriminant(&d.demand) == std::mem::discriminant(&d0.demand)
     }
 
-    /// The error estimate of the step of `h` whose stages are in place
-    /// (the largest over the vehicles, m and m/s), or `None` when its end
-    /// changes a mode or leaves an envelope ([`Adaptive`]).
-    fn macro_error(&mut self, t: f64, h: f64) -> Option<f64> {
+    /// The error estimate of the step of `m` steps of dt whose stages are
+    /// in place (the largest over the vehicles, m and m/s), or `None` when
+    /// its end or an idle controller inside changes a mode, or its end
+    /// leaves an envelope ([`Adaptive`]).
+    fn macro_error(&mut self, t: f64, m: u64) -> Option<f64> {
         let n = self.states.len();
+        let dt = self.config.dt;
+        let h = m as f64 * dt;
         for i in 0..n {
             let w =
                 |k: &[Vec<DVec3>; 4]| (k[0][i] + (k[1][i] + k[2][i]) * 2.0 + k[3][i]) * (h / 6.0);
@@ -1087,8 +1090,8 @@ impl<C: Controller> Engine<C> {
             return None;
         }
         // An idle controller's activation is latched where it is committed:
-        // it is looked for at every step instant inside, as fixed steps
-        // would commit it, on the cubic through the ends.
+        // it is looked for at every half step inside, where fixed steps
+        // would evaluate it, on the cubic through the ends.
         let watch = |v: &Vehicle<C>, d: &Decision| {
             matches!(v.schedule, Schedule::EveryStage) && !d.active && !v.controller.is_inert()
         };
@@ -1098,8 +1101,6 @@ impl<C: Controller> Engine<C> {
             .zip(&self.decisions)
             .any(|(v, d)| watch(v, d))
         {
-            let dt = self.config.dt;
-            let m = (h / dt).round() as u64;
             let mut end = std::mem::take(&mut self.macro_start);
             end.clone_from(&self.stage);
             let mut same = true;
@@ -1113,7 +1114,7 @@ impl<C: Controller> Engine<C> {
                 for i in 0..n {
                     if watch(&self.vehicles[i], &self.decisions[i]) {
                         let d = self.decide_on(i, t + j as f64 * (0.5 * dt), true, false);
-                        if d.active || !self.keeps_mode_of(i, &d) {
+                        if !self.keeps_mode_of(i, &d) {
                             same = false;
                             break 'inside;
                         }
