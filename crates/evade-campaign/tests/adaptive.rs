@@ -15,8 +15,10 @@
 //! law's plane among twelve and its time-based activation. Through the CLI
 //! on 2,000 default encounters, every method: no flag moved, the largest
 //! separation difference 1.0e-2 m (`cts-coop`; `cts` 8.1e-3 m, 8.3e-4 m with
-//! `adaptive_tolerance = 1e-8`); on the 20,000 of seed 7 the summary is
-//! the fixed-step one to the last digit.
+//! `adaptive_tolerance = 1e-8`); on the 20,000 of seed 7 no flag moved and
+//! the largest difference was 0.91 m (`cts-coop`, an encounter whose
+//! fixed-step answer itself moves by 1.5 m between dt = 0.01 and 0.0025 s;
+//! see the crate README).
 
 mod common;
 use evade_campaign::{generate, Flyer, Method, SensorModel};
