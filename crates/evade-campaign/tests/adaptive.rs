@@ -33,37 +33,22 @@ fn compare(sensor: SensorModel, manoeuvre_probability: f64, control_period: f64,
     assert!(adaptive.simulation.adaptive, "on by default");
     let mut fixed = adaptive.clone();
     fixed.simulation.adaptive = false;
-    let (a, b) = (Flyer::new(&fixed), Flyer::new(&adaptive));
     for method in Method::ALL {
         let (mut moved, mut largest) = (0u64, [0.0f64; 4]);
-        for i in 0..n {
-            let e = generate(&fixed, i);
-            let (x, y) = (a.fly(&e, method), b.fly(&e, method));
-            let at = format!("{sensor:?} {method:?} encounter {i}: {x:?} / {y:?}");
-            assert_eq!(
-                (x.violation, x.hit, x.alert),
-                (y.violation, y.hit, y.alert),
-                "{at}"
-            );
-            let d = [
-                (x.min_separation - y.min_separation).abs(),
-                (x.deflection_deg - y.deflection_deg).abs(),
-                (x.max_deflection_deg - y.max_deflection_deg).abs(),
-                (x.ke_change - y.ke_change).abs(),
-            ];
-            assert!(d[0] <= 1e-3, "{at}");
+        common::fly_both(&fixed, &adaptive, method, n, |at, d| {
+            assert!(d[0] <= 1e-3, "{sensor:?} {at}");
             // The CBF's active constraint switches discontinuously with
             // the state: a difference of 1e-9 m can turn its last
             // manoeuvre by degrees (`tests/coasting.rs`); it is held to
             // the flags and the separation.
             if method != Method::Cbf {
-                assert!(d[1..].iter().all(|&d| d <= 1e-3), "{at}");
+                assert!(d[1..].iter().all(|&d| d <= 1e-3), "{sensor:?} {at}");
             }
             moved += u64::from(d[0] > 1e-6);
             for (l, d) in largest.iter_mut().zip(d) {
                 *l = l.max(d);
             }
-        }
+        });
         eprintln!(
             "{sensor:?} {method:?} at {control_period} s, {n} encounters: separation moved by more than 1e-6 m in {moved}; largest differences {:.1e} m, {:.1e}°, {:.1e}°, {:.1e}",
             largest[0], largest[1], largest[2], largest[3]

@@ -19,7 +19,7 @@
 //! separation moved by more than 1.4e-7 m.
 
 mod common;
-use evade_campaign::{generate, Flyer, Method, SensorModel};
+use evade_campaign::{Method, SensorModel};
 
 fn compare(sensor: SensorModel, manoeuvre_probability: f64, n: u64) {
     compare_at(sensor, manoeuvre_probability, 0.0, n);
@@ -37,31 +37,16 @@ fn compare_at(sensor: SensorModel, manoeuvre_probability: f64, control_period: f
     coasting.validate().unwrap();
     let mut fixed = coasting.clone();
     fixed.simulation.coast = false;
-    let (a, b) = (Flyer::new(&fixed), Flyer::new(&coasting));
     for method in Method::ALL {
         let (mut separated, mut turned, mut largest) = (0u64, 0u64, [0.0f64; 4]);
-        for i in 0..n {
-            let e = generate(&fixed, i);
-            let (x, y) = (a.fly(&e, method), b.fly(&e, method));
-            let at = format!("{sensor:?} {method:?} encounter {i}: {x:?} / {y:?}");
-            assert_eq!(
-                (x.violation, x.hit, x.alert),
-                (y.violation, y.hit, y.alert),
-                "{at}"
-            );
-            let d = [
-                (x.min_separation - y.min_separation).abs(),
-                (x.deflection_deg - y.deflection_deg).abs(),
-                (x.max_deflection_deg - y.max_deflection_deg).abs(),
-                (x.ke_change - y.ke_change).abs(),
-            ];
-            assert!(d[0] <= 1e-3, "{at}");
+        common::fly_both(&fixed, &coasting, method, n, |at, d| {
+            assert!(d[0] <= 1e-3, "{sensor:?} {at}");
             separated += u64::from(d[0] > 1e-6);
             turned += u64::from(d[1..].iter().any(|&d| d > 1e-6));
             for (l, d) in largest.iter_mut().zip(d) {
                 *l = l.max(d);
             }
-        }
+        });
         eprintln!(
             "{sensor:?} {method:?}, {n} encounters: separation moved by more than 1e-6 m in {separated}, deflections or energy by more than 1e-6 in {turned}; largest differences {:.1e} m, {:.1e}°, {:.1e}°, {:.1e}",
             largest[0], largest[1], largest[2], largest[3]

@@ -1,6 +1,6 @@
 //! Small campaigns for the tests.
 
-use evade_campaign::Campaign;
+use evade_campaign::{generate, Campaign, Flyer, Method, Outcome};
 
 /// A campaign of `n` encounters in chunks of 16, every method.
 #[allow(dead_code)]
@@ -10,5 +10,40 @@ pub fn small(n: u64) -> Campaign {
         seed: 42,
         chunk: 16,
         ..Campaign::default()
+    }
+}
+
+/// Flies the first `n` encounters of `reference` with `method` under both
+/// campaigns, asserts that every hit, violation and alert is the same, and
+/// gives `each` the encounter, its label, and the absolute differences of
+/// the minimum separation, the deflection, the largest deflection and the
+/// kinetic-energy change.
+#[allow(dead_code)]
+pub fn fly_both(
+    reference: &Campaign,
+    other: &Campaign,
+    method: Method,
+    n: u64,
+    mut each: impl FnMut(&str, [f64; 4]),
+) {
+    let (a, b) = (Flyer::new(reference), Flyer::new(other));
+    for i in 0..n {
+        let e = generate(reference, i);
+        let (x, y): (Outcome, Outcome) = (a.fly(&e, method), b.fly(&e, method));
+        let at = format!("{method:?} encounter {i}: {x:?} / {y:?}");
+        assert_eq!(
+            (x.violation, x.hit, x.alert),
+            (y.violation, y.hit, y.alert),
+            "{at}"
+        );
+        each(
+            &at,
+            [
+                (x.min_separation - y.min_separation).abs(),
+                (x.deflection_deg - y.deflection_deg).abs(),
+                (x.max_deflection_deg - y.max_deflection_deg).abs(),
+                (x.ke_change - y.ke_change).abs(),
+            ],
+        );
     }
 }
