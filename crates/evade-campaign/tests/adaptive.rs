@@ -102,3 +102,42 @@ fn adaptive_steps_take_fewer_integrated_steps() {
     eprintln!("integrated steps: fixed {n_fixed}, adaptive {n_adaptive}");
     assert!(2 * n_adaptive < n_fixed, "{n_adaptive} vs {n_fixed}");
 }
+
+/// One encounter of `campaign` with `method`, adaptive and at every dt: the
+/// separation difference.
+fn moved(campaign: &evade_campaign::Campaign, index: u64, method: Method) -> f64 {
+    let mut fixed = campaign.clone();
+    fixed.simulation.adaptive = false;
+    let e = generate(campaign, index);
+    let x = Flyer::new(&fixed).fly(&e, method);
+    let y = Flyer::new(campaign).fly(&e, method);
+    assert_eq!((x.violation, x.hit, x.alert), (y.violation, y.hit, y.alert));
+    (x.min_separation - y.min_separation).abs()
+}
+
+/// The robust law's time-based activation can hold for an instant only
+/// (its slack is not monotone while the intruder turns) and is latched once
+/// committed: long steps whose stages all fell outside that instant started
+/// the law 0.04 s late and moved the separation by 0.22 m (onboard, seed 1,
+/// encounter 909). Idle controllers are now watched at every half step.
+#[test]
+fn a_time_based_activation_between_two_stages_is_not_stepped_over() {
+    let mut c = common::small(1);
+    c.seed = 1;
+    c.simulation.coast_while_waiting = true;
+    let d = moved(&c, 909, Method::Cts);
+    assert!(d < 1e-4, "{d}");
+}
+
+/// ORCA met its first constraint between two whole steps; watched only at
+/// whole steps, it started a step later and its separation moved by
+/// 1.5e-2 m (ideal, every intruder manoeuvring, seed 11, encounter 93).
+#[test]
+fn orca_meeting_its_first_constraint_between_two_steps_is_not_stepped_over() {
+    let mut c = common::small(1);
+    c.seed = 11;
+    c.sensor.model = SensorModel::Ideal;
+    c.encounter.manoeuvre_probability = 1.0;
+    let d = moved(&c, 93, Method::Orca);
+    assert!(d < 1e-4, "{d}");
+}

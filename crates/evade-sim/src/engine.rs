@@ -1747,6 +1747,63 @@ mod tests {
         }
     }
 
+    /// A vehicle pushed along x at `a` from speed `v0` while within
+    /// `until` of the origin, beside a still one at (`post`, 3, 0), over
+    /// 5 s at `dt`.
+    fn pushed_past(
+        a: f64,
+        v0: f64,
+        until: f64,
+        post: f64,
+        dt: f64,
+        adaptive: Option<Adaptive>,
+    ) -> Engine<Push> {
+        let config = EngineConfig {
+            dt,
+            adaptive,
+            ..EngineConfig::default()
+        };
+        let pushed = VehicleSetup::new("a", 0.5, DVec3::ZERO, DVec3::X * v0, Push { a, until });
+        let still = Push {
+            a: 0.0,
+            until: -1.0,
+        };
+        let post = VehicleSetup::new("b", 0.5, DVec3::new(post, 3.0, 0.0), DVec3::ZERO, still);
+        let mut e = Engine::new(config, vec![pushed, post]);
+        e.run_until(5.0, &mut ());
+        e
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(300))]
+        /// Piecewise-constant acceleration is what RK4 flies exactly, so
+        /// long steps change nothing as long as none strides over the
+        /// push's end: the same end state, the same separation record,
+        /// whatever the step, the longest step and a tolerance that alone
+        /// would accept anything.
+        #[test]
+        fn long_steps_never_stride_over_a_change_of_mode(
+            a in 0.1f64..5.0,
+            v0 in 0.5f64..5.0,
+            until in 1.0f64..40.0,
+            post in 0.0f64..40.0,
+            dt in proptest::sample::select(vec![0.005, 0.01, 0.02]),
+            max_steps in 2u64..32,
+        ) {
+            let fixed = pushed_past(a, v0, until, post, dt, None);
+            let long = pushed_past(a, v0, until, post, dt, Some(Adaptive { tolerance: 1.0, max_steps }));
+            proptest::prop_assert_eq!(fixed.steps(), long.steps());
+            let (p0, p1) = (fixed.bodies()[0], long.bodies()[0]);
+            let scale = 1.0 + p0.position.length();
+            proptest::prop_assert!((p0.position - p1.position).length() < 1e-9 * scale);
+            proptest::prop_assert!((p0.velocity - p1.velocity).length() < 1e-9 * scale);
+            let (s0, s1) = (fixed.pairs()[0], long.pairs()[0]);
+            proptest::prop_assert!((s0.min_separation - s1.min_separation).abs() < 1e-9 * scale,
+                "{} {}", s0.min_separation, s1.min_separation);
+            proptest::prop_assert!((s0.t_min_separation - s1.t_min_separation).abs() < 1e-6);
+        }
+    }
+
     fn pushed(adaptive: Option<Adaptive>) -> (Engine<Push>, u64) {
         struct Count(u64);
         impl Observer<Push> for Count {
