@@ -1152,8 +1152,10 @@ impl<C: Controller> Engine<C> {
             }
             if let Some(m) = &v.guidance.manoeuvre {
                 if m.start > t {
-                    let k = ((m.start - t) / dt * (1.0 + 1e-12)).floor() as u64;
-                    limit = limit.min(k.max(1));
+                    // Every stage before the start (the step that holds it
+                    // is a fixed one), even when it falls on a step's end.
+                    let k = ((m.start - t) / dt).ceil() - 1.0;
+                    limit = limit.min((k as u64).max(1));
                 }
             }
         }
