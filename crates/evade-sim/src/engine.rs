@@ -716,7 +716,7 @@ impl<C: Controller> Engine<C> {
                 Some(o) => {
                     if let Some(b) = o.perceive(j, t, own, truth) {
                         let u = if uncertainty {
-                            o.estimate(j, t, own).map(|e| e.uncertainty())
+                            o.uncertainty(j, t)
                         } else {
                             None
                         };

@@ -438,6 +438,16 @@ impl Onboard {
         }
     }
 
+    /// The uncertainty of the filter's estimate of intruder `j` at `t`
+    /// (that of [`Onboard::estimate`], bit for bit, without the rest of
+    /// it); `None` for exact sensing or without a track.
+    pub fn uncertainty(&self, j: usize, t: f64) -> Option<crate::control::Uncertainty> {
+        match &self.tracks[j] {
+            Track::Filter(f) => f.uncertainty(t),
+            Track::Exact(_) => None,
+        }
+    }
+
     /// What the own vehicle knows of intruder `j` at `t` (for the recorder).
     pub fn snapshot(&self, j: usize, t: f64, own: &Body, truth: &Body) -> TrackSnapshot {
         let (status, std) = match &self.tracks[j] {

@@ -353,6 +353,35 @@ fn prediction(x: &[f64; 6], p: &Mat<6, 6>, dt: f64, q: f64) -> ([f64; 6], Mat<6,
     (xn, pn)
 }
 
+/// The two diagonal blocks (position, velocity) of [`prediction`]'s
+/// covariance, computed alone: the same operations in the same order, so
+/// the same bits (what a controller needs at every stage).
+fn prediction_blocks(p: &Mat<6, 6>, dt: f64, q: f64) -> (Mat<3, 3>, Mat<3, 3>) {
+    let (q11, q22) = (q * dt * dt * dt / 3.0, q * dt);
+    let mut pos = [[0.0; 3]; 3];
+    let mut vel = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            let fp = (0.0 + p[i][j]) + dt * p[i + 3][j];
+            let fp_v = (0.0 + p[i][j + 3]) + dt * p[i + 3][j + 3];
+            pos[i][j] = (0.0 + fp) + fp_v * dt;
+            vel[i][j] = 0.0 + (0.0 + p[i + 3][j + 3]);
+        }
+        pos[i][i] += q11;
+        vel[i][i] += q22;
+    }
+    for b in [&mut pos, &mut vel] {
+        for i in 0..3 {
+            for j in (i + 1)..3 {
+                let m = 0.5 * (b[i][j] + b[j][i]);
+                b[i][j] = m;
+                b[j][i] = m;
+            }
+        }
+    }
+    (pos, vel)
+}
+
 /// The predicted mean `x` corrected for the own vehicle's motion since the
 /// track's time (see the module documentation).
 fn own_motion(
@@ -451,6 +480,19 @@ impl Tracker {
             intruder_velocity_in_own_mps: DVec3::new(x[3], x[4], x[5]),
             covariance: p,
             age: t - st.last_update,
+            process_noise: self.config.process_noise,
+        })
+    }
+
+    /// [`Estimate::uncertainty`] of [`Tracker::estimate`] at `t`, bit for
+    /// bit, without the rest of the covariance; `None` without a track.
+    pub fn uncertainty(&self, t: f64) -> Option<crate::control::Uncertainty> {
+        let st = self.state?;
+        let (position, velocity) =
+            prediction_blocks(&st.p, (t - st.t).max(0.0), self.config.process_noise);
+        Some(crate::control::Uncertainty {
+            position,
+            velocity,
             process_noise: self.config.process_noise,
         })
     }
@@ -624,6 +666,31 @@ mod tests {
     }
 
     proptest! {
+        /// The diagonal blocks computed alone are those of the whole
+        /// prediction, bit for bit.
+        #[test]
+        fn prediction_blocks_keep_the_bits_of_the_prediction(
+            entries in proptest::collection::vec(
+                prop_oneof![-1e3..1e3f64, Just(0.0), Just(-0.0), -1e-300..1e-300f64],
+                36,
+            ),
+            dt in prop_oneof![0.0..2.0f64, Just(0.05), Just(0.0)],
+            q in prop_oneof![0.0..10.0f64, Just(0.0), Just(1.0)],
+        ) {
+            let mut p = [[0.0; 6]; 6];
+            for (k, x) in entries.iter().enumerate() {
+                p[k / 6][k % 6] = *x;
+            }
+            let whole = prediction(&[0.0; 6], &p, dt, q).1;
+            let (pos, vel) = prediction_blocks(&p, dt, q);
+            for i in 0..3 {
+                for j in 0..3 {
+                    prop_assert_eq!(pos[i][j].to_bits(), whole[i][j].to_bits());
+                    prop_assert_eq!(vel[i][j].to_bits(), whole[i + 3][j + 3].to_bits());
+                }
+            }
+        }
+
         /// The written-out F·P·Fᵀ of the prediction and the reordered product
         /// give the bits of the matrix products (signed zeros included), so
         /// every track, and every campaign row, is what it was.
