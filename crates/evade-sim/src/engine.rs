@@ -184,8 +184,12 @@ pub struct EngineConfig {
 ///   k₄|, is at most `tolerance` for every vehicle's position (m) and
 ///   velocity (m/s, over one second).
 ///
-/// Otherwise m is halved down to 1, the fixed step, which is the
-/// reference bit for bit. Controllers commit once per step, at its start;
+/// Otherwise the step is shortened — halved when a mode changes, to
+/// m·max(0.2, 0.9·(tolerance/estimate)^(1/5)) when the estimate is too
+/// large — down to 1, the fixed step, which is the reference bit for bit.
+/// The next step asks for m·min(2, 0.9·(tolerance/estimate)^(1/5)) (the
+/// local error of a fourth-order step grows as its length to the fifth).
+/// Controllers commit once per step, at its start;
 /// the separation is followed over every `dt` inside a long step along the
 /// cubic through its ends' positions and velocities.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -377,7 +381,8 @@ fn cap(v: DVec3, limit: f64) -> DVec3 {
 }
 
 /// The whole steps a coast of at most `t_free` s may take (one step short
-/// of it, all of `max_steps` when it covers them), 0 when fewer than two.
+/// of it, all of `max_steps` when it covers them: an exact bound such as
+/// the next sensor event), 0 when fewer than two.
 fn whole_steps(t_free: f64, dt: f64, max_steps: u64) -> u64 {
     let k = (t_free / dt).floor();
     let k = if k >= max_steps as f64 {
@@ -921,24 +926,41 @@ impl<C: Controller> Engine<C> {
                 self.later_stages(t, h, &mut alerted, false);
                 break;
             }
-            if self.later_stages(t, h, &mut alerted, true) {
-                if let Some(e) = self.macro_error(t, m) {
-                    let tol = self.config.adaptive.map_or(0.0, |a| a.tolerance);
-                    if e <= tol {
-                        let most = self.config.adaptive.map_or(1, |a| a.max_steps.max(1));
-                        if e <= tol / 32.0 && m >= self.macro_steps {
-                            // Fourth order: twice as long, 32 times the error.
-                            self.macro_steps = (2 * m).min(most);
-                        }
-                        break;
-                    }
+            let adaptive = self.config.adaptive.unwrap_or(Adaptive {
+                tolerance: 0.0,
+                max_steps: 1,
+            });
+            let (tol, most) = (adaptive.tolerance, adaptive.max_steps.max(1));
+            // The error of a fourth-order step grows as its length to the
+            // fifth: the next length asked for, from this one's error.
+            let scaled = |e: f64| {
+                let f = if e > 0.0 {
+                    0.9 * (tol / e).powf(0.2)
+                } else {
+                    2.0
+                };
+                ((m as f64 * f.clamp(0.2, 2.0)).floor() as u64).clamp(1, most)
+            };
+            let error = if self.later_stages(t, h, &mut alerted, true) {
+                self.macro_error(t, m)
+            } else {
+                None
+            };
+            match error {
+                Some(e) if e <= tol => {
+                    self.macro_steps = scaled(e);
+                    break;
                 }
+                // Too long for the tolerance.
+                Some(e) => m = scaled(e).min(m - 1),
+                // A mode changes inside.
+                None => m /= 2,
             }
             alerted.clone_from(&self.alerted0);
-            m /= 2;
             self.macro_steps = m.max(1);
-            if m == 1 {
+            if m <= 1 {
                 // Where modes switch, try again only after a few steps.
+                m = 1;
                 self.macro_steps = 2;
                 self.macro_cooldown = 8;
             }
@@ -1297,6 +1319,9 @@ impl<C: Controller> Engine<C> {
             }
         }
         let mut t_free = (max_steps as f64) * dt;
+        // Whole steps to the next sensor event: exact, so the coast may end
+        // on it (the event happens at the start of that step).
+        let mut to_event = max_steps;
         // A sensor with tracks or a delivery pending limits the coast to its
         // next event whatever the controllers say: when that leaves fewer
         // than two steps, nobody need be asked (perceiving with the
@@ -1308,14 +1333,17 @@ impl<C: Controller> Engine<C> {
                     .is_some_and(|d| self.step <= d + v.sensor_latency);
                 if pending || o.has_tracks() {
                     let next = next_sensor_event(self.step, v.sensor_every, v.sensor_latency);
-                    t_free = t_free.min((next - self.step) as f64 * dt);
+                    to_event = to_event.min(next - self.step);
                 }
             }
         }
-        if whole_steps(t_free, dt, max_steps) == 0 {
+        if whole_steps(t_free, dt, to_event) == 0 {
             return 0;
         }
         let mut scratch = Vec::new();
+        // Every controller certain to stay idle until what it perceives
+        // changes (not for an estimated time only, `Quiet::For`).
+        let mut certain = true;
         for i in 0..n {
             let v = &self.vehicles[i];
             if let Some(m) = &v.guidance.manoeuvre {
@@ -1333,7 +1361,10 @@ impl<C: Controller> Engine<C> {
             };
             match quiet {
                 Quiet::No => return 0,
-                Quiet::For(s) => t_free = t_free.min(s),
+                Quiet::For(s) => {
+                    t_free = t_free.min(s);
+                    certain = false;
+                }
                 Quiet::UntilPerceptionChanges => {}
             }
             // Until what it perceives can change.
@@ -1380,12 +1411,19 @@ impl<C: Controller> Engine<C> {
                         }
                     } else {
                         let next = next_sensor_event(self.step, v.sensor_every, v.sensor_latency);
-                        t_free = t_free.min((next - self.step) as f64 * dt);
+                        to_event = to_event.min(next - self.step);
                     }
                 }
             }
         }
-        whole_steps(t_free, dt, max_steps)
+        if certain {
+            whole_steps(t_free, dt, to_event)
+        } else {
+            // An estimated quiet time keeps its step of guard before the
+            // event too (the robust law's slack can fall fast while the
+            // intruder turns).
+            whole_steps(t_free.min(to_event as f64 * dt), dt, max_steps)
+        }
     }
 
     /// Flies `k` steps along the straight lines, and the manoeuvres of the
