@@ -16,8 +16,8 @@
 //! on 2,000 default encounters, every method: no flag moved, the largest
 //! separation difference 1.0e-2 m (`cts-coop`; `cts` 8.1e-3 m, 8.3e-4 m with
 //! `adaptive_tolerance = 1e-8`); on the 20,000 of seed 7 no flag moved and
-//! the largest difference was 0.91 m (`cts-coop`, an encounter whose
-//! fixed-step answer itself moves by 1.5 m between dt = 0.01 and 0.0025 s;
+//! the largest difference was 0.21 m (`cts-coop`, an encounter whose
+//! fixed-step answer itself moves by 4.3 m between dt = 0.01 and 0.005 s;
 //! see the crate README).
 
 mod common;
