@@ -709,7 +709,7 @@ impl RobustLaw {
         capability: &Capability,
         memory: Memory,
     ) -> RobustCommand {
-        self.command_of(
+        self.command_of::<false>(
             Relative::between(own, intruder),
             own.velocity,
             own.radius + intruder.radius,
@@ -718,6 +718,32 @@ impl RobustLaw {
             memory,
             |clearance| screen(own, intruder, clearance),
         )
+    }
+
+    /// True when [`RobustLaw::command`] with the same arguments is certain
+    /// not to act (it is idle, or waits for its time-based activation),
+    /// found at the cost of the reference plane alone where the law waits;
+    /// false when it acts.
+    pub fn idle_for(
+        &self,
+        own: &Body,
+        intruder: &Body,
+        uncertainty: Option<&Covariance>,
+        capability: &Capability,
+        memory: Memory,
+    ) -> bool {
+        !self
+            .command_of::<true>(
+                Relative::between(own, intruder),
+                own.velocity,
+                own.radius + intruder.radius,
+                uncertainty,
+                capability,
+                memory,
+                |clearance| screen(own, intruder, clearance),
+            )
+            .command
+            .is_active()
     }
 
     /// [`RobustLaw::command`] from the relative state a tracker gives:
@@ -739,7 +765,7 @@ impl RobustLaw {
         memory: Memory,
     ) -> RobustCommand {
         let (r, v) = (own_in_intruder, own_velocity_in_intruder);
-        self.command_of(
+        self.command_of::<false>(
             Relative::from_vectors(r, v),
             own_velocity,
             hit_radius,
@@ -759,8 +785,12 @@ impl RobustLaw {
     /// The command for relative state `rel`, the own velocity, the hit
     /// radius, and `screen_with(clearance)` the screen against the sphere
     /// of radius hit + clearance (which checks the input).
+    /// With `WAITS`, it returns as soon as the reference plane alone shows
+    /// that the law waits (the time-based activation: the time needed is
+    /// the least over the planes, so at most the reference plane's), with
+    /// that plane's time needed; otherwise it is the full evaluation.
     #[allow(clippy::too_many_arguments)]
-    fn command_of(
+    fn command_of<const WAITS: bool>(
         &self,
         rel: Relative,
         own_velocity: DVec3,
@@ -935,6 +965,27 @@ impl RobustLaw {
         };
         let rate = command.rate;
         let (mut best_k, mut best) = (0u32, evaluate(0, rate));
+        if WAITS {
+            if let Activation::Time { factor } = o.activation {
+                // factor ≥ 0: factor·(t + τ) grows with t, so the least time
+                // over the planes waits whenever the reference plane's does.
+                if !engaged && factor >= 0.0 && factor * (best.time_needed + o.delay_s) < t_collide
+                {
+                    out.time_needed = best.time_needed;
+                    out.time_to_collide = t_collide;
+                    out.command = Command {
+                        status: CommandStatus::Idle(IdleReason::NotYet),
+                        rate: 0.0,
+                        saturated: false,
+                        axis: DVec3::ZERO,
+                        acceleration: DVec3::ZERO,
+                        delivered_rate: 0.0,
+                        threat_state: command.threat_state,
+                    };
+                    return out;
+                }
+            }
+        }
         // The time needed is the least over the planes compared: the
         // vehicle can open the miss in whichever plane its limits favour,
         // so the law need not start before the fastest of them requires.

@@ -258,6 +258,35 @@ mod robust_profile {
             prop_assert_eq!(format!("{bodies:?}"), format!("{relative:?}"));
         }
 
+        /// `idle_for` says the law is idle exactly when its command is
+        /// (its shortcut through the reference plane included), with every
+        /// piece on, engaged or not, with and without an uncertainty.
+        #[test]
+        fn idle_for_is_the_command_not_acting(
+            (a, b) in threat_pair(),
+            engaged in any::<bool>(),
+            factor in 1.0..3.0f64,
+            delay in 0.0..0.5f64,
+            zone in 30.0..400.0f64,
+            with_cov in any::<bool>(),
+        ) {
+            let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 5.0));
+            o.delay_s = delay;
+            o.activation = evade_core::Activation::Time { factor };
+            o.law.zone = evade_core::EvasionZone::Radius(zone);
+            let law = RobustLaw::new(o).unwrap();
+            let cap = Capability { max_acceleration: 5.0, max_turn_rate: 1.5, max_climb_rate: 5.0, max_descent_rate: 3.0, max_speed: 15.0, ..Capability::UNLIMITED };
+            let cov = evade_core::Covariance {
+                position: [[4.0, 0.5, 0.0], [0.5, 3.0, 0.0], [0.0, 0.0, 1.0]],
+                velocity: [[0.2, 0.0, 0.0], [0.0, 0.3, 0.1], [0.0, 0.1, 0.1]],
+                process_noise: 0.5,
+            };
+            let cov = with_cov.then_some(cov);
+            let memory = Memory { engaged };
+            let c = law.command(&a, &b, cov.as_ref(), &cap, memory);
+            prop_assert_eq!(law.idle_for(&a, &b, cov.as_ref(), &cap, memory), !c.command.is_active());
+        }
+
         /// Two vehicles running the robust law against each other push the
         /// closest point apart: B's sense is the opposite of A's (the
         /// reference plane's push ŷ + m·ĉ is odd in (r, v)).

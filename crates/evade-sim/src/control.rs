@@ -159,6 +159,14 @@ pub trait Controller: Send + Sync {
         false
     }
 
+    /// True when [`Controller::decide`] at `view` is certain to be
+    /// [`Decision::IDLE`], found more cheaply than by deciding (the engine
+    /// watches an idle controller at every half step inside a long step).
+    /// Default: no (the engine decides).
+    fn certainly_idle(&self, _view: &View<'_>) -> bool {
+        false
+    }
+
     /// Moves the controller's own state forward at an accepted instant
     /// (the start of a step, or a control instant), with the decision made
     /// there. Default: stateless.

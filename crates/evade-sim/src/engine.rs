@@ -1134,12 +1134,11 @@ impl<C: Controller> Engine<C> {
                     self.stage[i].velocity = v;
                 }
                 for i in 0..n {
-                    if watch(&self.vehicles[i], &self.decisions[i]) {
-                        let d = self.decide_on(i, t + j as f64 * (0.5 * dt), true, false);
-                        if !self.keeps_mode_of(i, &d) {
-                            same = false;
-                            break 'inside;
-                        }
+                    if watch(&self.vehicles[i], &self.decisions[i])
+                        && !self.stays_idle(i, t + j as f64 * (0.5 * dt))
+                    {
+                        same = false;
+                        break 'inside;
                     }
                 }
             }
@@ -1149,6 +1148,28 @@ impl<C: Controller> Engine<C> {
             }
         }
         Some(err)
+    }
+
+    /// Vehicle `i`, idle at the step's start, decides idle at `t` on the
+    /// stage states: [`Controller::certainly_idle`], or its decision.
+    fn stays_idle(&mut self, i: usize, t: f64) -> bool {
+        let mut scratch = std::mem::take(&mut self.scratch);
+        let state = self.stage[i];
+        let wants = self.vehicles[i].controller.wants_uncertainty();
+        Self::perceive_into(&self.vehicles, i, t, &self.stage, wants, &mut scratch);
+        let v = &self.vehicles[i];
+        let view = view_of(
+            &v.guidance,
+            v.tracking_time,
+            v.limits.as_ref(),
+            (i, t, self.config.dt),
+            &state,
+            &scratch,
+        );
+        let idle = v.controller.certainly_idle(&view)
+            || self.keeps_mode_of(i, &v.controller.decide(&view));
+        self.scratch = scratch;
+        idle
     }
 
     /// The most steps of dt the next step may span without reaching an

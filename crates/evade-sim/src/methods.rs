@@ -446,6 +446,35 @@ pub fn capability(limits: Option<&VehicleLimits>) -> Capability {
 }
 
 impl Controller for RobustController {
+    fn certainly_idle(&self, view: &View<'_>) -> bool {
+        if self.law.options().law.gain == 0.0 || view.intruders.is_empty() {
+            return true;
+        }
+        let own = Body::new(view.position, view.velocity, view.radius);
+        let cap = capability(view.limits);
+        // `decide` is idle exactly when no intruder it screens in gets an
+        // active command; `idle_for` is that command's inactivity, through
+        // the reference plane alone while the law waits.
+        view.intruders
+            .iter()
+            .filter(|p| {
+                may_threaten(
+                    own.position - p.position,
+                    own.velocity - p.velocity,
+                    self.reach(view.radius, p),
+                )
+            })
+            .all(|p| {
+                self.law.idle_for(
+                    &own,
+                    &body(p),
+                    covariance(p).as_ref(),
+                    &cap,
+                    self.memory_of(p.id),
+                )
+            })
+    }
+
     fn decide(&self, view: &View<'_>) -> Decision {
         if self.law.options().law.gain == 0.0 || view.intruders.is_empty() {
             return Decision::IDLE;
@@ -1472,6 +1501,14 @@ impl Controller for Method {
             Method::CrowdLaw(c) => c.commit(view, decision),
             Method::Robust(c) => c.commit(view, decision),
             _ => {}
+        }
+    }
+
+    fn certainly_idle(&self, view: &View<'_>) -> bool {
+        match self {
+            Method::None => true,
+            Method::Robust(c) => c.certainly_idle(view),
+            _ => false,
         }
     }
 
