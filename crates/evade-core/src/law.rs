@@ -434,7 +434,7 @@ pub struct Command {
 }
 
 impl Command {
-    fn idle(status: CommandStatus, threat_state: Real) -> Self {
+    pub(crate) fn idle(status: CommandStatus, threat_state: Real) -> Self {
         Self {
             status,
             rate: 0.0,

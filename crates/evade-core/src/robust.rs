@@ -709,7 +709,18 @@ impl RobustLaw {
         capability: &Capability,
         memory: Memory,
     ) -> RobustCommand {
-        self.command_of::<false>(
+        self.command_between::<false>(own, intruder, uncertainty, capability, memory)
+    }
+
+    fn command_between<const WAITS: bool>(
+        &self,
+        own: &Body,
+        intruder: &Body,
+        uncertainty: Option<&Covariance>,
+        capability: &Capability,
+        memory: Memory,
+    ) -> RobustCommand {
+        self.command_of::<WAITS>(
             Relative::between(own, intruder),
             own.velocity,
             own.radius + intruder.radius,
@@ -733,15 +744,7 @@ impl RobustLaw {
         memory: Memory,
     ) -> bool {
         !self
-            .command_of::<true>(
-                Relative::between(own, intruder),
-                own.velocity,
-                own.radius + intruder.radius,
-                uncertainty,
-                capability,
-                memory,
-                |clearance| screen(own, intruder, clearance),
-            )
+            .command_between::<true>(own, intruder, uncertainty, capability, memory)
             .command
             .is_active()
     }
@@ -973,15 +976,10 @@ impl RobustLaw {
                 {
                     out.time_needed = best.time_needed;
                     out.time_to_collide = t_collide;
-                    out.command = Command {
-                        status: CommandStatus::Idle(IdleReason::NotYet),
-                        rate: 0.0,
-                        saturated: false,
-                        axis: DVec3::ZERO,
-                        acceleration: DVec3::ZERO,
-                        delivered_rate: 0.0,
-                        threat_state: command.threat_state,
-                    };
+                    out.command = Command::idle(
+                        CommandStatus::Idle(IdleReason::NotYet),
+                        command.threat_state,
+                    );
                     return out;
                 }
             }
@@ -1009,15 +1007,10 @@ impl RobustLaw {
         out.time_to_collide = t_collide;
         if let Activation::Time { factor } = o.activation {
             if !engaged && factor * (time_needed + o.delay_s) < t_collide {
-                out.command = Command {
-                    status: CommandStatus::Idle(IdleReason::NotYet),
-                    rate: 0.0,
-                    saturated: false,
-                    axis: DVec3::ZERO,
-                    acceleration: DVec3::ZERO,
-                    delivered_rate: 0.0,
-                    threat_state: command.threat_state,
-                };
+                out.command = Command::idle(
+                    CommandStatus::Idle(IdleReason::NotYet),
+                    command.threat_state,
+                );
                 return out;
             }
             // At least the rate that opens the miss in the time left.

@@ -422,6 +422,23 @@ impl RobustController {
         r * (1.0 + margin) * (1.0 + o.hysteresis)
     }
 
+    /// The intruders of `view` the law may act on (`own` is the view's own
+    /// body): the others cannot threaten within the largest sphere it
+    /// could aim at.
+    fn screened<'a>(
+        &'a self,
+        view: &'a View<'_>,
+        own: Body,
+    ) -> impl Iterator<Item = &'a Perceived> {
+        view.intruders.iter().filter(move |p| {
+            may_threaten(
+                own.position - p.position,
+                own.velocity - p.velocity,
+                self.reach(view.radius, p),
+            )
+        })
+    }
+
     fn memory_of(&self, id: usize) -> Memory {
         match self.engaged {
             Some((e, m)) if e == id => m,
@@ -455,24 +472,15 @@ impl Controller for RobustController {
         // `decide` is idle exactly when no intruder it screens in gets an
         // active command; `idle_for` is that command's inactivity, through
         // the reference plane alone while the law waits.
-        view.intruders
-            .iter()
-            .filter(|p| {
-                may_threaten(
-                    own.position - p.position,
-                    own.velocity - p.velocity,
-                    self.reach(view.radius, p),
-                )
-            })
-            .all(|p| {
-                self.law.idle_for(
-                    &own,
-                    &body(p),
-                    covariance(p).as_ref(),
-                    &cap,
-                    self.memory_of(p.id),
-                )
-            })
+        self.screened(view, own).all(|p| {
+            self.law.idle_for(
+                &own,
+                &body(p),
+                covariance(p).as_ref(),
+                &cap,
+                self.memory_of(p.id),
+            )
+        })
     }
 
     fn decide(&self, view: &View<'_>) -> Decision {
@@ -481,16 +489,8 @@ impl Controller for RobustController {
         }
         let own = Body::new(view.position, view.velocity, view.radius);
         let cap = capability(view.limits);
-        let candidates = view
-            .intruders
-            .iter()
-            .filter(|p| {
-                may_threaten(
-                    own.position - p.position,
-                    own.velocity - p.velocity,
-                    self.reach(view.radius, p),
-                )
-            })
+        let candidates = self
+            .screened(view, own)
             .map(|p| (p.id, body(p), covariance(p), self.memory_of(p.id)));
         let best = self.law.select_priority(&own, &cap, candidates);
         match best {

@@ -661,6 +661,15 @@ mod tests {
         out
     }
 
+    /// The 6×6 matrix of 36 entries, row by row.
+    fn matrix6(entries: &[f64]) -> Mat<6, 6> {
+        let mut p = [[0.0; 6]; 6];
+        for (k, x) in entries.iter().enumerate() {
+            p[k / 6][k % 6] = *x;
+        }
+        p
+    }
+
     fn bits<const A: usize, const B: usize>(m: &Mat<A, B>) -> Vec<u64> {
         m.iter().flatten().map(|x| x.to_bits()).collect()
     }
@@ -677,10 +686,7 @@ mod tests {
             dt in prop_oneof![0.0..2.0f64, Just(0.05), Just(0.0)],
             q in prop_oneof![0.0..10.0f64, Just(0.0), Just(1.0)],
         ) {
-            let mut p = [[0.0; 6]; 6];
-            for (k, x) in entries.iter().enumerate() {
-                p[k / 6][k % 6] = *x;
-            }
+            let p = matrix6(&entries);
             let whole = prediction(&[0.0; 6], &p, dt, q).1;
             let (pos, vel) = prediction_blocks(&p, dt, q);
             for i in 0..3 {
@@ -702,10 +708,7 @@ mod tests {
             ),
             dt in prop_oneof![0.0..2.0f64, Just(0.05), Just(0.0)],
         ) {
-            let mut p = [[0.0; 6]; 6];
-            for (k, x) in entries.iter().enumerate() {
-                p[k / 6][k % 6] = *x;
-            }
+            let p = matrix6(&entries);
             let mut f = [[0.0; 6]; 6];
             for i in 0..6 {
                 f[i][i] = 1.0;
