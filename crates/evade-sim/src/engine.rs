@@ -217,6 +217,26 @@ impl Default for EngineConfig {
     }
 }
 
+/// What the last explicit step's perception found in the state it started
+/// from, through its grid (a finite [`EngineConfig::perception_range`]):
+/// the crowd's closeness at no extra neighbour query.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Crowding {
+    /// Smallest centre-to-centre distance of any pair within the perception
+    /// range (+∞ when there is none).
+    pub nearest: f64,
+    /// Every pair closer than the sum of its radii, as (i, j, distance)
+    /// with i < j, in ascending order.
+    pub overlaps: Vec<(usize, usize, f64)>,
+}
+
+/// A vehicle's nearest neighbour as its explicit step's perception saw it.
+#[derive(Clone, Copy, Debug)]
+struct Closest {
+    d2: f64,
+    overlap: bool,
+}
+
 /// The separation record of one unordered pair (i < j).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PairRecord {
@@ -352,6 +372,8 @@ pub struct Engine<C> {
     grid: Grid,
     /// The grid is built over the current positions.
     grid_current: bool,
+    /// What the last explicit step perceived.
+    crowding: Crowding,
     step: u64,
     /// Adaptive stepping: the step length to try next, in steps of dt.
     macro_steps: u64,
@@ -534,6 +556,10 @@ impl<C: Controller> Engine<C> {
             pairs,
             grid: Grid::new(),
             grid_current: false,
+            crowding: Crowding {
+                nearest: f64::INFINITY,
+                overlaps: Vec::new(),
+            },
             step: 0,
             macro_steps: config.adaptive.map_or(1, |a| a.max_steps.max(1)),
             macro_cooldown: 0,
@@ -1520,6 +1546,14 @@ impl<C: Controller> Engine<C> {
         &self.grid
     }
 
+    /// What the last explicit step perceived in the state it started from
+    /// (nothing before the first, or without a finite perception range):
+    /// the nearest pair within the range and the overlapping pairs, found
+    /// by the step's own neighbour queries.
+    pub fn crowding(&self) -> &Crowding {
+        &self.crowding
+    }
+
     fn step_explicit<O: Observer<C>>(&mut self, observer: &mut O) {
         let n = self.states.len();
         let t = self.time();
@@ -1530,40 +1564,51 @@ impl<C: Controller> Engine<C> {
             self.ensure_grid();
         }
         let this = &*self;
-        let decide_one =
-            |i: usize, (scratch, ids): &mut (Vec<Perceived>, Vec<u32>)| -> (Decision, DVec3) {
-                let own = &this.states[i];
-                if use_grid {
-                    // The ids within range, sorted (cheap to move), then their
-                    // states in that order.
-                    ids.clear();
-                    this.grid.for_each_within(own.position, range, |j, _, _| {
-                        if j != i {
-                            ids.push(j as u32);
-                        }
-                    });
-                    ids.sort_unstable();
-                    scratch.clear();
-                    scratch.extend(ids.iter().map(|&j| {
-                        let b = &this.states[j as usize];
-                        Perceived {
-                            id: j as usize,
-                            position: b.position,
-                            velocity: b.velocity,
-                            radius: b.radius,
-                            uncertainty: None,
-                        }
-                    }));
-                } else {
-                    Self::perceive_into(&this.vehicles, i, t, &this.states, false, scratch);
-                }
-                let view = this.view(i, t, own, scratch);
-                let d = this.vehicles[i].controller.decide(&view);
-                (d, this.explicit_velocity(i, &d, t))
+        let decide_one = |i: usize,
+                          (scratch, ids): &mut (Vec<Perceived>, Vec<u32>)|
+         -> (Decision, DVec3, Closest) {
+            let own = &this.states[i];
+            // The nearest neighbour's squared distance, and whether one
+            // may overlap (a test a little wide: the overlaps are found
+            // exactly afterwards).
+            let mut closest = Closest {
+                d2: f64::INFINITY,
+                overlap: false,
             };
+            if use_grid {
+                // The ids within range, sorted (cheap to move), then their
+                // states in that order.
+                ids.clear();
+                this.grid.for_each_within(own.position, range, |j, _, d2| {
+                    if j != i {
+                        ids.push(j as u32);
+                        closest.d2 = closest.d2.min(d2);
+                        let hit = own.radius + this.states[j].radius;
+                        closest.overlap |= d2 < hit * hit * (1.0 + 1e-9);
+                    }
+                });
+                ids.sort_unstable();
+                scratch.clear();
+                scratch.extend(ids.iter().map(|&j| {
+                    let b = &this.states[j as usize];
+                    Perceived {
+                        id: j as usize,
+                        position: b.position,
+                        velocity: b.velocity,
+                        radius: b.radius,
+                        uncertainty: None,
+                    }
+                }));
+            } else {
+                Self::perceive_into(&this.vehicles, i, t, &this.states, false, scratch);
+            }
+            let view = this.view(i, t, own, scratch);
+            let d = this.vehicles[i].controller.decide(&view);
+            (d, this.explicit_velocity(i, &d, t), closest)
+        };
         // On one thread the pool only adds a hand-over per region.
         let parallel = n >= self.config.parallel_from && rayon::current_num_threads() > 1;
-        let out: Vec<(Decision, DVec3)> = if parallel {
+        let out: Vec<(Decision, DVec3, Closest)> = if parallel {
             (0..n)
                 .into_par_iter()
                 .map_init(
@@ -1575,8 +1620,11 @@ impl<C: Controller> Engine<C> {
             let mut scratch = (Vec::new(), Vec::new());
             (0..n).map(|i| decide_one(i, &mut scratch)).collect()
         };
-        for (i, (d, _)) in out.iter().enumerate() {
+        for (i, (d, _, _)) in out.iter().enumerate() {
             self.decisions[i] = *d;
+        }
+        if use_grid {
+            self.record_crowding(&out);
         }
         self.observe_step();
         observer.on_step(self);
@@ -1616,13 +1664,37 @@ impl<C: Controller> Engine<C> {
             .iter()
             .map(|p| self.states[p.i].position - self.states[p.j].position)
             .collect();
-        for (i, (_, v)) in out.into_iter().enumerate() {
+        for (i, (_, v, _)) in out.into_iter().enumerate() {
             self.states[i].velocity = v;
             self.states[i].position += v * dt;
         }
         self.grid_current = false;
         self.step += 1;
         self.after_step(&r0, t, dt);
+    }
+
+    /// [`Engine::crowding`] of the current state from what each vehicle's
+    /// perception found: the least distance, and the overlapping pairs,
+    /// queried again (exactly) around the vehicles that may overlap.
+    fn record_crowding(&mut self, out: &[(Decision, DVec3, Closest)]) {
+        let least = out.iter().map(|o| o.2.d2).fold(f64::INFINITY, f64::min);
+        let (states, grid) = (&self.states, &self.grid);
+        let c = &mut self.crowding;
+        c.nearest = least.sqrt();
+        c.overlaps.clear();
+        for (i, o) in out.iter().enumerate() {
+            if !o.2.overlap {
+                continue;
+            }
+            let own = &states[i];
+            grid.for_each_within(own.position, grid.cell_size(), |j, _, d2| {
+                let d = d2.sqrt();
+                if j > i && d < own.radius + states[j].radius {
+                    c.overlaps.push((i, j, d));
+                }
+            });
+        }
+        c.overlaps.sort_unstable_by_key(|&(i, j, _)| (i, j));
     }
 
     /// The new velocity of vehicle `i` under the explicit step.
@@ -1863,6 +1935,46 @@ mod tests {
                 "{} {}", s0.min_separation, s1.min_separation);
             proptest::prop_assert!((s0.t_min_separation - s1.t_min_separation).abs() < 1e-6);
         }
+    }
+
+    /// By hand: radii 1, 1, 0.5 and 1 at x = 0, 1.5, 2.9 and 20 (pairs at
+    /// 1.5 and 1.4 overlap, radii sums 2 and 1.5; 0–2 at 2.9 does not,
+    /// sum 1.5; the fourth is beyond the range 5 of everyone).
+    #[test]
+    fn an_explicit_step_records_the_crowding_it_perceived() {
+        let config = EngineConfig {
+            dt: 0.1,
+            integrator: Integrator::Explicit,
+            perception_range: 5.0,
+            ..EngineConfig::default()
+        };
+        let still = Push {
+            a: 0.0,
+            until: -1.0,
+        };
+        let at =
+            |x: f64, r: f64| VehicleSetup::new("v", r, DVec3::new(x, 7.0, 0.0), DVec3::ZERO, still);
+        let mut e = Engine::new(
+            config,
+            vec![at(0.0, 1.0), at(1.5, 1.0), at(2.9, 0.5), at(20.0, 1.0)],
+        );
+        assert_eq!(e.crowding().nearest, f64::INFINITY);
+        e.advance(1, &mut ());
+        let c = e.crowding();
+        assert!((c.nearest - 1.4).abs() < 1e-12, "{}", c.nearest);
+        let pairs: Vec<(usize, usize)> = c.overlaps.iter().map(|o| (o.0, o.1)).collect();
+        assert_eq!(pairs, vec![(0, 1), (1, 2)]);
+        assert!((c.overlaps[0].2 - 1.5).abs() < 1e-12 && (c.overlaps[1].2 - 1.4).abs() < 1e-12);
+        // Alone in range: nothing.
+        let mut lone = Engine::new(config, vec![at(0.0, 1.0), at(20.0, 1.0)]);
+        lone.advance(1, &mut ());
+        assert_eq!(
+            lone.crowding(),
+            &Crowding {
+                nearest: f64::INFINITY,
+                overlaps: vec![]
+            }
+        );
     }
 
     fn pushed(adaptive: Option<Adaptive>) -> (Engine<Push>, u64) {

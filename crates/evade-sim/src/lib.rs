@@ -19,7 +19,9 @@ pub mod vehicle;
 pub mod world;
 
 pub use control::{Controller, Decision, Demand, Perceived, Quiet, Uncertainty, View};
-pub use engine::{Adaptive, Engine, EngineConfig, Integrator, Observer, Timing, VehicleSetup};
+pub use engine::{
+    Adaptive, Crowding, Engine, EngineConfig, Integrator, Observer, Timing, VehicleSetup,
+};
 pub use guidance::{Guidance, Manoeuvre, RecordedTrack, Route, WhenIdle};
 pub use methods::Method;
 pub use record::{PairMetrics, PairSample, Run, VehicleMetrics, VehicleSample};

@@ -148,7 +148,7 @@ pub struct SwarmResult {
     /// sum: d < 0.9·(r_i + r_j).
     pub overlap_pair_steps_deeper_10pct: u64,
     /// Smallest centre-to-centre distance of any pair over the run, units
-    /// (pairs beyond the index range are not examined; +∞ if none was
+    /// (pairs beyond the perception range are not examined; +∞ if none was
     /// ever within it).
     pub min_separation: f64,
     /// Mean over agents of path length over straight-line start–goal
@@ -595,16 +595,25 @@ impl Swarm {
     }
 
     /// Metrics of the current state (grid built over it): every pair within
-    /// the grid's range once (cell by cell, the forward half of each
-    /// cell's neighbourhood), in parallel.
+    /// the perception range once (cell by cell, the forward half of each
+    /// cell's neighbourhood), in parallel. Used where no step follows (the
+    /// last state); a step's own perception gives them otherwise
+    /// ([`Swarm::observe_stepped`]).
     fn observe(&mut self) {
+        let pairs = self.pairs_by_grid();
+        let arrived = self.arrived();
+        self.before.clear();
+        self.before
+            .extend(self.engine.bodies().iter().map(|b| b.position));
+        self.record(&Observed { arrived, ..pairs });
+    }
+
+    /// The pairs' metrics of the current state by a pass over the grid.
+    fn pairs_by_grid(&mut self) -> Observed {
         self.engine.ensure_grid();
-        let e = &self.engine;
-        let bodies = e.bodies();
-        let grid = e.grid();
-        let range = grid.cell_size();
+        let grid = self.engine.grid();
+        let range = self.config.perception_range;
         let (agents, order, inherited) = (&self.scene.agents, &self.order, &self.inherited);
-        let arrival = self.scene.arrival_radii;
         let cell = |mut obs: Observed, c: usize| {
             grid.for_each_pair_from(c, range, |f, g, d2| {
                 let (i, j) = (order[f], order[g]);
@@ -615,37 +624,68 @@ impl Swarm {
             });
             obs
         };
+        // Counts and maxima: the same in any order. On one thread the pool
+        // would only add a hand-over per region.
+        if rayon::current_num_threads() > 1 {
+            (0..grid.cell_count())
+                .into_par_iter()
+                .fold(|| Observed::EMPTY, cell)
+                .reduce(|| Observed::EMPTY, Observed::merge)
+        } else {
+            (0..grid.cell_count()).fold(Observed::EMPTY, cell)
+        }
+    }
+
+    /// True when every agent is within the arrival distance of its goal.
+    fn arrived(&self) -> bool {
+        let (agents, order) = (&self.scene.agents, &self.order);
+        let arrival = self.scene.arrival_radii;
         let at_goal = |(f, b): (usize, &evade_core::Body)| {
             let a = &agents[order[f]];
             (b.position - a.goal).length() <= arrival * a.radius
         };
-        // Counts and maxima: the same in any order. On one thread the pool
-        // would only add a hand-over per region.
-        let (pairs, arrived) = if rayon::current_num_threads() > 1 {
-            let pairs = (0..grid.cell_count())
-                .into_par_iter()
-                .fold(|| Observed::EMPTY, cell)
-                .reduce(|| Observed::EMPTY, Observed::merge);
-            (pairs, bodies.par_iter().enumerate().all(at_goal))
+        let bodies = self.engine.bodies();
+        if rayon::current_num_threads() > 1 {
+            bodies.par_iter().enumerate().all(at_goal)
         } else {
-            let pairs = (0..grid.cell_count()).fold(Observed::EMPTY, cell);
-            (pairs, bodies.iter().enumerate().all(at_goal))
-        };
-        self.record(&Observed { arrived, ..pairs });
+            bodies.iter().enumerate().all(at_goal)
+        }
     }
 
-    /// Records the metrics of one state.
+    /// Metrics of the state the last step started from (its positions in
+    /// `before`), from what the step's perception found
+    /// ([`Engine::crowding`]): the same as [`Swarm::observe`]'s pass over
+    /// every pair, without a second neighbour query.
+    fn observe_stepped(&mut self) {
+        let crowding = self.engine.crowding();
+        let (agents, order, inherited) = (&self.scene.agents, &self.order, &self.inherited);
+        let mut o = Observed {
+            arrived: false,
+            nearest: crowding.nearest,
+            ..Observed::EMPTY
+        };
+        for &(f, g, d) in &crowding.overlaps {
+            let (i, j) = (order[f], order[g]);
+            let pair = (i.min(j), i.max(j));
+            o.pair(d, agents[i].radius + agents[j].radius, || {
+                inherited.binary_search(&pair).is_ok()
+            });
+        }
+        self.record(&o);
+    }
+
+    /// Records the metrics of one state (its positions in `before`, engine
+    /// order).
     fn record(&mut self, o: &Observed) {
         self.overlap_pair_steps += o.overlaps as u64;
         self.deepest_overlap = self.deepest_overlap.max(o.deepest);
         self.deeper_1pct += o.deeper_1pct as u64;
         self.deeper_10pct += o.deeper_10pct as u64;
         if !self.inherited.is_empty() {
-            let bodies = self.engine.bodies();
+            let at_state = &self.before;
             let (agents, at) = (&self.scene.agents, &self.rank);
             self.inherited.retain(|&(i, j)| {
-                (bodies[at[i]].position - bodies[at[j]].position).length()
-                    < agents[i].radius + agents[j].radius
+                (at_state[at[i]] - at_state[at[j]]).length() < agents[i].radius + agents[j].radius
             });
         }
         self.inherited_overlap_pair_steps += self.inherited.len() as u64;
@@ -666,14 +706,15 @@ impl Swarm {
         if steps > 0 && steps % REORDER_EVERY == 0 {
             self.reorder();
         }
-        self.observe();
-        if self.done {
+        if self.arrived() {
+            self.observe();
             return;
         }
         self.before.clear();
         self.before
             .extend(self.engine.bodies().iter().map(|b| b.position));
         self.engine.advance(1, &mut ());
+        self.observe_stepped();
         let mut avoiding = 0;
         for (e, b) in self.engine.bodies().iter().enumerate() {
             self.path[self.order[e]] += (b.position - self.before[e]).length();
@@ -828,5 +869,61 @@ mod tests {
             morton(DVec3::new(f64::NAN, 0.0, 0.0), DVec3::ZERO, DVec3::ONE),
             0
         );
+    }
+
+    /// The metrics a step takes from its own perception
+    /// ([`Engine::crowding`]) are those of the pass over every pair of the
+    /// state it started from, bit for bit, at every state: the nearest
+    /// distance, the overlaps, their depths and the inherited pairs (the
+    /// Sphere starts with three), for the law and for ORCA (whose crowd
+    /// grazes).
+    #[test]
+    fn a_steps_own_perception_gives_the_metrics_of_the_pass_over_every_pair() {
+        let cases = [
+            (
+                crate::scene::sphere(),
+                Method::Cts(CtsParams::default()),
+                40,
+            ),
+            (
+                crate::scene::sphere_n(250, 12.0),
+                Method::Orca(OrcaParams::default()),
+                300,
+            ),
+        ];
+        for (scene, method, steps) in cases {
+            let mut s = Swarm::new(&scene, method);
+            let (mut overlaps, mut deep) = (0u64, 0u64);
+            for _ in 0..steps {
+                let expect = s.pairs_by_grid();
+                let (d1, d10) = (s.deeper_1pct, s.deeper_10pct);
+                let deepest = s.deepest_overlap.max(expect.deepest);
+                s.advance();
+                assert!(!s.is_done());
+                let k = s.min_series.len() - 1;
+                assert_eq!(
+                    s.min_series[k].to_bits(),
+                    expect.nearest.to_bits(),
+                    "state {k}"
+                );
+                assert_eq!(s.overlap_series[k], expect.overlaps, "state {k}");
+                assert_eq!(s.deeper_1pct - d1, expect.deeper_1pct as u64, "state {k}");
+                assert_eq!(
+                    s.deeper_10pct - d10,
+                    expect.deeper_10pct as u64,
+                    "state {k}"
+                );
+                assert_eq!(s.deepest_overlap.to_bits(), deepest.to_bits(), "state {k}");
+                overlaps += expect.overlaps as u64;
+                deep += expect.deeper_1pct as u64;
+            }
+            // The law's case reaches the inherited pairs, ORCA's overlaps
+            // of its own, with a depth.
+            if matches!(method, Method::Orca(_)) {
+                assert!(deep > 0 && overlaps > s.inherited_overlap_pair_steps);
+            } else {
+                assert!(s.inherited_overlap_pair_steps > 0);
+            }
+        }
     }
 }
