@@ -21,13 +21,20 @@ fn step(c: &mut Criterion) {
             Method::Cts(CtsParams::default()),
             Method::Orca(OrcaParams::default()),
         ] {
-            let mut swarm = Swarm::new(&scene, method);
             // Get the agents moving (they start at rest) before measuring.
-            for _ in 0..8 {
-                swarm.advance();
-            }
+            // A swarm that arrives (the small scene does within the
+            // measurement) is replaced outside the timing: a finished
+            // swarm only observes its last state.
+            let fresh = || {
+                let mut swarm = Swarm::new(&scene, method);
+                for _ in 0..8 {
+                    swarm.advance();
+                }
+                swarm
+            };
+            let mut swarm = fresh();
             group.bench_with_input(BenchmarkId::new(method.name(), n), &n, |b, _| {
-                b.iter(|| swarm.advance())
+                b.iter_custom(|iters| timed(iters, &mut swarm, &fresh, 400))
             });
         }
     }
@@ -54,21 +61,25 @@ fn sphere_812(c: &mut Criterion) {
         };
         let mut swarm = fresh();
         group.bench_function(method.name(), |b| {
-            b.iter_custom(|iters| {
-                let mut total = Duration::ZERO;
-                for _ in 0..iters {
-                    if swarm.is_done() || swarm.steps() > 1600 {
-                        swarm = fresh();
-                    }
-                    let t = Instant::now();
-                    swarm.advance();
-                    total += t.elapsed();
-                }
-                total
-            })
+            b.iter_custom(|iters| timed(iters, &mut swarm, &fresh, 1600))
         });
     }
     group.finish();
+}
+
+/// The time of `iters` steps of `swarm`, replaced by `fresh()` (outside
+/// the timing) once it has arrived or taken `max_steps`.
+fn timed(iters: u64, swarm: &mut Swarm, fresh: &dyn Fn() -> Swarm, max_steps: u64) -> Duration {
+    let mut total = Duration::ZERO;
+    for _ in 0..iters {
+        if swarm.is_done() || swarm.steps() > max_steps {
+            *swarm = fresh();
+        }
+        let t = Instant::now();
+        swarm.advance();
+        total += t.elapsed();
+    }
+    total
 }
 
 criterion_group!(benches, step, sphere_812);
