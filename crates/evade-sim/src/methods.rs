@@ -737,31 +737,48 @@ fn brake(a: &Screen, params: &CrowdParams) -> DVec3 {
     rel.radial_unit * mag
 }
 
+/// The per-intruder law of a crowd agent for `params`, checked once: the
+/// robust law of the paper's law with options
+/// [`CrowdParams::law_options`] at the clearance, no margin and no
+/// hysteresis of its own (the paper's profile uses the law inside it).
+/// None when the options are refused.
+fn crowd_robust_law(params: &CrowdParams) -> Option<RobustLaw> {
+    let mut o = evade_core::RobustOptions::new(params.law_options(params.clearance));
+    o.margin = evade_core::MarginOptions::NONE;
+    o.hysteresis = 0.0;
+    RobustLaw::new(o).ok()
+}
+
 /// The composed avoidance command of `own` against `intruders` (all within
 /// the sensing range, in increasing id: their order decides ties).
 pub fn crowd_avoidance(own: &Body, intruders: &[Perceived], params: &CrowdParams) -> Avoidance {
-    // The options are the controller's own, valid by construction.
-    let law = match Law::new(params.law_options(params.clearance)) {
-        Ok(l) => l,
-        Err(_) => {
-            return Avoidance {
-                threatened: false,
-                near_threat: false,
-                acceleration: DVec3::ZERO,
-            }
-        }
-    };
+    match crowd_robust_law(params) {
+        Some(law) => crowd_avoidance_with(own, intruders, params, &law),
+        None => Avoidance {
+            threatened: false,
+            near_threat: false,
+            acceleration: DVec3::ZERO,
+        },
+    }
+}
+
+/// [`crowd_avoidance`] with the law of `params` already checked
+/// (`crowd_robust_law`).
+fn crowd_avoidance_with(
+    own: &Body,
+    intruders: &[Perceived],
+    params: &CrowdParams,
+    checked: &RobustLaw,
+) -> Avoidance {
+    let law = checked.paper();
     let robust = match params.profile {
         crate::scenario::Profile::Paper => None,
         crate::scenario::Profile::Robust => {
-            let mut o = evade_core::RobustOptions::new(law.options().to_owned());
-            o.margin = evade_core::MarginOptions::NONE;
-            o.hysteresis = 0.0;
             let cap = Capability {
                 max_acceleration: params.max_accel,
                 ..Capability::UNLIMITED
             };
-            RobustLaw::new(o).ok().map(|r| (r, cap))
+            Some((checked, cap))
         }
     };
     let wide_clearance = params.clearance + params.exit_margin;
@@ -867,6 +884,9 @@ pub struct CrowdLaw {
     pub params: CrowdParams,
     /// Its current mode.
     pub mode: Mode,
+    /// Its per-intruder law, checked once for `params` (parameters changed
+    /// afterwards are honoured: the law is checked again at each decision).
+    checked: Option<RobustLaw>,
 }
 
 impl CrowdLaw {
@@ -875,6 +895,7 @@ impl CrowdLaw {
         Self {
             params,
             mode: Mode::Tracking,
+            checked: crowd_robust_law(&params),
         }
     }
 }
@@ -882,7 +903,13 @@ impl CrowdLaw {
 impl Controller for CrowdLaw {
     fn decide(&self, view: &View<'_>) -> Decision {
         let own = Body::new(view.position, view.velocity, view.radius);
-        let av = crowd_avoidance(&own, view.intruders, &self.params);
+        let options = self.params.law_options(self.params.clearance);
+        let av = match &self.checked {
+            Some(law) if law.paper().options() == &options => {
+                crowd_avoidance_with(&own, view.intruders, &self.params, law)
+            }
+            _ => crowd_avoidance(&own, view.intruders, &self.params),
+        };
         let avoid = Demand::Acceleration(cap(av.acceleration, self.params.max_accel));
         let track = Demand::Velocity(view.preferred);
         let (demand, mode) = match (self.mode, av.threatened) {
