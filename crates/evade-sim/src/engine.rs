@@ -230,6 +230,18 @@ pub struct Crowding {
     pub overlaps: Vec<(usize, usize, f64)>,
 }
 
+/// What the explicit step computes for one vehicle from the state it starts
+/// from.
+#[derive(Clone, Copy, Debug)]
+struct Explicit {
+    decision: Decision,
+    /// The new velocity.
+    velocity: DVec3,
+    /// The route's preferred velocity the decision saw.
+    preferred: DVec3,
+    closest: Closest,
+}
+
 /// A vehicle's nearest neighbour as its explicit step's perception saw it.
 #[derive(Clone, Copy, Debug)]
 struct Closest {
@@ -394,6 +406,11 @@ fn finite_or_zero(a: DVec3) -> DVec3 {
 }
 
 fn cap(v: DVec3, limit: f64) -> DVec3 {
+    // Well inside the limit needs no root: |v|² < limit²·(1 − 10⁻¹²) in
+    // floating point makes the rounded |v| at most the limit, as below.
+    if limit >= 0.0 && v.length_squared() < limit * limit * (1.0 - 1e-12) {
+        return v;
+    }
     let l = v.length();
     if l > limit {
         v * (limit / l)
@@ -1564,9 +1581,7 @@ impl<C: Controller> Engine<C> {
             self.ensure_grid();
         }
         let this = &*self;
-        let decide_one = |i: usize,
-                          (scratch, ids): &mut (Vec<Perceived>, Vec<u32>)|
-         -> (Decision, DVec3, Closest) {
+        let decide_one = |i: usize, (scratch, ids): &mut (Vec<Perceived>, Vec<u32>)| -> Explicit {
             let own = &this.states[i];
             // The nearest neighbour's squared distance, and whether one
             // may overlap (a test a little wide: the overlaps are found
@@ -1603,12 +1618,17 @@ impl<C: Controller> Engine<C> {
                 Self::perceive_into(&this.vehicles, i, t, &this.states, false, scratch);
             }
             let view = this.view(i, t, own, scratch);
-            let d = this.vehicles[i].controller.decide(&view);
-            (d, this.explicit_velocity(i, &d, t), closest)
+            let decision = this.vehicles[i].controller.decide(&view);
+            Explicit {
+                decision,
+                velocity: this.explicit_velocity(i, &decision, t),
+                preferred: view.preferred,
+                closest,
+            }
         };
         // On one thread the pool only adds a hand-over per region.
         let parallel = n >= self.config.parallel_from && rayon::current_num_threads() > 1;
-        let out: Vec<(Decision, DVec3, Closest)> = if parallel {
+        let out: Vec<Explicit> = if parallel {
             (0..n)
                 .into_par_iter()
                 .map_init(
@@ -1620,8 +1640,8 @@ impl<C: Controller> Engine<C> {
             let mut scratch = (Vec::new(), Vec::new());
             (0..n).map(|i| decide_one(i, &mut scratch)).collect()
         };
-        for (i, (d, _, _)) in out.iter().enumerate() {
-            self.decisions[i] = *d;
+        for (i, o) in out.iter().enumerate() {
+            self.decisions[i] = o.decision;
         }
         if use_grid {
             self.record_crowding(&out);
@@ -1632,24 +1652,17 @@ impl<C: Controller> Engine<C> {
         {
             let states = &self.states;
             let vehicles = &mut self.vehicles;
-            let preferred: Vec<DVec3> = vehicles
-                .iter()
-                .zip(states)
-                .map(|(v, s)| v.guidance.route.preferred(t, s.position).0)
-                .collect();
             let commit = |(i, v): (usize, &mut Vehicle<C>)| {
-                let own = &states[i];
-                let mut view = view_of(
-                    &v.guidance,
+                let view = view_preferring(
+                    out[i].preferred,
                     v.tracking_time,
                     v.limits.as_ref(),
                     (i, t, dt),
-                    own,
+                    &states[i],
                     &[],
                 );
-                view.preferred = preferred[i];
-                v.controller.commit(&view, &out[i].0);
-                if out[i].0.active {
+                v.controller.commit(&view, &out[i].decision);
+                if out[i].decision.active {
                     v.record.alerted = true;
                 }
             };
@@ -1664,7 +1677,7 @@ impl<C: Controller> Engine<C> {
             .iter()
             .map(|p| self.states[p.i].position - self.states[p.j].position)
             .collect();
-        for (i, (_, v, _)) in out.into_iter().enumerate() {
+        for (i, Explicit { velocity: v, .. }) in out.into_iter().enumerate() {
             self.states[i].velocity = v;
             self.states[i].position += v * dt;
         }
@@ -1676,14 +1689,17 @@ impl<C: Controller> Engine<C> {
     /// [`Engine::crowding`] of the current state from what each vehicle's
     /// perception found: the least distance, and the overlapping pairs,
     /// queried again (exactly) around the vehicles that may overlap.
-    fn record_crowding(&mut self, out: &[(Decision, DVec3, Closest)]) {
-        let least = out.iter().map(|o| o.2.d2).fold(f64::INFINITY, f64::min);
+    fn record_crowding(&mut self, out: &[Explicit]) {
+        let least = out
+            .iter()
+            .map(|o| o.closest.d2)
+            .fold(f64::INFINITY, f64::min);
         let (states, grid) = (&self.states, &self.grid);
         let c = &mut self.crowding;
         c.nearest = least.sqrt();
         c.overlaps.clear();
         for (i, o) in out.iter().enumerate() {
-            if !o.2.overlap {
+            if !o.closest.overlap {
                 continue;
             }
             let own = &states[i];
@@ -1794,6 +1810,26 @@ fn view_of<'a>(
     state: &Body,
     intruders: &'a [Perceived],
 ) -> View<'a> {
+    let preferred = guidance.route.preferred(t, state.position).0;
+    view_preferring(
+        preferred,
+        tracking_time,
+        limits,
+        (index, t, dt),
+        state,
+        intruders,
+    )
+}
+
+/// [`view_of`] with the route's preferred velocity already known.
+fn view_preferring<'a>(
+    preferred: DVec3,
+    tracking_time: f64,
+    limits: Option<&'a VehicleLimits>,
+    (index, t, dt): (usize, f64, f64),
+    state: &Body,
+    intruders: &'a [Perceived],
+) -> View<'a> {
     View {
         t,
         dt,
@@ -1802,7 +1838,7 @@ fn view_of<'a>(
         velocity: state.velocity,
         radius: state.radius,
         intruders,
-        preferred: guidance.route.preferred(t, state.position).0,
+        preferred,
         tracking_time,
         limits,
     }
