@@ -131,8 +131,10 @@ impl Grid {
     fn coords(&self, p: DVec3) -> [usize; 3] {
         let q = (p - self.origin) / self.cell;
         let clamp = |x: f64, d: usize| {
-            // `as` saturates (NaN → 0); clamp to the grid.
-            (x.floor().max(0.0) as usize).min(d - 1)
+            // ⌊x⌋ clamped to the grid: `as` truncates toward zero and
+            // saturates (negative and NaN → 0), which is ⌊x⌋ for x ≥ 0 and
+            // the clamp's 0 below, without a call to `floor`.
+            (x as usize).min(d - 1)
         };
         [
             clamp(q.x, self.dims[0]),
