@@ -8,8 +8,8 @@
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use evade_core::{
-    assess, command, screen_pair, select_priority, threat::threat_state, Body, Command, DVec3, Law,
-    LawOptions, LeanCommand, RelativeBatch,
+    assess, command, screen_pair, select_priority, threat::threat_state, Body, Capability, Command,
+    DVec3, Law, LawOptions, LeanCommand, Memory, RelativeBatch, RobustLaw, RobustOptions,
 };
 
 /// Deterministic intruders around the ownship (a simple LCG, no dependency).
@@ -57,6 +57,29 @@ fn bench(c: &mut Criterion) {
     let law = Law::new(options).expect("valid options");
     c.bench_function("law_command_one_intruder", |b| {
         b.iter(|| black_box(&law).command(black_box(&own), black_box(&intruder)))
+    });
+    // The robust law (the default profile) under limits its reference
+    // plane cannot meet in the time left: it compares its twelve planes.
+    let robust = RobustLaw::new(RobustOptions::new(options)).expect("valid options");
+    let limits = Capability {
+        max_acceleration: 3.0,
+        max_turn_rate: 0.3,
+        max_climb_rate: 2.0,
+        max_descent_rate: 2.0,
+        ..Capability::UNLIMITED
+    };
+    let reply = robust.command(&own, &intruder, None, &limits, Memory::default());
+    assert!(reply.command.is_active(), "{reply:?}");
+    c.bench_function("robust_command_limit_aware", |b| {
+        b.iter(|| {
+            black_box(&robust).command(
+                black_box(&own),
+                black_box(&intruder),
+                None,
+                black_box(&limits),
+                Memory::default(),
+            )
+        })
     });
     c.bench_function("law_command_relative", |b| {
         b.iter(|| {

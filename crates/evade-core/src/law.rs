@@ -579,30 +579,96 @@ pub(crate) fn actuate(
         Actuation::Gyroscopic => (omega.cross(own_velocity), false),
         Actuation::SpeedPreserving { min_efficiency } => {
             let own_speed = norm(own_velocity);
-            let rel_speed = norm(relative_velocity);
-            if !(own_speed > 0.0) || !(rel_speed > 0.0) {
-                // A vehicle at rest cannot turn its velocity.
-                return (DVec3::ZERO, true);
-            }
-            let own_unit = own_velocity / own_speed;
-            // Desired turn direction of v: t̂ = n × v̂.
-            let t = plane.axis.cross(relative_velocity) / rel_speed;
-            let along = t.dot(own_unit);
-            let t_perp = t - own_unit * along;
-            let efficiency = t_perp.length_squared();
-            let limited = efficiency < min_efficiency;
-            let e = if limited { min_efficiency } else { efficiency };
-            // a·t̂ = λ·e must equal u·|v| (when not limited).
-            let lambda = rate * rel_speed / e;
-            let scale = if limited {
-                // Keep the direction, deliver only what the minimum efficiency allows.
-                efficiency / min_efficiency
-            } else {
-                1.0
+            let own = Velocities {
+                own: own_velocity,
+                own_speed,
+                own_unit: own_velocity / own_speed,
+                relative: relative_velocity,
+                rel_speed: norm(relative_velocity),
             };
-            (t_perp * (lambda * scale), limited)
+            speed_preserving(&own, plane, rate, min_efficiency)
         }
     }
+}
+
+/// What [`actuate`] needs of the own and relative velocities, computed
+/// once for the many planes a robust command compares: the norms and the
+/// own unit vector (not finite when the own speed is 0, and then unused).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Velocities {
+    pub(crate) own: DVec3,
+    pub(crate) own_speed: Real,
+    pub(crate) own_unit: DVec3,
+    pub(crate) relative: DVec3,
+    pub(crate) rel_speed: Real,
+}
+
+impl Velocities {
+    pub(crate) fn new(own: DVec3, relative: DVec3) -> Self {
+        let own_speed = norm(own);
+        Self {
+            own,
+            own_speed,
+            own_unit: own / own_speed,
+            relative,
+            rel_speed: norm(relative),
+        }
+    }
+}
+
+/// [`actuate`] with the velocities' norms already known: the same numbers.
+#[inline(always)]
+pub(crate) fn actuate_given(
+    velocities: &Velocities,
+    plane: &EvasionPlane,
+    rate: Real,
+    mode: Actuation,
+) -> (DVec3, bool) {
+    match mode {
+        Actuation::SpeedPreserving { min_efficiency } => {
+            speed_preserving(velocities, plane, rate, min_efficiency)
+        }
+        _ => actuate(velocities.own, velocities.relative, plane, rate, mode),
+    }
+}
+
+/// Speed-preserving actuation \[35\]: the acceleration across the own
+/// velocity that turns the relative velocity at `rate` about the plane's
+/// axis, limited when the own velocity cannot deliver it efficiently.
+#[inline(always)]
+fn speed_preserving(
+    velocities: &Velocities,
+    plane: &EvasionPlane,
+    rate: Real,
+    min_efficiency: Real,
+) -> (DVec3, bool) {
+    let Velocities {
+        own_speed,
+        own_unit,
+        relative: relative_velocity,
+        rel_speed,
+        ..
+    } = *velocities;
+    if !(own_speed > 0.0) || !(rel_speed > 0.0) {
+        // A vehicle at rest cannot turn its velocity.
+        return (DVec3::ZERO, true);
+    }
+    // Desired turn direction of v: t̂ = n × v̂.
+    let t = plane.axis.cross(relative_velocity) / rel_speed;
+    let along = t.dot(own_unit);
+    let t_perp = t - own_unit * along;
+    let efficiency = t_perp.length_squared();
+    let limited = efficiency < min_efficiency;
+    let e = if limited { min_efficiency } else { efficiency };
+    // a·t̂ = λ·e must equal u·|v| (when not limited).
+    let lambda = rate * rel_speed / e;
+    let scale = if limited {
+        // Keep the direction, deliver only what the minimum efficiency allows.
+        efficiency / min_efficiency
+    } else {
+        1.0
+    };
+    (t_perp * (lambda * scale), limited)
 }
 
 #[cfg(test)]

@@ -57,7 +57,10 @@
 //!   toggle the command.
 
 use crate::kinematics::{Body, Relative};
-use crate::law::{actuate, check, Actuation, Command, CommandStatus, IdleReason, Law, OptionError};
+use crate::law::{
+    actuate, actuate_given, check, Actuation, Command, CommandStatus, IdleReason, Law, OptionError,
+    Velocities,
+};
 use crate::math::is_finite;
 use crate::math::{norm, rotate_about, rotate_about_by, sqrt, DVec3, Real};
 use crate::plane::{evasion_plane_of, EvasionPlane};
@@ -136,15 +139,21 @@ impl Capability {
     /// shell, is removed (as the vehicle's saturation does); unchanged
     /// inside the envelope.
     pub fn deliverable(&self, velocity: DVec3, a: DVec3) -> DVec3 {
+        let speed = norm(velocity);
+        self.deliverable_at(velocity, speed, velocity / speed, a)
+    }
+
+    /// [`Capability::deliverable`] with the speed and the unit velocity
+    /// (`velocity / speed`, unused when the speed is 0) already known.
+    #[inline(always)]
+    fn deliverable_at(&self, velocity: DVec3, speed: Real, u: DVec3, a: DVec3) -> DVec3 {
         let mut a = a;
         if (a.z > 0.0 && velocity.z >= self.max_climb_rate)
             || (a.z < 0.0 && -velocity.z >= self.max_descent_rate)
         {
             a.z = 0.0;
         }
-        let speed = norm(velocity);
         if speed > 0.0 {
-            let u = velocity / speed;
             let along = a.dot(u);
             if (along > 0.0 && speed >= self.max_speed)
                 || (along < 0.0 && self.min_speed > 0.0 && speed <= self.min_speed)
@@ -159,7 +168,12 @@ impl Capability {
     /// along unit `dir` (its magnitude limit, and its turn-rate limit for
     /// the part across the velocity), m/s².
     pub fn acceleration_along(&self, velocity: DVec3, dir: DVec3) -> Real {
-        let speed = norm(velocity);
+        self.acceleration_along_at(velocity, norm(velocity), dir)
+    }
+
+    /// [`Capability::acceleration_along`] with the speed already known.
+    #[inline(always)]
+    fn acceleration_along_at(&self, velocity: DVec3, speed: Real, dir: DVec3) -> Real {
         let mut a = self.max_acceleration;
         if speed > 0.0 && self.max_turn_rate < Real::INFINITY {
             let across = norm(dir - velocity * (dir.dot(velocity) / (speed * speed)));
@@ -915,7 +929,10 @@ impl RobustLaw {
         // Right of the own heading (ENU: v × up), the tie-break that makes
         // two vehicles running this law pick complementary planes.
         let right = DVec3::new(own_velocity.y, -own_velocity.x, 0.0);
+        let right_len = norm(right) + Real::MIN_POSITIVE;
         let preserves_speed = !matches!(o.law.actuation, Actuation::Relative);
+        // The velocities' norms, the same at every plane.
+        let velocities = Velocities::new(own_velocity, v);
         // Per candidate plane: the direction of its acceleration, the
         // displacement it delivers by closest approach, the miss reached.
         let evaluate = |k: u32, rate: Real| {
@@ -932,8 +949,13 @@ impl RobustLaw {
                 kind: paper_plane.kind,
             };
             // The acceleration the vehicle delivers of this plane's command.
-            let (acc, _) = actuate(own_velocity, v, &plane, rate, o.law.actuation);
-            let acc = capability.deliverable(own_velocity, acc);
+            let (acc, _) = actuate_given(&velocities, &plane, rate, o.law.actuation);
+            let acc = capability.deliverable_at(
+                own_velocity,
+                velocities.own_speed,
+                velocities.own_unit,
+                acc,
+            );
             let a_norm = norm(acc);
             let dir = acc / a_norm;
             let across = dir - w * dir.dot(w);
@@ -950,14 +972,14 @@ impl RobustLaw {
             }
             let s = across / across_len;
             let room = capability.velocity_room(own_velocity, dir, preserves_speed) * across_len;
-            let along = capability.acceleration_along(own_velocity, dir);
+            let along = capability.acceleration_along_at(own_velocity, velocities.own_speed, dir);
             let a_max = along * across_len;
             let a_cmd = a_norm.min(along) * across_len;
             // Miss reached with the command as it is, and time needed at the
             // vehicle's full authority in this plane.
             let reached = norm(y + s * displacement(a_cmd, room, t_go));
             let need = time_for(a_max, room, needed_shift(y, s, aim));
-            let tie = 1e-9 * aim * dir.dot(right) / (norm(right) + Real::MIN_POSITIVE);
+            let tie = 1e-9 * aim * dir.dot(right) / right_len;
             Candidate {
                 axis,
                 acceleration: acc,
