@@ -747,8 +747,9 @@ impl RobustLaw {
 
     /// True when [`RobustLaw::command`] with the same arguments is certain
     /// not to act (it is idle, or waits for its time-based activation),
-    /// found at the cost of the reference plane alone where the law waits;
-    /// false when it acts.
+    /// found at the cost of the reference plane alone where the law waits
+    /// on it, and of the planes up to the first that shows the wait
+    /// otherwise; false when it acts.
     pub fn idle_for(
         &self,
         own: &Body,
@@ -802,10 +803,10 @@ impl RobustLaw {
     /// The command for relative state `rel`, the own velocity, the hit
     /// radius, and `screen_with(clearance)` the screen against the sphere
     /// of radius hit + clearance (which checks the input).
-    /// With `WAITS`, it returns as soon as the reference plane alone shows
-    /// that the law waits (the time-based activation: the time needed is
-    /// the least over the planes, so at most the reference plane's), with
-    /// that plane's time needed; otherwise it is the full evaluation.
+    /// With `WAITS`, it returns as soon as one plane shows that the law
+    /// waits (the time-based activation: the time needed is the least over
+    /// the planes, so at most that plane's), the reference plane first,
+    /// with that plane's time needed; otherwise it is the full evaluation.
     #[allow(clippy::too_many_arguments)]
     fn command_of<const WAITS: bool>(
         &self,
@@ -990,21 +991,26 @@ impl RobustLaw {
         };
         let rate = command.rate;
         let (mut best_k, mut best) = (0u32, evaluate(0, rate));
-        if WAITS {
-            if let Activation::Time { factor } = o.activation {
-                // factor ≥ 0: factor·(t + τ) grows with t, so the least time
-                // over the planes waits whenever the reference plane's does.
-                if !engaged && factor >= 0.0 && factor * (best.time_needed + o.delay_s) < t_collide
-                {
-                    out.time_needed = best.time_needed;
-                    out.time_to_collide = t_collide;
-                    out.command = Command::idle(
-                        CommandStatus::Idle(IdleReason::NotYet),
-                        command.threat_state,
-                    );
-                    return out;
-                }
+        // With `WAITS`: a plane whose time needed shows that the law waits.
+        // factor ≥ 0: factor·(t + τ) grows with t, so the least time over
+        // the planes waits whenever one plane's does.
+        let proves_wait = |t_needed: Real| match o.activation {
+            Activation::Time { factor } => {
+                WAITS && !engaged && factor >= 0.0 && factor * (t_needed + o.delay_s) < t_collide
             }
+            Activation::Zone => false,
+        };
+        let waiting = |mut out: RobustCommand, t_needed: Real| {
+            out.time_needed = t_needed;
+            out.time_to_collide = t_collide;
+            out.command = Command::idle(
+                CommandStatus::Idle(IdleReason::NotYet),
+                command.threat_state,
+            );
+            out
+        };
+        if proves_wait(best.time_needed) {
+            return waiting(out, best.time_needed);
         }
         // The time needed is the least over the planes compared: the
         // vehicle can open the miss in whichever plane its limits favour,
@@ -1018,6 +1024,9 @@ impl RobustLaw {
             for k in 1..candidates {
                 let e = evaluate(k, rate);
                 time_needed = time_needed.min(e.time_needed);
+                if proves_wait(e.time_needed) {
+                    return waiting(out, e.time_needed);
+                }
                 if e.score > best_score {
                     best_score = e.score;
                     best = e;
