@@ -225,8 +225,8 @@ pub struct Crowding {
     /// Smallest centre-to-centre distance of any pair within the perception
     /// range (+∞ when there is none).
     pub nearest: f64,
-    /// Every pair closer than the sum of its radii, as (i, j, distance)
-    /// with i < j, in ascending order.
+    /// Every pair within the perception range closer than the sum of its
+    /// radii, as (i, j, distance) with i < j, in ascending order.
     pub overlaps: Vec<(usize, usize, f64)>,
 }
 
@@ -1695,6 +1695,7 @@ impl<C: Controller> Engine<C> {
             .map(|o| o.closest.d2)
             .fold(f64::INFINITY, f64::min);
         let (states, grid) = (&self.states, &self.grid);
+        let range = self.config.perception_range;
         let c = &mut self.crowding;
         c.nearest = least.sqrt();
         c.overlaps.clear();
@@ -1703,7 +1704,7 @@ impl<C: Controller> Engine<C> {
                 continue;
             }
             let own = &states[i];
-            grid.for_each_within(own.position, grid.cell_size(), |j, _, d2| {
+            grid.for_each_within(own.position, range, |j, _, d2| {
                 let d = d2.sqrt();
                 if j > i && d < own.radius + states[j].radius {
                     c.overlaps.push((i, j, d));
