@@ -788,70 +788,88 @@ fn crowd_avoidance_with(
     let mut threatened = false;
     let mut acceleration = DVec3::ZERO;
     let mut best: Option<(f64, DVec3)> = None;
-    for p in intruders {
-        let b = body(p);
-        let r = own.position - b.position;
-        if params.separation_gain > 0.0 {
-            let d = r.length();
-            let big_r = own.radius + b.radius + params.clearance;
-            if d < big_r {
-                inside = true;
-                let dir = if d > 1e-9 {
-                    r / d
-                } else if own.position.x < b.position.x {
-                    -DVec3::X
-                } else {
-                    DVec3::X
-                };
-                separation += dir * (params.separation_gain * (big_r - d));
+    // Two passes over each chunk of intruders: the separation term and,
+    // without a branch, which intruders are closing inside the zone (about
+    // half, in no order a predictor could follow); then the screen and the
+    // law over those alone. The two sums are independent, so each keeps
+    // the intruders' order and the result is the same as one pass.
+    const CHUNK: usize = 64;
+    let mut closing = [0u32; CHUNK];
+    let zone2 = params.zone * params.zone;
+    for chunk in intruders.chunks(CHUNK) {
+        let mut n = 0;
+        for (k, p) in chunk.iter().enumerate() {
+            let r = own.position - p.position;
+            let d2 = r.length_squared();
+            if params.separation_gain > 0.0 {
+                let big_r = own.radius + p.radius + params.clearance;
+                // d ≥ big_r for sure above this: no root for the far ones.
+                if d2 < big_r * big_r * (1.0 + 1e-12) {
+                    let d = r.length();
+                    if d < big_r {
+                        inside = true;
+                        let dir = if d > 1e-9 {
+                            r / d
+                        } else if own.position.x < p.position.x {
+                            -DVec3::X
+                        } else {
+                            DVec3::X
+                        };
+                        separation += dir * (params.separation_gain * (big_r - d));
+                    }
+                }
             }
+            let rv = r.dot(own.velocity - p.velocity);
+            closing[n] = k as u32;
+            n += ((rv < 0.0) & (d2 < zone2)) as usize;
         }
-        // Cheap screen before the law: only closing intruders in the zone,
-        // urgent enough, whose straight-line miss distance is below the
-        // protected radius (of clearance `clearance`), can be threats. Its
-        // pieces are shared by the two clearances.
-        let v = own.velocity - b.velocity;
-        let rv = r.dot(v);
-        let d2 = r.length_squared();
-        if !(rv < 0.0) || !(d2 < params.zone * params.zone) {
-            continue;
-        }
-        let (d, v2, cross2) = (d2.sqrt(), v.length_squared(), r.cross(v).length_squared());
-        let candidate = |clearance: f64| -> bool {
-            let big_r = own.radius + b.radius + clearance;
-            if d2 <= big_r * big_r {
-                return true;
+        for &k in &closing[..n] {
+            let b = body(&chunk[k as usize]);
+            let r = own.position - b.position;
+            // Cheap screen before the law: only closing intruders in the zone,
+            // urgent enough, whose straight-line miss distance is below the
+            // protected radius (of clearance `clearance`), can be threats. Its
+            // pieces are shared by the two clearances.
+            let v = own.velocity - b.velocity;
+            let rv = r.dot(v);
+            let d2 = r.length_squared();
+            let (d, v2, cross2) = (d2.sqrt(), v.length_squared(), r.cross(v).length_squared());
+            let candidate = |clearance: f64| -> bool {
+                let big_r = own.radius + b.radius + clearance;
+                if d2 <= big_r * big_r {
+                    return true;
+                }
+                if !((d - big_r) * d < params.time_horizon * -rv) {
+                    return false;
+                }
+                cross2 < big_r * big_r * v2
+            };
+            if !near_threat && candidate(wide_clearance) {
+                near_threat = screen(own, &b, wide_clearance).needs_action();
             }
-            if !((d - big_r) * d < params.time_horizon * -rv) {
-                return false;
+            if !candidate(params.clearance) {
+                continue;
             }
-            cross2 < big_r * big_r * v2
-        };
-        if !near_threat && candidate(wide_clearance) {
-            near_threat = screen(own, &b, wide_clearance).needs_action();
-        }
-        if !candidate(params.clearance) {
-            continue;
-        }
-        let threat = screen(own, &b, params.clearance);
-        let c = match &robust {
-            None => law.command_screen(own.velocity, &threat),
-            Some((r, cap)) => r.command(own, &b, None, cap, Memory::default()).command,
-        };
-        if !c.is_active() {
-            continue;
-        }
-        threatened = true;
-        let brake_term = if params.radial_gain > 0.0 {
-            brake(&threat, params)
-        } else {
-            DVec3::ZERO
-        };
-        match params.composition {
-            Composition::ThreatSum => acceleration += c.acceleration + brake_term,
-            Composition::GreatestThreat => {
-                if best.is_none_or(|(xi, _)| c.threat_state > xi) {
-                    best = Some((c.threat_state, c.acceleration + brake_term));
+            let threat = screen(own, &b, params.clearance);
+            let c = match &robust {
+                None => law.command_screen(own.velocity, &threat),
+                Some((r, cap)) => r.command(own, &b, None, cap, Memory::default()).command,
+            };
+            if !c.is_active() {
+                continue;
+            }
+            threatened = true;
+            let brake_term = if params.radial_gain > 0.0 {
+                brake(&threat, params)
+            } else {
+                DVec3::ZERO
+            };
+            match params.composition {
+                Composition::ThreatSum => acceleration += c.acceleration + brake_term,
+                Composition::GreatestThreat => {
+                    if best.is_none_or(|(xi, _)| c.threat_state > xi) {
+                        best = Some((c.threat_state, c.acceleration + brake_term));
+                    }
                 }
             }
         }
