@@ -1594,13 +1594,16 @@ impl<C: Controller> Engine<C> {
                 // The ids within range, sorted (cheap to move), then their
                 // states in that order.
                 ids.clear();
-                this.grid.for_each_within(own.position, range, |j, _, d2| {
-                    if j != i {
-                        ids.push(j as u32);
-                        closest.d2 = closest.d2.min(d2);
-                        let hit = own.radius + this.states[j].radius;
-                        closest.overlap |= d2 < hit * hit * (1.0 + 1e-9);
-                    }
+                this.grid.extend_within(own.position, range, ids);
+                ids.retain(|&j| {
+                    let other = &this.states[j as usize];
+                    let d2 = (other.position - own.position).length_squared();
+                    closest.d2 = closest
+                        .d2
+                        .min(if j as usize == i { f64::INFINITY } else { d2 });
+                    let hit = own.radius + other.radius;
+                    closest.overlap |= j as usize != i && d2 < hit * hit * (1.0 + 1e-9);
+                    j as usize != i
                 });
                 ids.sort_unstable();
                 scratch.clear();

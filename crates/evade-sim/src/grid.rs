@@ -244,6 +244,28 @@ impl Grid {
         }
     }
 
+    /// Appends to `out` every point j with |q_j − p| < `radius` (at most
+    /// [`Grid::cell_size`]; larger radii are cut to it), in the order of
+    /// [`Grid::for_each_within`]. The distance test does not branch: each
+    /// run of a cell row is written to `out` whole and cut to its hits (in
+    /// a crowd a fifth of the points read are hits, in no order a branch
+    /// predictor could follow).
+    pub fn extend_within(&self, p: DVec3, radius: f64, out: &mut Vec<u32>) {
+        let radius = radius.min(self.cell);
+        let r2 = radius * radius;
+        self.for_each_run(p, |a, b| {
+            let base = out.len();
+            out.resize(base + (b - a), 0);
+            let dst = &mut out[base..];
+            let mut n = 0;
+            for (q, &j) in self.points[a..b].iter().zip(&self.items[a..b]) {
+                dst[n] = j;
+                n += ((*q - p).length_squared() < r2) as usize;
+            }
+            out.truncate(base + n);
+        });
+    }
+
     /// Calls `f(j, q, d²)` for every point j at q with |q − p|² = d² <
     /// radius² (`radius` at most [`Grid::cell_size`]; larger radii are cut
     /// to it), reading the positions the grid holds (contiguous, in cell
@@ -306,6 +328,26 @@ mod tests {
             sorted.dedup();
             assert_eq!(sorted.len(), found.len());
         }
+    }
+
+    /// The branch-free list is the callback's, in the same order, for
+    /// radii below, at and above the cell.
+    #[test]
+    fn extend_within_lists_what_for_each_within_visits() {
+        let pts = cloud(3000, 30.0, 17);
+        let mut g = Grid::new();
+        g.rebuild(&pts, 3.0);
+        let mut listed = vec![7u32];
+        for radius in [1.0, 3.0, 5.0] {
+            for p in pts.iter().step_by(7) {
+                let mut visited = vec![7u32];
+                g.for_each_within(*p, radius, |j, _, _| visited.push(j as u32));
+                listed.truncate(1);
+                g.extend_within(*p, radius, &mut listed);
+                assert_eq!(listed, visited, "at {p}, radius {radius}");
+            }
+        }
+        assert!(listed.len() > 10, "{}", listed.len());
     }
 
     /// A sparse cloud (rows grown past the query radius), points outside the
