@@ -747,4 +747,39 @@ mod tests {
         o.zone = EvasionZone::default();
         assert_eq!(refused(&o), None);
     }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(1000))]
+        /// The robust law's planes share one `Velocities` per command: the
+        /// acceleration of every actuation is the bits of `actuate`'s, own
+        /// velocity at rest and vanishing efficiency included.
+        #[test]
+        fn actuate_given_is_actuate(
+            own in proptest::array::uniform3(proptest::prop_oneof![
+                1 => proptest::strategy::Just(0.0), 4 => -30.0f64..30.0]),
+            rel in proptest::array::uniform3(-60.0f64..60.0),
+            axis in proptest::array::uniform3(-1.0f64..1.0),
+            rate in proptest::prop_oneof![1 => proptest::strategy::Just(0.0), 4 => 0.0f64..2.0],
+            min_efficiency in 0.0f64..1.0,
+            mode in 0u8..3,
+        ) {
+            let (own, rel) = (DVec3::from_array(own), DVec3::from_array(rel));
+            let plane = EvasionPlane {
+                axis: DVec3::from_array(axis).normalize_or(DVec3::Z),
+                kind: PlaneKind::Spanned,
+            };
+            let mode = match mode {
+                0 => Actuation::Relative,
+                1 => Actuation::Gyroscopic,
+                _ => Actuation::SpeedPreserving { min_efficiency },
+            };
+            let (a, limited) = actuate(own, rel, &plane, rate, mode);
+            let (b, limited_given) = actuate_given(&Velocities::new(own, rel), &plane, rate, mode);
+            proptest::prop_assert_eq!(limited, limited_given);
+            proptest::prop_assert_eq!(
+                a.to_array().map(f64::to_bits),
+                b.to_array().map(f64::to_bits)
+            );
+        }
+    }
 }

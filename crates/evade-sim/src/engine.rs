@@ -1852,6 +1852,45 @@ fn view_preferring<'a>(
 mod tests {
     use super::*;
 
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+        /// The cap that skips the root well inside the limit gives the bits
+        /// of the cap that always takes it: near the limit (within a few
+        /// ulps of it), far inside and outside, at limits 0, ∞, negative
+        /// and NaN.
+        #[test]
+        fn cap_without_a_root_is_the_cap(
+            v in proptest::array::uniform3(-50.0f64..50.0),
+            limit in proptest::prop_oneof![
+                4 => 0.0f64..100.0,
+                1 => proptest::sample::select(vec![0.0, f64::INFINITY, -1.0, f64::NAN]),
+            ],
+            near in proptest::prop_oneof![2 => proptest::strategy::Just(false), 1 => proptest::strategy::Just(true)],
+            ulps in -4i64..4,
+        ) {
+            let always = |v: DVec3, limit: f64| {
+                let l = v.length();
+                if l > limit {
+                    v * (limit / l)
+                } else {
+                    v
+                }
+            };
+            let v = DVec3::from_array(v);
+            // Scaled to a length a few ulps from the limit.
+            let v = if near && limit > 0.0 && limit.is_finite() && v.length() > 0.0 {
+                let l = f64::from_bits((limit.to_bits() as i64 + ulps) as u64);
+                v * (l / v.length())
+            } else {
+                v
+            };
+            proptest::prop_assert_eq!(
+                cap(v, limit).to_array().map(f64::to_bits),
+                always(v, limit).to_array().map(f64::to_bits)
+            );
+        }
+    }
+
     #[test]
     fn events_are_ticks_and_deliveries() {
         // 20 Hz at dt 0.01: every 5 steps, latency 5 steps.
