@@ -1591,19 +1591,20 @@ impl<C: Controller> Engine<C> {
                 overlap: false,
             };
             if use_grid {
-                // The ids within range, sorted (cheap to move), then their
-                // states in that order.
+                // The others' ids within range, sorted (cheap to move),
+                // then their states in that order.
                 ids.clear();
                 this.grid.extend_within(own.position, range, ids);
                 ids.retain(|&j| {
+                    if j as usize == i {
+                        return false;
+                    }
                     let other = &this.states[j as usize];
                     let d2 = (other.position - own.position).length_squared();
-                    closest.d2 = closest
-                        .d2
-                        .min(if j as usize == i { f64::INFINITY } else { d2 });
+                    closest.d2 = closest.d2.min(d2);
                     let hit = own.radius + other.radius;
-                    closest.overlap |= j as usize != i && d2 < hit * hit * (1.0 + 1e-9);
-                    j as usize != i
+                    closest.overlap |= d2 < hit * hit * (1.0 + 1e-9);
+                    true
                 });
                 ids.sort_unstable();
                 scratch.clear();
