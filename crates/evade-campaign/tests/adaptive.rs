@@ -24,11 +24,7 @@ mod common;
 use evade_campaign::{generate, Flyer, Method, SensorModel};
 
 fn compare(sensor: SensorModel, manoeuvre_probability: f64, control_period: f64, n: u64) {
-    let mut adaptive = common::small(n);
-    adaptive.seed = 11;
-    adaptive.sensor.model = sensor;
-    adaptive.encounter.manoeuvre_probability = manoeuvre_probability;
-    adaptive.simulation.control_period = control_period;
+    let adaptive = common::small_with(n, 11, sensor, manoeuvre_probability, control_period);
     adaptive.validate().unwrap();
     assert!(adaptive.simulation.adaptive, "on by default");
     let mut fixed = adaptive.clone();

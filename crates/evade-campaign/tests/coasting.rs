@@ -26,11 +26,7 @@ fn compare(sensor: SensorModel, manoeuvre_probability: f64, n: u64) {
 }
 
 fn compare_at(sensor: SensorModel, manoeuvre_probability: f64, control_period: f64, n: u64) {
-    let mut coasting = common::small(n);
-    coasting.seed = 5;
-    coasting.sensor.model = sensor;
-    coasting.encounter.manoeuvre_probability = manoeuvre_probability;
-    coasting.simulation.control_period = control_period;
+    let mut coasting = common::small_with(n, 5, sensor, manoeuvre_probability, control_period);
     // Coasting alone: adaptive steps have their own comparison
     // (`tests/adaptive.rs`).
     coasting.simulation.adaptive = false;

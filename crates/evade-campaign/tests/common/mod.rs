@@ -13,6 +13,24 @@ pub fn small(n: u64) -> Campaign {
     }
 }
 
+/// [`small`] with its seed, sensor, share of manoeuvring intruders and
+/// control period (the campaigns the step-saving modes are compared on).
+#[allow(dead_code)]
+pub fn small_with(
+    n: u64,
+    seed: u64,
+    sensor: evade_campaign::SensorModel,
+    manoeuvre_probability: f64,
+    control_period: f64,
+) -> Campaign {
+    let mut c = small(n);
+    c.seed = seed;
+    c.sensor.model = sensor;
+    c.encounter.manoeuvre_probability = manoeuvre_probability;
+    c.simulation.control_period = control_period;
+    c
+}
+
 /// Flies the first `n` encounters of `reference` with `method` under both
 /// campaigns, asserts that every hit, violation and alert is the same, and
 /// gives `each` the encounter, its label, and the absolute differences of
