@@ -611,7 +611,16 @@ impl RobustLaw {
     {
         let mut best: Option<(usize, RobustCommand)> = None;
         for (id, intruder, uncertainty, memory) in intruders {
-            let c = self.command(own, &intruder, uncertainty.as_ref(), capability, memory);
+            // An inactive command is passed over, so the waiting one need
+            // not compare the planes past the first that shows the wait:
+            // an active command is the full evaluation's, bit for bit.
+            let c = self.command_between::<true>(
+                own,
+                &intruder,
+                uncertainty.as_ref(),
+                capability,
+                memory,
+            );
             if c.command.is_active()
                 && best.is_none_or(|(_, b)| c.command.threat_state > b.command.threat_state)
             {

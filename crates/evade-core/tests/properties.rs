@@ -33,13 +33,21 @@ fn body(range: f64, speed: f64) -> impl Strategy<Value = Body> {
 /// anywhere, A at a distance in (R, 2R), the relative velocity inside the miss
 /// cone (ψ < ψ_miss), in a random plane. Clearance 5.
 fn threat_pair() -> impl Strategy<Value = (Body, Body)> {
+    threat_pair_at(1.02..1.98, 0.0..0.98)
+}
+
+/// [`threat_pair`] with A at `zone`·R from B and ψ at `frac`·ψ_miss.
+fn threat_pair_at(
+    zone: std::ops::Range<f64>,
+    frac: std::ops::Range<f64>,
+) -> impl Strategy<Value = (Body, Body)> {
     (
         body(100.0, 20.0),
         vec3(1.0),
         vec3(1.0),
         0.5..15.0f64,
-        1.02..1.98f64,
-        0.0..0.98f64,
+        zone,
+        frac,
         0.5..30.0f64,
     )
         .prop_filter_map(
@@ -285,6 +293,53 @@ mod robust_profile {
             let memory = Memory { engaged };
             let c = law.command(&a, &b, cov.as_ref(), &cap, memory);
             prop_assert_eq!(law.idle_for(&a, &b, cov.as_ref(), &cap, memory), !c.command.is_active());
+        }
+
+        /// `select_priority` (which stops a waiting command at the first
+        /// plane that shows the wait) picks the intruder and the command
+        /// that the full evaluation of every intruder's command picks, bit
+        /// for bit: the first of greatest ξ among the active ones.
+        #[test]
+        fn select_priority_is_the_greatest_active_full_command(
+            (own, first) in threat_pair_at(1.02..12.0, 0.0..1.2),
+            others in proptest::collection::vec((threat_pair_at(1.02..12.0, 0.0..1.2), any::<bool>(), any::<bool>()), 0..5),
+            first_cov in any::<bool>(),
+            first_engaged in any::<bool>(),
+            factor in 1.0..3.0f64,
+            delay in 0.0..0.5f64,
+        ) {
+            let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 5.0));
+            o.delay_s = delay;
+            o.activation = evade_core::Activation::Time { factor };
+            o.law.zone = evade_core::EvasionZone::Radius(300.0);
+            let law = RobustLaw::new(o).unwrap();
+            let cap = Capability { max_acceleration: 5.0, max_turn_rate: 1.5, max_climb_rate: 5.0, max_descent_rate: 3.0, max_speed: 15.0, ..Capability::UNLIMITED };
+            let cov = evade_core::Covariance {
+                position: [[4.0, 0.5, 0.0], [0.5, 3.0, 0.0], [0.0, 0.0, 1.0]],
+                velocity: [[0.2, 0.0, 0.0], [0.0, 0.3, 0.1], [0.0, 0.1, 0.1]],
+                process_noise: 0.5,
+            };
+            // Every intruder's pair carried over to the own vehicle: its
+            // relative state to `own` is the one its pair was built with.
+            let crowd = std::iter::once(((own, first), first_cov, first_engaged)).chain(others);
+            let list: Vec<_> = crowd
+                .enumerate()
+                .map(|(id, ((a, b), with_cov, engaged))| {
+                    let b = Body::new(own.position + (b.position - a.position), own.velocity + (b.velocity - a.velocity), b.radius);
+                    (id, b, with_cov.then_some(cov), Memory { engaged })
+                })
+                .collect();
+            let mut expected: Option<(usize, evade_core::RobustCommand)> = None;
+            for (id, b, c, m) in &list {
+                let full = law.command(&own, b, c.as_ref(), &cap, *m);
+                if full.command.is_active()
+                    && expected.as_ref().is_none_or(|(_, e)| full.command.threat_state > e.command.threat_state)
+                {
+                    expected = Some((*id, full));
+                }
+            }
+            let got = law.select_priority(&own, &cap, list.iter().copied());
+            prop_assert_eq!(format!("{got:?}"), format!("{expected:?}"));
         }
 
         /// Two vehicles running the robust law against each other push the
