@@ -3,6 +3,7 @@
 //! quantiles.
 
 use evade_sim::rng::SplitMix64;
+use rayon::prelude::*;
 
 /// z for a two-sided 95% interval.
 pub const Z95: f64 = 1.959_963_984_540_054;
@@ -128,30 +129,61 @@ pub fn risk_ratios(
             }
         })
         .collect();
-    let mut samples: Vec<Vec<f64>> = vec![Vec::with_capacity(replicates); m];
-    if n > 0 {
+    // What a draw of each encounter adds, in one place: its weight, whether
+    // the reference has the event, and the methods that have it, in the
+    // order of the methods (most encounters have none). A resampled
+    // encounter adds its weight to those sums only, in the order the draws
+    // come, as a pass over every method would.
+    struct Draw {
+        weight: f64,
+        start: usize,
+        count: u32,
+        reference: bool,
+    }
+    let mut with_event: Vec<usize> = Vec::new();
+    let draws: Vec<Draw> = (0..n)
+        .map(|i| {
+            let start = with_event.len();
+            with_event.extend((0..m).filter(|&k| events[k][i]));
+            Draw {
+                weight: weights[i],
+                start,
+                count: (with_event.len() - start) as u32,
+                reference: reference[i],
+            }
+        })
+        .collect();
+    // Each replicate draws n indices, one SplitMix64 step each: replicate
+    // b starts b·n steps into the stream, so the replicates are resampled
+    // apart (in parallel) and kept in their order.
+    let resample = |b: usize| -> Option<Vec<f64>> {
         let mut rng = SplitMix64::new(seed);
+        rng.skip((b as u64).wrapping_mul(n as u64));
+        let mut r = 0.0;
         let mut sums = vec![0.0; m];
-        for _ in 0..replicates {
-            let mut r = 0.0;
-            sums.iter_mut().for_each(|s| *s = 0.0);
-            for _ in 0..n {
-                let i = rng.below(n);
-                let w = weights[i];
-                if reference[i] {
-                    r += w;
-                }
-                for (k, e) in events.iter().enumerate() {
-                    if e[i] {
-                        sums[k] += w;
-                    }
-                }
+        for _ in 0..n {
+            let d = &draws[rng.below(n)];
+            if d.reference {
+                r += d.weight;
             }
-            if r > 0.0 {
-                for k in 0..m {
-                    samples[k].push(sums[k] / r);
-                }
+            for &k in &with_event[d.start..d.start + d.count as usize] {
+                sums[k] += d.weight;
             }
+        }
+        (r > 0.0).then(|| sums.iter().map(|s| s / r).collect())
+    };
+    let kept: Vec<Vec<f64>> = if n > 0 {
+        (0..replicates)
+            .into_par_iter()
+            .filter_map(resample)
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let mut samples: Vec<Vec<f64>> = vec![Vec::with_capacity(kept.len()); m];
+    for ratios in &kept {
+        for (k, x) in ratios.iter().enumerate() {
+            samples[k].push(*x);
         }
     }
     // With no event the bootstrap has nothing to resample: the upper bound
@@ -247,6 +279,102 @@ mod tests {
             r[0]
         );
         assert!((r[0].high - 0.02991).abs() < 1e-5);
+    }
+
+    /// The bootstrap's samples as one pass over the stream draws them:
+    /// replicate after replicate, every method at every draw.
+    fn sequential_samples(
+        events: &[Vec<bool>],
+        reference: &[bool],
+        weights: &[f64],
+        replicates: usize,
+        seed: u64,
+    ) -> Vec<Vec<f64>> {
+        let (n, m) = (weights.len(), events.len());
+        let mut samples = vec![Vec::new(); m];
+        let mut rng = SplitMix64::new(seed);
+        for _ in 0..replicates {
+            let mut r = 0.0;
+            let mut sums = vec![0.0; m];
+            for _ in 0..n {
+                let i = rng.below(n);
+                if reference[i] {
+                    r += weights[i];
+                }
+                for (k, e) in events.iter().enumerate() {
+                    if e[i] {
+                        sums[k] += weights[i];
+                    }
+                }
+            }
+            if r > 0.0 {
+                for k in 0..m {
+                    samples[k].push(sums[k] / r);
+                }
+            }
+        }
+        samples
+    }
+
+    /// The replicates resampled apart from their place in the stream, over
+    /// the methods with an event only, give the intervals of one pass over
+    /// the stream bit for bit: 40 encounters with rare reference events
+    /// (so that some replicates have none and are left out), unequal
+    /// weights, five methods, one of them with no event.
+    #[test]
+    fn risk_ratios_resampled_apart_are_the_sequential_ones() {
+        let mut state = 11u64;
+        let mut next = || {
+            state = evade_sim::rng::mix64(state);
+            state
+        };
+        let n = 40;
+        let weights: Vec<f64> = (0..n)
+            .map(|_| 0.25 + (next() % 100) as f64 / 40.0)
+            .collect();
+        let reference: Vec<bool> = (0..n).map(|_| next() % 16 == 0).collect();
+        let mut events: Vec<Vec<bool>> = (0..4)
+            .map(|k| (0..n).map(|_| next() % (3 + 4 * k) == 0).collect())
+            .collect();
+        events.push(vec![false; n]);
+        let (replicates, seed) = (300, 5);
+        let samples = sequential_samples(&events, &reference, &weights, replicates, seed);
+        assert!(
+            samples[0].len() < replicates && samples[0].len() > replicates / 2,
+            "some replicates without a reference event: {}",
+            samples[0].len()
+        );
+        let got = risk_ratios(&events, &reference, &weights, replicates, seed);
+        let ref_total: f64 = reference
+            .iter()
+            .zip(&weights)
+            .filter(|(f, _)| **f)
+            .map(|(_, w)| w)
+            .sum();
+        for (k, mut s) in samples.into_iter().enumerate() {
+            let total: f64 = events[k]
+                .iter()
+                .zip(&weights)
+                .filter(|(f, _)| **f)
+                .map(|(_, w)| w)
+                .sum();
+            if total == 0.0 {
+                assert_eq!(got[k].estimate, 0.0);
+                continue;
+            }
+            s.sort_by(f64::total_cmp);
+            assert_eq!(got[k].estimate.to_bits(), (total / ref_total).to_bits());
+            assert_eq!(
+                got[k].low.to_bits(),
+                quantile_sorted(&s, 0.025).to_bits(),
+                "method {k}"
+            );
+            assert_eq!(
+                got[k].high.to_bits(),
+                quantile_sorted(&s, 0.975).to_bits(),
+                "method {k}"
+            );
+        }
     }
 
     #[test]

@@ -51,6 +51,15 @@ impl SplitMix64 {
         out
     }
 
+    /// Advances the stream by `steps` outputs at once (as many calls of
+    /// [`SplitMix64::next_u64`] would: its state moves by a constant per
+    /// output).
+    pub fn skip(&mut self, steps: u64) {
+        self.state = self
+            .state
+            .wrapping_add(steps.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    }
+
     /// A uniform number in [0, 1) with 53 random bits.
     pub fn uniform(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
@@ -149,6 +158,19 @@ impl Rng {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn skip_is_drawing() {
+        let mut drawn = SplitMix64::new(42);
+        for _ in 0..1000 {
+            drawn.next_u64();
+        }
+        let mut skipped = SplitMix64::new(42);
+        skipped.skip(1000);
+        assert_eq!(drawn.next_u64(), skipped.next_u64());
+        skipped.skip(0);
+        assert_eq!(drawn.next_u64(), skipped.next_u64());
+    }
 
     #[test]
     fn splitmix_reference() {
