@@ -7,6 +7,7 @@
 extern crate std;
 
 pub mod batch;
+mod candidates;
 pub mod cpa;
 pub mod energy;
 pub mod kinematics;

@@ -56,13 +56,15 @@
 //!   or the pair diverges, so that a noisy estimate at the threshold does not
 //!   toggle the command.
 
+#[cfg(test)]
+use crate::candidates::{displacement, time_for};
+use crate::candidates::{evaluate_lanes, evaluate_plane, needed_shift, Candidate, Shared, LANES};
 use crate::kinematics::{Body, Relative};
 use crate::law::{
-    actuate, actuate_given, check, Actuation, Command, CommandStatus, IdleReason, Law, OptionError,
-    Velocities,
+    actuate, check, Actuation, Command, CommandStatus, IdleReason, Law, OptionError, Velocities,
 };
 use crate::math::is_finite;
-use crate::math::{norm, rotate_about, rotate_about_by, sqrt, DVec3, Real};
+use crate::math::{cos, norm, sin, sqrt, DVec3, Real};
 use crate::plane::{evasion_plane_of, EvasionPlane};
 use crate::threat::{screen, screen_pair, InvalidInput, Screen};
 
@@ -146,7 +148,7 @@ impl Capability {
     /// [`Capability::deliverable`] with the speed and the unit velocity
     /// (`velocity / speed`, unused when the speed is 0) already known.
     #[inline(always)]
-    fn deliverable_at(&self, velocity: DVec3, speed: Real, u: DVec3, a: DVec3) -> DVec3 {
+    pub(crate) fn deliverable_at(&self, velocity: DVec3, speed: Real, u: DVec3, a: DVec3) -> DVec3 {
         let mut a = a;
         if (a.z > 0.0 && velocity.z >= self.max_climb_rate)
             || (a.z < 0.0 && -velocity.z >= self.max_descent_rate)
@@ -173,7 +175,7 @@ impl Capability {
 
     /// [`Capability::acceleration_along`] with the speed already known.
     #[inline(always)]
-    fn acceleration_along_at(&self, velocity: DVec3, speed: Real, dir: DVec3) -> Real {
+    pub(crate) fn acceleration_along_at(&self, velocity: DVec3, speed: Real, dir: DVec3) -> Real {
         let mut a = self.max_acceleration;
         if speed > 0.0 && self.max_turn_rate < Real::INFINITY {
             let across = norm(dir - velocity * (dir.dot(velocity) / (speed * speed)));
@@ -515,62 +517,6 @@ fn quad(p: &[[Real; 3]; 3], e: DVec3, f: DVec3) -> Real {
         p[2][0] * f.x + p[2][1] * f.y + p[2][2] * f.z,
     );
     e.dot(pe)
-}
-
-/// Displacement of the closest-approach point after accelerating at `a`
-/// along a direction for `t` seconds, when the velocity can change by at
-/// most `room` along it: ½·a·t², or room·(t − room/(2a)) once it saturates.
-fn displacement(a: Real, room: Real, t: Real) -> Real {
-    if !(a > 0.0) || !(t > 0.0) {
-        return 0.0;
-    }
-    if a * t <= room {
-        0.5 * a * t * t
-    } else {
-        room * (t - room / (2.0 * a))
-    }
-}
-
-/// Time needed to displace the closest-approach point by `need` (the
-/// inverse of [`displacement`]); +∞ when the room cannot give it.
-fn time_for(a: Real, room: Real, need: Real) -> Real {
-    if !(need > 0.0) {
-        return 0.0;
-    }
-    if !(a > 0.0) || !(room > 0.0) {
-        return Real::INFINITY;
-    }
-    if need <= room * room / (2.0 * a) {
-        sqrt(2.0 * need / a)
-    } else {
-        need / room + room / (2.0 * a)
-    }
-}
-
-/// Displacement along unit `s` (across v) that takes the miss vector `y`
-/// to length `aim`: the positive root of |y + s·D| = aim; 0 if already there.
-fn needed_shift(y: DVec3, s: DVec3, aim: Real) -> Real {
-    let b = y.dot(s);
-    let c = y.length_squared() - aim * aim;
-    if c >= 0.0 {
-        return 0.0;
-    }
-    -b + sqrt(b * b - c)
-}
-
-/// One plane containing v as the robust law compares it.
-#[derive(Clone, Copy, Debug)]
-struct Candidate {
-    /// Its axis n (unit, world frame).
-    axis: DVec3,
-    /// The own acceleration the command asks for in it.
-    acceleration: DVec3,
-    /// Miss reached at closest approach with that command, m.
-    reached: Real,
-    /// Time needed to open the miss to the aim at full authority, s.
-    time_needed: Real,
-    /// `reached` with the right-of-heading tie-break.
-    score: Real,
 }
 
 impl RobustLaw {
@@ -940,66 +886,31 @@ impl RobustLaw {
         // two vehicles running this law pick complementary planes.
         let right = DVec3::new(own_velocity.y, -own_velocity.x, 0.0);
         let right_len = norm(right) + Real::MIN_POSITIVE;
-        let preserves_speed = !matches!(o.law.actuation, Actuation::Relative);
-        // The velocities' norms, the same at every plane.
-        let velocities = Velocities::new(own_velocity, v);
-        // Per candidate plane: the direction of its acceleration, the
-        // displacement it delivers by closest approach, the miss reached.
-        let evaluate = |k: u32, rate: Real| {
-            let axis = if k == 0 {
-                reference
-            } else if candidates == 12 {
-                let (s, c) = TWELVE[k as usize];
-                rotate_about_by(reference, w, s, c)
+        // What every plane shares: the velocities' norms, the geometry.
+        let shared = Shared {
+            reference,
+            w,
+            velocities: Velocities::new(own_velocity, v),
+            rate: command.rate,
+            actuation: o.law.actuation,
+            capability: *capability,
+            y,
+            t_go,
+            aim,
+            right,
+            right_len,
+        };
+        // The sine and cosine of candidate k's rotation about v.
+        let turn = |k: u32| {
+            if candidates == 12 {
+                TWELVE[k as usize]
             } else {
-                rotate_about(reference, w, rotation_angle(k, candidates))
-            };
-            let plane = EvasionPlane {
-                axis,
-                kind: paper_plane.kind,
-            };
-            // The acceleration the vehicle delivers of this plane's command.
-            let (acc, _) = actuate_given(&velocities, &plane, rate, o.law.actuation);
-            let acc = capability.deliverable_at(
-                own_velocity,
-                velocities.own_speed,
-                velocities.own_unit,
-                acc,
-            );
-            let a_norm = norm(acc);
-            let dir = acc / a_norm;
-            let across = dir - w * dir.dot(w);
-            let across_len = norm(across);
-            if !(a_norm > 0.0) || !(across_len > 0.0) {
-                // Nothing delivered, or nothing across v: opens nothing.
-                return Candidate {
-                    axis,
-                    acceleration: acc,
-                    reached: 0.0,
-                    time_needed: Real::INFINITY,
-                    score: Real::NEG_INFINITY,
-                };
-            }
-            let s = across / across_len;
-            let room = capability.velocity_room(own_velocity, dir, preserves_speed) * across_len;
-            let along = capability.acceleration_along_at(own_velocity, velocities.own_speed, dir);
-            let a_max = along * across_len;
-            let a_cmd = a_norm.min(along) * across_len;
-            // Miss reached with the command as it is, and time needed at the
-            // vehicle's full authority in this plane.
-            let reached = norm(y + s * displacement(a_cmd, room, t_go));
-            let need = time_for(a_max, room, needed_shift(y, s, aim));
-            let tie = 1e-9 * aim * dir.dot(right) / right_len;
-            Candidate {
-                axis,
-                acceleration: acc,
-                reached,
-                time_needed: need,
-                score: reached + tie,
+                let angle = rotation_angle(k, candidates);
+                (sin(angle), cos(angle))
             }
         };
         let rate = command.rate;
-        let (mut best_k, mut best) = (0u32, evaluate(0, rate));
+        let (mut best_k, mut best) = (0u32, evaluate_plane(&shared, None));
         // With `WAITS`: a plane whose time needed shows that the law waits.
         // factor ≥ 0: factor·(t + τ) grows with t, so the least time over
         // the planes waits whenever one plane's does.
@@ -1030,16 +941,44 @@ impl RobustLaw {
             // Another plane must open the miss clearly further (1 % of the
             // aim) to replace it.
             let mut best_score = best.score + 0.01 * aim;
-            for k in 1..candidates {
-                let e = evaluate(k, rate);
+            // Each plane judged in its order; Some when it shows the wait.
+            let mut judge = |k: u32, e: &Candidate| {
                 time_needed = time_needed.min(e.time_needed);
                 if proves_wait(e.time_needed) {
-                    return waiting(out, e.time_needed);
+                    return Some(e.time_needed);
                 }
                 if e.score > best_score {
                     best_score = e.score;
-                    best = e;
+                    best = *e;
                     best_k = k;
+                }
+                None
+            };
+            // Where a plane may show the wait, one at a time (most waits
+            // show at the first planes); where every plane is compared,
+            // LANES at a time (the same bits).
+            let may_wait = WAITS
+                && !engaged
+                && matches!(o.activation, Activation::Time { factor } if factor >= 0.0);
+            if may_wait {
+                for k in 1..candidates {
+                    if let Some(t) = judge(k, &evaluate_plane(&shared, Some(turn(k)))) {
+                        return waiting(out, t);
+                    }
+                }
+            } else {
+                for first in (1..candidates).step_by(LANES) {
+                    let n = ((candidates - first) as usize).min(LANES);
+                    let (mut sines, mut cosines) = ([0.0; LANES], [1.0; LANES]);
+                    for l in 0..n {
+                        (sines[l], cosines[l]) = turn(first + l as u32);
+                    }
+                    let planes = evaluate_lanes(&shared, &sines, &cosines, &[false; LANES]);
+                    for (k, e) in (first..).zip(&planes[..n]) {
+                        if let Some(t) = judge(k, e) {
+                            return waiting(out, t);
+                        }
+                    }
                 }
             }
         }
@@ -1097,6 +1036,155 @@ impl RobustLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::{rotate_about, rotate_about_by};
+
+    /// One candidate plane evaluated the plain way, through the public
+    /// pieces (the actuation, the envelope's cut, its room, the
+    /// acceleration along a direction) and the scalar displacement and
+    /// time needed: the reference the lanes must equal bit for bit.
+    fn one_plane(shared: &Shared, turn: Option<(Real, Real)>) -> Candidate {
+        let Shared {
+            reference,
+            w,
+            velocities,
+            rate,
+            actuation,
+            capability,
+            y,
+            t_go,
+            aim,
+            right,
+            right_len,
+        } = *shared;
+        let own_velocity = velocities.own;
+        let axis = match turn {
+            None => reference,
+            Some((s, c)) => rotate_about_by(reference, w, s, c),
+        };
+        let plane = EvasionPlane {
+            axis,
+            kind: crate::plane::PlaneKind::Spanned,
+        };
+        let (acc, _) = actuate(own_velocity, velocities.relative, &plane, rate, actuation);
+        let acc = capability.deliverable(own_velocity, acc);
+        let a_norm = norm(acc);
+        let dir = acc / a_norm;
+        let across = dir - w * dir.dot(w);
+        let across_len = norm(across);
+        if !(a_norm > 0.0) || !(across_len > 0.0) {
+            return Candidate {
+                axis,
+                acceleration: acc,
+                reached: 0.0,
+                time_needed: Real::INFINITY,
+                score: Real::NEG_INFINITY,
+            };
+        }
+        let s = across / across_len;
+        let preserves_speed = !matches!(actuation, Actuation::Relative);
+        let room = capability.velocity_room(own_velocity, dir, preserves_speed) * across_len;
+        let along = capability.acceleration_along(own_velocity, dir);
+        let a_max = along * across_len;
+        let a_cmd = a_norm.min(along) * across_len;
+        let reached = norm(y + s * displacement(a_cmd, room, t_go));
+        let need = time_for(a_max, room, needed_shift(y, s, aim));
+        let tie = 1e-9 * aim * dir.dot(right) / right_len;
+        Candidate {
+            axis,
+            acceleration: acc,
+            reached,
+            time_needed: need,
+            score: reached + tie,
+        }
+    }
+
+    fn candidate_bits(c: &Candidate) -> [u64; 9] {
+        [
+            c.axis.x,
+            c.axis.y,
+            c.axis.z,
+            c.acceleration.x,
+            c.acceleration.y,
+            c.acceleration.z,
+            c.reached,
+            c.time_needed,
+            c.score,
+        ]
+        .map(f64::to_bits)
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(3000))]
+        /// The planes evaluated LANES at a time are each the one-plane
+        /// evaluation, bit for bit: every actuation, the own vehicle at
+        /// rest, every envelope boundary (at the climb, descent, speed and
+        /// turn limits, or none), misses inside and outside the aim, the
+        /// reference lane among turned ones.
+        #[test]
+        fn candidate_lanes_are_the_one_plane_evaluation(
+            own in proptest::array::uniform3(proptest::prop_oneof![
+                1 => proptest::strategy::Just(0.0), 4 => -20.0f64..20.0]),
+            rel in proptest::array::uniform3(-40.0f64..40.0),
+            reference in proptest::array::uniform3(-1.0f64..1.0),
+            y in proptest::array::uniform3(-30.0f64..30.0),
+            rate in proptest::prop_oneof![1 => proptest::strategy::Just(0.0), 4 => 0.0f64..2.0],
+            mode in 0u8..3,
+            min_efficiency in 0.0f64..1.0,
+            limits in proptest::array::uniform6(proptest::prop_oneof![
+                1 => proptest::strategy::Just(f64::INFINITY),
+                1 => proptest::strategy::Just(0.0),
+                3 => 0.0f64..20.0]),
+            t_go in proptest::prop_oneof![1 => proptest::strategy::Just(0.0), 4 => 0.0f64..30.0],
+            aim in 1.0f64..40.0,
+            angles in proptest::collection::vec(0.0f64..6.3, LANES),
+            reference_lane in 0usize..LANES + 1,
+        ) {
+            let (own, rel) = (DVec3::from_array(own), DVec3::from_array(rel));
+            let w = rel.normalize_or(DVec3::X);
+            let actuation = match mode {
+                0 => Actuation::Relative,
+                1 => Actuation::Gyroscopic,
+                _ => Actuation::SpeedPreserving { min_efficiency },
+            };
+            let right = DVec3::new(own.y, -own.x, 0.0);
+            let capability = Capability {
+                max_acceleration: limits[0],
+                max_turn_rate: limits[1],
+                // The smallest speed a fraction of the largest.
+                min_speed: if limits[2].is_finite() { limits[2] * 0.2 } else { 0.0 },
+                max_speed: limits[3],
+                max_climb_rate: limits[4],
+                max_descent_rate: limits[5],
+            };
+            let shared = Shared {
+                reference: DVec3::from_array(reference).normalize_or(DVec3::Z),
+                w,
+                velocities: Velocities::new(own, rel),
+                rate,
+                actuation,
+                capability,
+                y: DVec3::from_array(y),
+                t_go,
+                aim,
+                right,
+                right_len: norm(right) + Real::MIN_POSITIVE,
+            };
+            let s: [Real; LANES] = core::array::from_fn(|l| sin(angles[l]));
+            let c: [Real; LANES] = core::array::from_fn(|l| cos(angles[l]));
+            let is_reference = core::array::from_fn(|l| l == reference_lane);
+            let lanes = evaluate_lanes::<LANES>(&shared, &s, &c, &is_reference);
+            for l in 0..LANES {
+                let turn = (!is_reference[l]).then_some((s[l], c[l]));
+                let expected = one_plane(&shared, turn);
+                proptest::prop_assert_eq!(candidate_bits(&lanes[l]), candidate_bits(&expected), "lane {}", l);
+                proptest::prop_assert_eq!(
+                    candidate_bits(&evaluate_plane(&shared, turn)),
+                    candidate_bits(&expected)
+                );
+            }
+        }
+    }
+
     use crate::law::LawOptions;
 
     fn law(o: RobustOptions) -> RobustLaw {
