@@ -14,9 +14,8 @@
 //! have no branch on a lane, so the compiler can put the lanes in vector
 //! registers. IEEE arithmetic is deterministic and Rust never fuses or
 //! reassociates, so each lane is the one-plane evaluation to the bit (a
-//! proptest in [`crate::robust`] checks it against
-//! [`evaluate_plane`], and that against the public pieces, on random
-//! geometries, limits and actuations).
+//! proptest in [`crate::robust`] checks it against [`evaluate_plane`] on
+//! random geometries, limits and actuations).
 
 // The lane loops index several per-lane arrays at once.
 #![allow(clippy::needless_range_loop)]

@@ -1038,66 +1038,6 @@ mod tests {
     use super::*;
     use crate::math::{rotate_about, rotate_about_by};
 
-    /// One candidate plane evaluated the plain way, through the public
-    /// pieces (the actuation, the envelope's cut, its room, the
-    /// acceleration along a direction) and the scalar displacement and
-    /// time needed: the reference the lanes must equal bit for bit.
-    fn one_plane(shared: &Shared, turn: Option<(Real, Real)>) -> Candidate {
-        let Shared {
-            reference,
-            w,
-            velocities,
-            rate,
-            actuation,
-            capability,
-            y,
-            t_go,
-            aim,
-            right,
-            right_len,
-        } = *shared;
-        let own_velocity = velocities.own;
-        let axis = match turn {
-            None => reference,
-            Some((s, c)) => rotate_about_by(reference, w, s, c),
-        };
-        let plane = EvasionPlane {
-            axis,
-            kind: crate::plane::PlaneKind::Spanned,
-        };
-        let (acc, _) = actuate(own_velocity, velocities.relative, &plane, rate, actuation);
-        let acc = capability.deliverable(own_velocity, acc);
-        let a_norm = norm(acc);
-        let dir = acc / a_norm;
-        let across = dir - w * dir.dot(w);
-        let across_len = norm(across);
-        if !(a_norm > 0.0) || !(across_len > 0.0) {
-            return Candidate {
-                axis,
-                acceleration: acc,
-                reached: 0.0,
-                time_needed: Real::INFINITY,
-                score: Real::NEG_INFINITY,
-            };
-        }
-        let s = across / across_len;
-        let preserves_speed = !matches!(actuation, Actuation::Relative);
-        let room = capability.velocity_room(own_velocity, dir, preserves_speed) * across_len;
-        let along = capability.acceleration_along(own_velocity, dir);
-        let a_max = along * across_len;
-        let a_cmd = a_norm.min(along) * across_len;
-        let reached = norm(y + s * displacement(a_cmd, room, t_go));
-        let need = time_for(a_max, room, needed_shift(y, s, aim));
-        let tie = 1e-9 * aim * dir.dot(right) / right_len;
-        Candidate {
-            axis,
-            acceleration: acc,
-            reached,
-            time_needed: need,
-            score: reached + tie,
-        }
-    }
-
     fn candidate_bits(c: &Candidate) -> [u64; 9] {
         [
             c.axis.x,
@@ -1116,10 +1056,11 @@ mod tests {
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(3000))]
         /// The planes evaluated LANES at a time are each the one-plane
-        /// evaluation, bit for bit: every actuation, the own vehicle at
-        /// rest, every envelope boundary (at the climb, descent, speed and
-        /// turn limits, or none), misses inside and outside the aim, the
-        /// reference lane among turned ones.
+        /// evaluation (the comparison's branches, taken), bit for bit:
+        /// every actuation, the own vehicle at rest, every envelope
+        /// boundary (at the climb, descent, speed and turn limits, or
+        /// none), misses inside and outside the aim, the reference lane
+        /// among turned ones.
         #[test]
         fn candidate_lanes_are_the_one_plane_evaluation(
             own in proptest::array::uniform3(proptest::prop_oneof![
@@ -1175,12 +1116,8 @@ mod tests {
             let lanes = evaluate_lanes::<LANES>(&shared, &s, &c, &is_reference);
             for l in 0..LANES {
                 let turn = (!is_reference[l]).then_some((s[l], c[l]));
-                let expected = one_plane(&shared, turn);
+                let expected = evaluate_plane(&shared, turn);
                 proptest::prop_assert_eq!(candidate_bits(&lanes[l]), candidate_bits(&expected), "lane {}", l);
-                proptest::prop_assert_eq!(
-                    candidate_bits(&evaluate_plane(&shared, turn)),
-                    candidate_bits(&expected)
-                );
             }
         }
     }

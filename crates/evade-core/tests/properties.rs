@@ -211,6 +211,34 @@ mod robust_profile {
     use super::*;
     use evade_core::{Capability, Memory, RobustLaw, RobustOptions};
 
+    /// The robust law with time-based activation (`factor`, delay, zone
+    /// radius), limits it meets in turns and climbs, and a covariance with
+    /// cross terms.
+    fn time_activated(
+        factor: f64,
+        delay: f64,
+        zone: f64,
+    ) -> (RobustLaw, Capability, evade_core::Covariance) {
+        let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 5.0));
+        o.delay_s = delay;
+        o.activation = evade_core::Activation::Time { factor };
+        o.law.zone = evade_core::EvasionZone::Radius(zone);
+        let cap = Capability {
+            max_acceleration: 5.0,
+            max_turn_rate: 1.5,
+            max_climb_rate: 5.0,
+            max_descent_rate: 3.0,
+            max_speed: 15.0,
+            ..Capability::UNLIMITED
+        };
+        let cov = evade_core::Covariance {
+            position: [[4.0, 0.5, 0.0], [0.5, 3.0, 0.0], [0.0, 0.0, 1.0]],
+            velocity: [[0.2, 0.0, 0.0], [0.0, 0.3, 0.1], [0.0, 0.1, 0.1]],
+            process_noise: 0.5,
+        };
+        (RobustLaw::new(o).unwrap(), cap, cov)
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(2000))]
 
@@ -278,17 +306,7 @@ mod robust_profile {
             zone in 30.0..400.0f64,
             with_cov in any::<bool>(),
         ) {
-            let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 5.0));
-            o.delay_s = delay;
-            o.activation = evade_core::Activation::Time { factor };
-            o.law.zone = evade_core::EvasionZone::Radius(zone);
-            let law = RobustLaw::new(o).unwrap();
-            let cap = Capability { max_acceleration: 5.0, max_turn_rate: 1.5, max_climb_rate: 5.0, max_descent_rate: 3.0, max_speed: 15.0, ..Capability::UNLIMITED };
-            let cov = evade_core::Covariance {
-                position: [[4.0, 0.5, 0.0], [0.5, 3.0, 0.0], [0.0, 0.0, 1.0]],
-                velocity: [[0.2, 0.0, 0.0], [0.0, 0.3, 0.1], [0.0, 0.1, 0.1]],
-                process_noise: 0.5,
-            };
+            let (law, cap, cov) = time_activated(factor, delay, zone);
             let cov = with_cov.then_some(cov);
             let memory = Memory { engaged };
             let c = law.command(&a, &b, cov.as_ref(), &cap, memory);
@@ -308,17 +326,7 @@ mod robust_profile {
             factor in 1.0..3.0f64,
             delay in 0.0..0.5f64,
         ) {
-            let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 5.0));
-            o.delay_s = delay;
-            o.activation = evade_core::Activation::Time { factor };
-            o.law.zone = evade_core::EvasionZone::Radius(300.0);
-            let law = RobustLaw::new(o).unwrap();
-            let cap = Capability { max_acceleration: 5.0, max_turn_rate: 1.5, max_climb_rate: 5.0, max_descent_rate: 3.0, max_speed: 15.0, ..Capability::UNLIMITED };
-            let cov = evade_core::Covariance {
-                position: [[4.0, 0.5, 0.0], [0.5, 3.0, 0.0], [0.0, 0.0, 1.0]],
-                velocity: [[0.2, 0.0, 0.0], [0.0, 0.3, 0.1], [0.0, 0.1, 0.1]],
-                process_noise: 0.5,
-            };
+            let (law, cap, cov) = time_activated(factor, delay, 300.0);
             // Every intruder's pair carried over to the own vehicle: its
             // relative state to `own` is the one its pair was built with.
             let crowd = std::iter::once(((own, first), first_cov, first_engaged)).chain(others);
