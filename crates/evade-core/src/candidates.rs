@@ -83,6 +83,7 @@ fn dot<const L: usize>(a: &V<L>, b: &V<L>, l: usize) -> Real {
 /// sine `s` and cosine `c` (`None`: the reference itself), evaluated alone,
 /// with branches (one plane follows one path): the evaluation every lane
 /// of [`evaluate_lanes`] equals.
+#[inline(always)]
 pub(crate) fn evaluate_plane(shared: &Shared, turn: Option<(Real, Real)>) -> Candidate {
     let Shared {
         reference,
