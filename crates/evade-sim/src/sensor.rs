@@ -183,6 +183,20 @@ impl SensorSpec {
     /// range and the cone of half-angle `fov_half_angle_deg` about `axis` (a
     /// unit vector).
     pub fn detects(&self, los: DVec3, axis: DVec3) -> bool {
+        self.detects_along(los, || axis)
+    }
+
+    /// [`SensorSpec::detects`] with the axis computed only where the field
+    /// of view is a cone, and no root well inside the range all around:
+    /// |los|² < range²·(1 − 10⁻¹²) makes the rounded |los| at most the
+    /// range (the rounding of the square, the product and the root is far
+    /// below 10⁻¹²).
+    #[inline]
+    fn detects_along(&self, los: DVec3, axis: impl FnOnce() -> DVec3) -> bool {
+        let all_around = self.fov_half_angle_deg >= 180.0;
+        if all_around && los.length_squared() < self.range_m * self.range_m * (1.0 - 1e-12) {
+            return true;
+        }
         let d = los.length();
         if !(d <= self.range_m) {
             return false;
@@ -190,7 +204,7 @@ impl SensorSpec {
         if self.fov_half_angle_deg >= 180.0 {
             return true;
         }
-        los.dot(axis) >= d * libm::cos(self.fov_half_angle_deg.to_radians())
+        los.dot(axis()) >= d * libm::cos(self.fov_half_angle_deg.to_radians())
     }
 
     fn tracker_config(&self) -> TrackerConfig {
@@ -403,7 +417,7 @@ impl Onboard {
     pub fn perceive(&self, j: usize, t: f64, own: &Body, truth: &Body) -> Option<Body> {
         let (los, rate) = if self.spec.is_ideal() {
             let los = truth.position - own.position;
-            if !self.spec.detects(los, self.axis_for(own.velocity)) {
+            if !self.spec.detects_along(los, || self.axis_for(own.velocity)) {
                 return None;
             }
             return Some(*truth);
@@ -476,6 +490,49 @@ impl Onboard {
             relative_position: seen.map(|b| own.position - b.position),
             relative_velocity: seen.map(|b| own.velocity - b.velocity),
             position_std: if seen.is_some() { std } else { f64::INFINITY },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The detection test with its root, as written before the shortcut.
+    fn detects_with_root(spec: &SensorSpec, los: DVec3, axis: DVec3) -> bool {
+        let d = los.length();
+        if !(d <= spec.range_m) {
+            return false;
+        }
+        if spec.fov_half_angle_deg >= 180.0 {
+            return true;
+        }
+        los.dot(axis) >= d * libm::cos(spec.fov_half_angle_deg.to_radians())
+    }
+
+    proptest! {
+        /// The detection without a root well inside the range is the test
+        /// with it, at lengths within a few ulps of the range and far from
+        /// it, ranges 0, finite and ∞, all around and in a cone.
+        #[test]
+        fn detection_without_a_root_is_the_detection(
+            range in prop_oneof![Just(0.0), Just(f64::INFINITY), 1e-3..1e6f64],
+            ulps in -8i64..8,
+            scale in prop_oneof![Just(1.0), 0.0..2.0f64],
+            dir in proptest::array::uniform3(-1.0..1.0f64),
+            fov in prop_oneof![Just(180.0), Just(200.0), 1.0..179.0f64],
+        ) {
+            let unit = DVec3::from_array(dir).normalize_or(DVec3::X);
+            let length = if range.is_finite() {
+                let at = range * scale;
+                f64::from_bits((at.to_bits() as i64 + ulps).max(0) as u64)
+            } else {
+                1e300 * scale
+            };
+            let los = unit * length;
+            let spec = SensorSpec { range_m: range, fov_half_angle_deg: fov, ..SensorSpec::default() };
+            prop_assert_eq!(spec.detects(los, DVec3::Y), detects_with_root(&spec, los, DVec3::Y));
         }
     }
 }
