@@ -914,11 +914,12 @@ impl RobustLaw {
         // With `WAITS`: a plane whose time needed shows that the law waits.
         // factor ≥ 0: factor·(t + τ) grows with t, so the least time over
         // the planes waits whenever one plane's does.
-        let proves_wait = |t_needed: Real| match o.activation {
-            Activation::Time { factor } => {
-                WAITS && !engaged && factor >= 0.0 && factor * (t_needed + o.delay_s) < t_collide
-            }
-            Activation::Zone => false,
+        let wait_factor = match o.activation {
+            Activation::Time { factor } if WAITS && !engaged && factor >= 0.0 => Some(factor),
+            _ => None,
+        };
+        let proves_wait = |t_needed: Real| {
+            wait_factor.is_some_and(|factor| factor * (t_needed + o.delay_s) < t_collide)
         };
         let waiting = |mut out: RobustCommand, t_needed: Real| {
             out.time_needed = t_needed;
@@ -957,10 +958,7 @@ impl RobustLaw {
             // Where a plane may show the wait, one at a time (most waits
             // show at the first planes); where every plane is compared,
             // LANES at a time (the same bits).
-            let may_wait = WAITS
-                && !engaged
-                && matches!(o.activation, Activation::Time { factor } if factor >= 0.0);
-            if may_wait {
+            if wait_factor.is_some() {
                 for k in 1..candidates {
                     if let Some(t) = judge(k, &evaluate_plane(&shared, Some(turn(k)))) {
                         return waiting(out, t);

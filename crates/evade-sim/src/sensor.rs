@@ -201,7 +201,7 @@ impl SensorSpec {
         if !(d <= self.range_m) {
             return false;
         }
-        if self.fov_half_angle_deg >= 180.0 {
+        if all_around {
             return true;
         }
         los.dot(axis()) >= d * libm::cos(self.fov_half_angle_deg.to_radians())
