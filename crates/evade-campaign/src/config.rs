@@ -290,6 +290,14 @@ pub struct SimSettings {
     pub adaptive_tolerance: f64,
     /// Longest adaptive step, s (≥ dt; whole steps of dt).
     pub adaptive_max_step: f64,
+    /// Along straight lines (no vehicle accelerating), an adaptive step
+    /// does not watch inside an idle method that judges at its start and
+    /// at its end that it stays idle for at least the whole step
+    /// (`evade_sim::Controller::idle_slack`: the robust law waiting for
+    /// its activation, half the time it has in hand, not trusted with a
+    /// covariance margin or on the envelope's boundary; MODEL §8.1).
+    /// Default true; false watches every half step.
+    pub adaptive_watch_within_slack: bool,
 }
 
 impl Default for SimSettings {
@@ -304,6 +312,7 @@ impl Default for SimSettings {
             adaptive: true,
             adaptive_tolerance: 1e-6,
             adaptive_max_step: 0.16,
+            adaptive_watch_within_slack: true,
         }
     }
 }

@@ -339,6 +339,7 @@ impl Flyer {
                 max_steps: ((c.simulation.adaptive_max_step / dt) * (1.0 + 1e-12))
                     .floor()
                     .max(1.0) as u64,
+                watch_within_slack: c.simulation.adaptive_watch_within_slack,
             }),
         };
         let mut engine = Engine::new(config, vec![own, intruder]);

@@ -69,6 +69,40 @@ fn adaptive_steps_keep_the_fixed_step_outcomes_of_a_law_held_at_20_hz() {
     compare(SensorModel::Onboard, 0.25, 0.05, 60);
 }
 
+/// `adaptive_watch_within_slack` (on by default) does not watch inside a
+/// long step a robust law that judges at both ends that it waits for at
+/// least the whole step; with ideal sensing (the only one it trusts: see
+/// `RobustController::idle_slack`) every outcome is that of the full watch
+/// here, to the bit but for rounding (20,000 default ideal encounters
+/// through the CLI came out byte-identical), and onboard it changes nothing.
+#[test]
+fn watching_within_the_slack_keeps_every_outcome_of_the_full_watch() {
+    for (sensor, manoeuvre, n) in [
+        (SensorModel::Ideal, 0.25, 300),
+        (SensorModel::Ideal, 1.0, 150),
+        (SensorModel::Onboard, 0.25, 60),
+    ] {
+        let within = common::small_with(n, 5, sensor, manoeuvre, 0.0);
+        assert!(
+            within.simulation.adaptive_watch_within_slack,
+            "on by default"
+        );
+        let mut full = within.clone();
+        full.simulation.adaptive_watch_within_slack = false;
+        for method in [Method::Cts, Method::CtsCoop] {
+            let mut moved = 0u64;
+            common::fly_both(&full, &within, method, n, |at, d| {
+                assert!(d.iter().all(|&d| d <= 1e-9), "{sensor:?} {at}: {d:?}");
+                moved += u64::from(d.iter().any(|&d| d > 0.0));
+            });
+            eprintln!("{sensor:?}, manoeuvres {manoeuvre}, {method:?}: {moved} of {n} encounters moved at all");
+            if sensor == SensorModel::Onboard {
+                assert_eq!(moved, 0, "onboard the slack is not trusted");
+            }
+        }
+    }
+}
+
 /// Long steps are taken, and an adaptive campaign integrates fewer steps:
 /// counted with an observer over the same encounters.
 #[test]

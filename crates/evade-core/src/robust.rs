@@ -135,6 +135,22 @@ impl Capability {
         room
     }
 
+    /// True when `velocity` is on a boundary of the velocity envelope (at
+    /// or beyond its climb or descent rate, at or beyond its largest
+    /// speed, at or below a positive least speed): there
+    /// [`Capability::deliverable`] removes an acceleration's component
+    /// across that boundary by the sign of the component alone, so what a
+    /// direction delivers, and the time a plane needs, jump as the
+    /// direction turns through the boundary's tangent plane. Strictly
+    /// inside the envelope they change continuously with the direction.
+    pub fn on_boundary(&self, velocity: DVec3) -> bool {
+        let speed = norm(velocity);
+        velocity.z >= self.max_climb_rate
+            || -velocity.z >= self.max_descent_rate
+            || speed >= self.max_speed
+            || (self.min_speed > 0.0 && speed <= self.min_speed)
+    }
+
     /// What of acceleration `a` the vehicle flying `velocity` delivers at
     /// a boundary of its velocity envelope: the component that would take
     /// the velocity across the vertical-rate slab, then across the speed
@@ -560,13 +576,7 @@ impl RobustLaw {
             // An inactive command is passed over, so the waiting one need
             // not compare the planes past the first that shows the wait:
             // an active command is the full evaluation's, bit for bit.
-            let c = self.command_between::<true>(
-                own,
-                &intruder,
-                uncertainty.as_ref(),
-                capability,
-                memory,
-            );
+            let c = self.command_or_wait(own, &intruder, uncertainty.as_ref(), capability, memory);
             if c.command.is_active()
                 && best.is_none_or(|(_, b)| c.command.threat_state > b.command.threat_state)
             {
@@ -714,9 +724,43 @@ impl RobustLaw {
         memory: Memory,
     ) -> bool {
         !self
-            .command_between::<true>(own, intruder, uncertainty, capability, memory)
+            .command_or_wait(own, intruder, uncertainty, capability, memory)
             .command
             .is_active()
+    }
+
+    /// [`RobustLaw::command`], except where the law waits for its
+    /// time-based activation: there it stops at the first candidate plane
+    /// that shows the wait (the reference plane first) and returns the
+    /// idle command with that plane's time needed, at least the law's (the
+    /// least over the planes), so that its [`RobustLaw::slack`] is at most
+    /// the law's. An active command is [`RobustLaw::command`]'s, bit for
+    /// bit. It is what [`RobustLaw::select_priority`] evaluates.
+    pub fn command_or_wait(
+        &self,
+        own: &Body,
+        intruder: &Body,
+        uncertainty: Option<&Covariance>,
+        capability: &Capability,
+        memory: Memory,
+    ) -> RobustCommand {
+        self.command_between::<true>(own, intruder, uncertainty, capability, memory)
+    }
+
+    /// The time the law has in hand before its time-based activation, s
+    /// (MODEL §9.1): t_c − factor·(T + τ), t_c the time to collide with
+    /// the aim sphere and T the time needed, for a command that waits
+    /// (`Idle(NotYet)`); `None` for any other command, or with another
+    /// activation.
+    pub fn slack(&self, c: &RobustCommand) -> Option<Real> {
+        match self.options.activation {
+            Activation::Time { factor }
+                if c.command.status == CommandStatus::Idle(IdleReason::NotYet) =>
+            {
+                Some(c.time_to_collide - factor * (c.time_needed + self.options.delay_s))
+            }
+            _ => None,
+        }
     }
 
     /// [`RobustLaw::command`] from the relative state a tracker gives:
@@ -1431,6 +1475,103 @@ mod tests {
         let c = law(o).command(&own, &intruder, Some(&cov), &cap, engaged);
         assert!(!c.command.is_active());
         assert!((c.margin - entry).abs() < 1e-12);
+    }
+
+    /// 200 m apart, closing at 20 m/s, 3 m off along x, the own vehicle at
+    /// 10 m/s under a 5 m/s² and 15 m/s envelope: the aim is the protected
+    /// radius 2 + 5 plus the floor 3; t_cpa = 10 s and the line meets the
+    /// aim sphere at t_c = 10 − √(10² − 3²)/20 = 9.523030 s; the reference
+    /// plane pushes along x, the shift needed is 10 − 3 = 7 m, the room
+    /// along x is √(15² − 10²) = 11.18 m/s, and 7 ≤ 11.18²/(2·5), so the
+    /// time needed is √(2·7/5) = 1.673320 s; the slack is t_c − 1.5·(T +
+    /// 0.1) = 6.863050 s.
+    #[test]
+    fn slack_is_the_time_to_the_aim_less_the_time_needed_and_the_delay() {
+        let mut o = RobustOptions::new(LawOptions::with_gain(2.0, 5.0));
+        o.delay_s = 0.1;
+        o.margin.floor = 3.0;
+        o.margin.delay = false;
+        o.activation = Activation::Time { factor: 1.5 };
+        o.law.zone = crate::law::EvasionZone::Radius(1000.0);
+        let law = RobustLaw::new(o).unwrap();
+        let own = Body::new(DVec3::ZERO, DVec3::new(0.0, 10.0, 0.0), 1.0);
+        let intruder = Body::new(
+            DVec3::new(3.0, 200.0, 0.0),
+            DVec3::new(0.0, -10.0, 0.0),
+            1.0,
+        );
+        let cap = Capability {
+            max_acceleration: 5.0,
+            max_speed: 15.0,
+            ..Capability::UNLIMITED
+        };
+        let c = law.command_or_wait(&own, &intruder, None, &cap, Memory::default());
+        assert_eq!(c.command.status, CommandStatus::Idle(IdleReason::NotYet));
+        assert_eq!(c.aim_radius, 10.0);
+        let t_c = 10.0 - 91.0_f64.sqrt() / 20.0;
+        assert!(
+            (c.time_to_collide - t_c).abs() < 1e-12,
+            "{}",
+            c.time_to_collide
+        );
+        let t_needed = 2.8_f64.sqrt();
+        assert!(
+            (c.time_needed - t_needed).abs() < 1e-12,
+            "{}",
+            c.time_needed
+        );
+        let s = law.slack(&c).unwrap();
+        assert!((s - (t_c - 1.5 * (t_needed + 0.1))).abs() < 1e-12, "{s}");
+        assert!((s - 6.863_050).abs() < 1e-6, "{s}");
+        // The full evaluation waits with the same slack: the reference
+        // plane is the fastest here.
+        let full = law.command(&own, &intruder, None, &cap, Memory::default());
+        assert_eq!(law.slack(&full), Some(s));
+        // Engaged, the law acts: no slack.
+        let engaged = law.command_or_wait(&own, &intruder, None, &cap, Memory { engaged: true });
+        assert!(engaged.command.is_active());
+        assert_eq!(law.slack(&engaged), None);
+        // Zone activation: no slack either.
+        let mut z = o;
+        z.activation = Activation::Zone;
+        let zoned = RobustLaw::new(z).unwrap();
+        assert_eq!(zoned.slack(&c), None);
+    }
+
+    /// The envelope's boundaries, where `deliverable` cuts by a sign: the
+    /// climb rate 5, the descent rate 3, the speed 15, the least speed 4.
+    #[test]
+    fn on_boundary_is_where_deliverable_cuts() {
+        let cap = Capability {
+            max_acceleration: 5.0,
+            max_turn_rate: 1.5,
+            min_speed: 4.0,
+            max_speed: 15.0,
+            max_climb_rate: 5.0,
+            max_descent_rate: 3.0,
+        };
+        let inside = DVec3::new(8.0, 0.0, 1.0);
+        assert!(!cap.on_boundary(inside));
+        assert!(cap.on_boundary(DVec3::new(8.0, 0.0, 5.0)));
+        assert!(cap.on_boundary(DVec3::new(8.0, 0.0, -3.0)));
+        assert!(!cap.on_boundary(DVec3::new(8.0, 0.0, -2.999)));
+        assert!(cap.on_boundary(DVec3::new(12.0, 9.0, 0.0))); // |v| = 15
+        assert!(cap.on_boundary(DVec3::new(4.0, 0.0, 0.0)));
+        assert!(!cap.on_boundary(DVec3::new(4.001, 0.0, 0.0)));
+        assert!(!Capability::UNLIMITED.on_boundary(inside));
+        // At every boundary a component across it is removed by its sign;
+        // inside nothing is.
+        let up = DVec3::new(0.0, 0.0, 1.0);
+        assert_eq!(cap.deliverable(inside, up), up);
+        assert_eq!(cap.deliverable(DVec3::new(8.0, 0.0, 5.0), up), DVec3::ZERO);
+        assert_eq!(
+            cap.deliverable(DVec3::new(8.0, 0.0, -3.0), -up),
+            DVec3::ZERO
+        );
+        assert_eq!(
+            cap.deliverable(DVec3::new(4.0, 0.0, 0.0), DVec3::new(-1.0, 0.0, 0.0)),
+            DVec3::ZERO
+        );
     }
 
     #[test]

@@ -313,6 +313,37 @@ mod robust_profile {
             prop_assert_eq!(law.idle_for(&a, &b, cov.as_ref(), &cap, memory), !c.command.is_active());
         }
 
+        /// `command_or_wait` is the command bit for bit except where the
+        /// law waits; there it waits too, with a slack in (0, the law's]:
+        /// the time needed of the plane that showed the wait is at least
+        /// the least over the planes.
+        #[test]
+        fn command_or_wait_is_the_command_or_waits_with_less_slack(
+            (a, b) in threat_pair_at(1.02..12.0, 0.0..1.2),
+            engaged in any::<bool>(),
+            factor in 1.0..3.0f64,
+            delay in 0.0..0.5f64,
+            with_cov in any::<bool>(),
+        ) {
+            let (law, cap, cov) = time_activated(factor, delay, 300.0);
+            let cov = with_cov.then_some(cov);
+            let memory = Memory { engaged };
+            let full = law.command(&a, &b, cov.as_ref(), &cap, memory);
+            let first = law.command_or_wait(&a, &b, cov.as_ref(), &cap, memory);
+            match law.slack(&full) {
+                None => {
+                    prop_assert_eq!(format!("{first:?}"), format!("{full:?}"));
+                    prop_assert!(law.slack(&first).is_none());
+                }
+                Some(s) => {
+                    prop_assert!(s > 0.0, "a waiting command has time in hand: {}", s);
+                    prop_assert_eq!(first.command.status, full.command.status);
+                    let s_first = law.slack(&first);
+                    prop_assert!(s_first.is_some_and(|f| f > 0.0 && f <= s), "{:?} against {}", s_first, s);
+                }
+            }
+        }
+
         /// `select_priority` (which stops a waiting command at the first
         /// plane that shows the wait) picks the intruder and the command
         /// that the full evaluation of every intruder's command picks, bit

@@ -172,6 +172,18 @@ pub trait Controller: Send + Sync {
     /// there. Default: stateless.
     fn commit(&mut self, _view: &View<'_>, _decision: &Decision) {}
 
+    /// How long, s, the controller judges that it stays idle at `view`
+    /// from how far it is from acting, as what it perceives flies on (the
+    /// robust law waiting for its activation: half the time it has in
+    /// hand, as for [`Quiet::For`], but whatever `coast_while_waiting`);
+    /// 0 when it may act at any moment (the default), +∞ when it never
+    /// acts. Adaptive steps do not watch an idle controller inside a step
+    /// at the instants that this covers from either end
+    /// ([`crate::engine::Adaptive::watch_within_slack`]).
+    fn idle_slack(&self, _view: &View<'_>) -> f64 {
+        0.0
+    }
+
     /// Whether the controller is certainly idle while perception does not
     /// change (used to coast along straight lines). Default: [`Quiet::No`].
     fn quiet(&self, _view: &View<'_>) -> Quiet {

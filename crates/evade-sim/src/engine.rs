@@ -177,7 +177,9 @@ pub struct EngineConfig {
 /// - an idle controller stays idle at every half step inside (where fixed
 ///   steps would evaluate it), on the cubic through the step's ends: an
 ///   activation is latched when committed, so a brief one between the
-///   stages would be lost;
+///   stages would be lost — unless, with `watch_within_slack`, no vehicle
+///   accelerates in the step and the controller judges at both ends that
+///   it stays idle for at least the whole step ([`Controller::idle_slack`]);
 /// - the embedded third-order estimate of its error, the difference
 ///   between RK4 and the third-order method that shares its stages and
 ///   evaluates the end (b̂ = (1/6, 1/3, 1/3, 0, 1/6)): h/6·|f(t+h, y₁) −
@@ -198,6 +200,12 @@ pub struct Adaptive {
     pub tolerance: f64,
     /// Longest step, in steps of `dt` (≥ 1).
     pub max_steps: u64,
+    /// Do not watch an idle controller inside a step along straight lines
+    /// (no vehicle accelerating at a stage or at the end) when its
+    /// [`Controller::idle_slack`] at the step's start and at its end are
+    /// both at least the step's length (true); watch it at every half step
+    /// (false).
+    pub watch_within_slack: bool,
 }
 
 impl Default for EngineConfig {
@@ -393,6 +401,8 @@ pub struct Engine<C> {
     macro_cooldown: u64,
     /// Adaptive stepping: the states at the start of a long step.
     macro_start: Vec<Body>,
+    /// Per vehicle, whether a long step watches it inside ([`Adaptive`]).
+    watched: Vec<bool>,
     /// Adaptive stepping: the alerts of the first stage.
     alerted0: Vec<bool>,
 }
@@ -581,6 +591,7 @@ impl<C: Controller> Engine<C> {
             macro_steps: config.adaptive.map_or(1, |a| a.max_steps.max(1)),
             macro_cooldown: 0,
             macro_start: Vec::new(),
+            watched: Vec::new(),
             alerted0: Vec::new(),
         };
         engine.pin_recorded(config.t0);
@@ -972,6 +983,7 @@ impl<C: Controller> Engine<C> {
             let adaptive = self.config.adaptive.unwrap_or(Adaptive {
                 tolerance: 0.0,
                 max_steps: 1,
+                watch_within_slack: false,
             });
             let (tol, most) = (adaptive.tolerance, adaptive.max_steps.max(1));
             // The error of a fourth-order step grows as its length to the
@@ -1138,6 +1150,12 @@ impl<C: Controller> Engine<C> {
             self.stage[i] = end;
         }
         let mut err: f64 = 0.0;
+        // Every vehicle unaccelerated at every stage and at the end: the
+        // step flies straight lines.
+        let mut straight = self
+            .k_vel
+            .iter()
+            .all(|k| k.iter().all(|a| *a == DVec3::ZERO));
         for i in 0..n {
             let d = match self.vehicles[i].schedule {
                 Schedule::EveryStage => self.decide_on(i, t + h, true, false),
@@ -1147,6 +1165,7 @@ impl<C: Controller> Engine<C> {
             if !self.keeps_mode(i, &d, &flown) {
                 return None;
             }
+            straight &= flown.acceleration == DVec3::ZERO;
             let e_pos = (self.stage[i].velocity - self.k_pos[3][i]).length() * (h / 6.0);
             let e_vel = (flown.acceleration - self.k_vel[3][i]).length() * (h / 6.0);
             err = err.max(e_pos).max(e_vel);
@@ -1166,6 +1185,20 @@ impl<C: Controller> Engine<C> {
             .zip(&self.decisions)
             .any(|(v, d)| watch(v, d))
         {
+            // Along straight lines, a vehicle whose controller judges at
+            // both ends that it stays idle for at least the whole step is
+            // not watched inside.
+            let mut watched = std::mem::take(&mut self.watched);
+            watched.clear();
+            let within_slack =
+                straight && self.config.adaptive.is_some_and(|a| a.watch_within_slack);
+            for i in 0..n {
+                let w = watch(&self.vehicles[i], &self.decisions[i])
+                    && !(within_slack
+                        && self.idle_slack(i, t + h, true) >= h
+                        && self.idle_slack(i, t, false) >= h);
+                watched.push(w);
+            }
             let mut end = std::mem::take(&mut self.macro_start);
             end.clone_from(&self.stage);
             let mut same = true;
@@ -1177,15 +1210,14 @@ impl<C: Controller> Engine<C> {
                     self.stage[i].velocity = v;
                 }
                 for i in 0..n {
-                    if watch(&self.vehicles[i], &self.decisions[i])
-                        && !self.stays_idle(i, t + j as f64 * (0.5 * dt))
-                    {
+                    if watched[i] && !self.stays_idle(i, t + j as f64 * (0.5 * dt)) {
                         same = false;
                         break 'inside;
                     }
                 }
             }
             self.macro_start = end;
+            self.watched = watched;
             if !same {
                 return None;
             }
@@ -1193,13 +1225,20 @@ impl<C: Controller> Engine<C> {
         Some(err)
     }
 
-    /// Vehicle `i`, idle at the step's start, decides idle at `t` on the
-    /// stage states: [`Controller::certainly_idle`], or its decision.
-    fn stays_idle(&mut self, i: usize, t: f64) -> bool {
+    /// `f` of vehicle `i`'s controller and what it perceives at `t` on the
+    /// stage states (`on_stage`) or the step-start states.
+    fn viewed<R>(
+        &mut self,
+        i: usize,
+        t: f64,
+        on_stage: bool,
+        f: impl FnOnce(&C, &View<'_>) -> R,
+    ) -> R {
         let mut scratch = std::mem::take(&mut self.scratch);
-        let state = self.stage[i];
+        let states = if on_stage { &self.stage } else { &self.states };
+        let state = states[i];
         let wants = self.vehicles[i].controller.wants_uncertainty();
-        Self::perceive_into(&self.vehicles, i, t, &self.stage, wants, &mut scratch);
+        Self::perceive_into(&self.vehicles, i, t, states, wants, &mut scratch);
         let v = &self.vehicles[i];
         let view = view_of(
             &v.guidance,
@@ -1209,10 +1248,24 @@ impl<C: Controller> Engine<C> {
             &state,
             &scratch,
         );
-        let idle = v.controller.certainly_idle(&view)
-            || self.keeps_mode_of(i, &v.controller.decide(&view));
+        let r = f(&v.controller, &view);
         self.scratch = scratch;
-        idle
+        r
+    }
+
+    /// Vehicle `i`'s [`Controller::idle_slack`] at `t`, on the stage states
+    /// (`on_stage`) or the step-start states.
+    fn idle_slack(&mut self, i: usize, t: f64, on_stage: bool) -> f64 {
+        self.viewed(i, t, on_stage, |c, view| c.idle_slack(view))
+    }
+
+    /// Vehicle `i`, idle at the step's start, decides idle at `t` on the
+    /// stage states: [`Controller::certainly_idle`], or its decision.
+    fn stays_idle(&mut self, i: usize, t: f64) -> bool {
+        let decided = self.viewed(i, t, true, |c, view| {
+            (!c.certainly_idle(view)).then(|| c.decide(view))
+        });
+        decided.is_none_or(|d| self.keeps_mode_of(i, &d))
     }
 
     /// The most steps of dt the next step may span without reaching an
@@ -2004,7 +2057,7 @@ mod tests {
             max_steps in 2u64..32,
         ) {
             let fixed = pushed_past(a, v0, until, post, dt, None);
-            let long = pushed_past(a, v0, until, post, dt, Some(Adaptive { tolerance: 1.0, max_steps }));
+            let long = pushed_past(a, v0, until, post, dt, Some(Adaptive { tolerance: 1.0, max_steps, watch_within_slack: false }));
             proptest::prop_assert_eq!(fixed.steps(), long.steps());
             let (p0, p1) = (fixed.bodies()[0], long.bodies()[0]);
             let scale = 1.0 + p0.position.length();
@@ -2077,6 +2130,70 @@ mod tests {
         (e, count.0)
     }
 
+    /// Always idle, judging itself idle for `slack` s; counts the watch's
+    /// questions ([`Controller::certainly_idle`] is asked by it alone).
+    struct Watched {
+        slack: f64,
+        asked: std::sync::Arc<std::sync::atomic::AtomicU64>,
+    }
+
+    impl Controller for Watched {
+        fn decide(&self, _: &View<'_>) -> Decision {
+            Decision::IDLE
+        }
+        fn certainly_idle(&self, _: &View<'_>) -> bool {
+            self.asked
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            true
+        }
+        fn idle_slack(&self, _: &View<'_>) -> f64 {
+            self.slack
+        }
+    }
+
+    /// The watch's questions over 2 s of steps of up to 0.16 s, and the
+    /// vehicle's end state.
+    fn watched(slack: f64, watch_within_slack: bool) -> (u64, Body) {
+        let asked = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
+        let config = EngineConfig {
+            dt: 0.01,
+            adaptive: Some(Adaptive {
+                tolerance: 1.0,
+                max_steps: 16,
+                watch_within_slack,
+            }),
+            ..EngineConfig::default()
+        };
+        let controller = Watched {
+            slack,
+            asked: asked.clone(),
+        };
+        let v = VehicleSetup::new("a", 0.5, DVec3::ZERO, DVec3::X, controller);
+        let mut e = Engine::new(config, vec![v]);
+        e.run_until(2.0, &mut ());
+        (
+            asked.load(std::sync::atomic::Ordering::Relaxed),
+            e.bodies()[0],
+        )
+    }
+
+    #[test]
+    fn the_watch_skips_a_step_that_the_idle_slack_covers_from_both_ends() {
+        let (every, end) = watched(f64::INFINITY, false);
+        // 2 s in twelve steps of 16 dt (31 half steps inside each) and one
+        // of 8 (15).
+        assert_eq!(every, 12 * 31 + 15);
+        // Covered from both ends: not asked; a slack shorter than a step:
+        // that step is watched as without the option.
+        let (covered, covered_end) = watched(0.16, true);
+        assert_eq!(covered, 0);
+        assert_eq!(watched(0.15, true).0, 12 * 31);
+        assert_eq!(watched(0.079, true).0, every);
+        assert_eq!(watched(0.0, true).0, every);
+        // An idle controller flies the same either way.
+        assert_eq!(format!("{end:?}"), format!("{covered_end:?}"));
+    }
+
     #[test]
     fn long_steps_fly_a_constant_acceleration_and_stop_at_its_end() {
         let (fixed, n_fixed) = pushed(None);
@@ -2085,6 +2202,7 @@ mod tests {
         let adaptive = Adaptive {
             tolerance: 1.0,
             max_steps: 16,
+            watch_within_slack: false,
         };
         let (long, n_long) = pushed(Some(adaptive));
         assert_eq!(n_fixed, 500);

@@ -9,8 +9,8 @@ use crate::control::{Controller, Decision, Demand, Perceived, Quiet, View};
 use crate::files::{non_negative, positive, FieldError};
 use crate::vehicle::VehicleLimits;
 use evade_core::{
-    screen, Activation, Body, Capability, CommandStatus, Covariance, DVec3, EvasionZone,
-    IdleReason, Law, LawOptions, Memory, RobustLaw, Screen,
+    screen, Activation, Body, Capability, Covariance, DVec3, EvasionZone, Law, LawOptions, Memory,
+    RobustLaw, Screen,
 };
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
@@ -361,23 +361,20 @@ impl RobustController {
     /// with slack s = t_c − factor·(T + τ) > 0, and half the least slack
     /// is returned (t_c falls at 1 s/s on straight lines; T and the margin
     /// drift slowly, and the law is evaluated again when it ends — a
-    /// judgement, not a bound: the campaign's test measures what it moves);
-    /// `None` when it acts on one or may soon.
-    fn waiting_for(&self, view: &View<'_>, own: &Body) -> Option<f64> {
+    /// judgement, not a bound: the campaign's tests measure what it moves);
+    /// `None` when it acts on one or may soon. With `first_wait`, each
+    /// slack is that of the first plane that shows the wait
+    /// ([`RobustLaw::command_or_wait`]: at most the law's, at the cost of
+    /// one plane); otherwise the full command's.
+    fn waiting_for(&self, view: &View<'_>, own: &Body, first_wait: bool) -> Option<f64> {
         let o = self.law.options();
-        let Activation::Time { factor } = o.activation else {
+        let Activation::Time { .. } = o.activation else {
             return None;
         };
         let delay = o.delay_s;
         let cap = capability(view.limits);
         let mut least = f64::INFINITY;
-        for p in view.intruders.iter().filter(|p| {
-            may_threaten(
-                own.position - p.position,
-                own.velocity - p.velocity,
-                self.reach(view.radius, p),
-            )
-        }) {
+        for p in self.screened(view, *own) {
             let (r, v) = (own.position - p.position, own.velocity - p.velocity);
             if p.uncertainty.is_none() || o.margin.sigmas == 0.0 {
                 // Without a covariance the margin is its floor plus v_t·τ,
@@ -395,17 +392,17 @@ impl RobustController {
                 }
             }
             let cov = covariance(p);
-            let c = self
-                .law
-                .command(own, &body(p), cov.as_ref(), &cap, Memory::default());
-            if c.command.status != CommandStatus::Idle(IdleReason::NotYet) {
-                return None;
+            let (intruder, memory) = (body(p), Memory::default());
+            let c = if first_wait {
+                self.law
+                    .command_or_wait(own, &intruder, cov.as_ref(), &cap, memory)
+            } else {
+                self.law.command(own, &intruder, cov.as_ref(), &cap, memory)
+            };
+            match self.law.slack(&c) {
+                Some(slack) if slack > 0.0 => least = least.min(0.5 * slack),
+                _ => return None,
             }
-            let slack = c.time_to_collide - factor * (c.time_needed + delay);
-            if !(slack > 0.0) {
-                return None;
-            }
-            least = least.min(0.5 * slack);
         }
         Some(least)
     }
@@ -483,6 +480,30 @@ impl Controller for RobustController {
         })
     }
 
+    fn idle_slack(&self, view: &View<'_>) -> f64 {
+        if self.law.options().law.gain == 0.0 || view.intruders.is_empty() {
+            return f64::INFINITY;
+        }
+        if self.engaged.is_some() {
+            return 0.0;
+        }
+        // No judgement where the slack can fall fast along straight lines:
+        // on a boundary of the envelope the time a plane needs jumps as the
+        // geometry turns (`Capability::on_boundary`), and a margin from the
+        // tracker's covariance grows between measurements (the prediction)
+        // by tenths of a metre in a sensor period, and falls at each.
+        if capability(view.limits).on_boundary(view.velocity) {
+            return 0.0;
+        }
+        let own = Body::new(view.position, view.velocity, view.radius);
+        if self.law.options().margin.sigmas > 0.0
+            && self.screened(view, own).any(|p| p.uncertainty.is_some())
+        {
+            return 0.0;
+        }
+        self.waiting_for(view, &own, true).unwrap_or(0.0)
+    }
+
     fn decide(&self, view: &View<'_>) -> Decision {
         if self.law.options().law.gain == 0.0 || view.intruders.is_empty() {
             return Decision::IDLE;
@@ -533,7 +554,7 @@ impl Controller for RobustController {
             return Quiet::No;
         }
         let own = Body::new(view.position, view.velocity, view.radius);
-        match self.waiting_for(view, &own) {
+        match self.waiting_for(view, &own, false) {
             Some(s) => Quiet::For(s),
             None => Quiet::No,
         }
@@ -1557,6 +1578,14 @@ impl Controller for Method {
         }
     }
 
+    fn idle_slack(&self, view: &View<'_>) -> f64 {
+        match self {
+            Method::None => f64::INFINITY,
+            Method::Robust(c) => c.idle_slack(view),
+            _ => 0.0,
+        }
+    }
+
     fn quiet(&self, view: &View<'_>) -> Quiet {
         match self {
             Method::None => Quiet::UntilPerceptionChanges,
@@ -1791,5 +1820,89 @@ mod tests {
         assert_eq!(c.quiet(&w), Quiet::For(0.5 * slack));
         c.engaged = Some((1, Memory { engaged: true }));
         assert_eq!(c.quiet(&w), Quiet::No);
+    }
+
+    /// The slack the watch of adaptive steps may trust (whatever
+    /// `coast_while_waiting`): half that of the first plane that shows the
+    /// wait, none where the slack can fall fast on straight lines — a
+    /// margin from the tracker's covariance (it grows between measurements:
+    /// a campaign's onboard encounters moved by 0.22 m when it was
+    /// trusted) and a velocity on the envelope's boundary — and none while
+    /// engaged.
+    #[test]
+    fn the_idle_slack_is_not_trusted_where_the_slack_falls_fast() {
+        let mut options = evade_core::RobustOptions::new(LawOptions::with_gain(2.0, 24.0));
+        options.delay_s = 0.1;
+        options.law.zone = EvasionZone::Radius(150.0);
+        let law = RobustLaw::new(options).unwrap();
+        assert!(options.margin.sigmas > 0.0);
+        let obstacle = Perceived {
+            id: 1,
+            position: DVec3::new(0.0, 90.0, 0.0),
+            velocity: DVec3::ZERO,
+            radius: 0.5,
+            uncertainty: None,
+        };
+        let v = DVec3::new(0.0, 5.0, 0.0);
+        let limits = crate::Preset::Multirotor.limits();
+        let ideal = [obstacle];
+        let w = View {
+            limits: Some(&limits),
+            ..view(DVec3::ZERO, v, v, &ideal)
+        };
+        let mut c = RobustController::new(law);
+        let own = Body::new(DVec3::ZERO, v, 0.5);
+        let cap = capability(Some(&limits));
+        let first = law.command_or_wait(&own, &body(&obstacle), None, &cap, Memory::default());
+        let full = law.command(&own, &body(&obstacle), None, &cap, Memory::default());
+        let s = law.slack(&first).unwrap();
+        assert!(s > 0.0 && s <= law.slack(&full).unwrap());
+        assert_eq!(c.idle_slack(&w), 0.5 * s);
+        // With a covariance behind the margin: no judgement.
+        let tracked = [Perceived {
+            uncertainty: Some(crate::control::Uncertainty {
+                position: [[4.0, 0.0, 0.0], [0.0, 4.0, 0.0], [0.0, 0.0, 4.0]],
+                velocity: [[0.1, 0.0, 0.0], [0.0, 0.1, 0.0], [0.0, 0.0, 0.1]],
+                process_noise: 1.0,
+            }),
+            ..obstacle
+        }];
+        let tracked_view = View {
+            intruders: &tracked,
+            ..w
+        };
+        assert_eq!(c.decide(&tracked_view), Decision::IDLE);
+        assert_eq!(c.idle_slack(&tracked_view), 0.0);
+        // Descending at the envelope's descent rate onto an obstacle on its
+        // line: waiting, but no judgement either.
+        let descending = DVec3::new(0.0, 5.0, -limits.max_descent_rate);
+        let below = [Perceived {
+            position: descending * 18.0,
+            ..obstacle
+        }];
+        let on_boundary = View {
+            velocity: descending,
+            preferred: descending,
+            intruders: &below,
+            ..w
+        };
+        let own_descending = Body::new(DVec3::ZERO, descending, 0.5);
+        let waits = law.command_or_wait(
+            &own_descending,
+            &body(&below[0]),
+            None,
+            &cap,
+            Memory::default(),
+        );
+        assert!(law.slack(&waits).is_some_and(|s| s > 0.0), "{waits:?}");
+        assert_eq!(c.idle_slack(&on_boundary), 0.0);
+        // Nothing perceived: never acts.
+        let alone = View {
+            intruders: &[],
+            ..w
+        };
+        assert_eq!(c.idle_slack(&alone), f64::INFINITY);
+        c.engaged = Some((1, Memory { engaged: true }));
+        assert_eq!(c.idle_slack(&w), 0.0);
     }
 }
