@@ -1777,6 +1777,24 @@ mod tests {
         assert_eq!(law.quiet(&w), Quiet::UntilPerceptionChanges);
     }
 
+    /// The robust law (gain 2, clearance 24 m, τ = 0.1 s, a 150 m zone), a
+    /// standing obstacle of radius 0.5 m 90 m along +y, the multirotor's
+    /// limits.
+    fn waiting_setup() -> (RobustLaw, Perceived, VehicleLimits) {
+        let mut options = evade_core::RobustOptions::new(LawOptions::with_gain(2.0, 24.0));
+        options.delay_s = 0.1;
+        options.law.zone = EvasionZone::Radius(150.0);
+        let obstacle = Perceived {
+            id: 1,
+            position: DVec3::new(0.0, 90.0, 0.0),
+            velocity: DVec3::ZERO,
+            radius: 0.5,
+            uncertainty: None,
+        };
+        let law = RobustLaw::new(options).unwrap();
+        (law, obstacle, crate::Preset::Multirotor.limits())
+    }
+
     #[test]
     fn the_waiting_robust_law_is_quiet_for_half_its_slack() {
         // A standing obstacle (radius 0.5, R = 1 + 24 = 25 m) 90 m ahead
@@ -1785,19 +1803,9 @@ mod tests {
         // 13 s, beyond 1.5·(T + τ)); with
         // the option the controller is quiet for half the slack the law
         // itself reports, without it not at all, and never while engaged.
-        let mut options = evade_core::RobustOptions::new(LawOptions::with_gain(2.0, 24.0));
-        options.delay_s = 0.1;
-        options.law.zone = EvasionZone::Radius(150.0);
-        let law = RobustLaw::new(options).unwrap();
-        let obstacle = [Perceived {
-            id: 1,
-            position: DVec3::new(0.0, 90.0, 0.0),
-            velocity: DVec3::ZERO,
-            radius: 0.5,
-            uncertainty: None,
-        }];
+        let (law, obstacle, limits) = waiting_setup();
+        let obstacle = [obstacle];
         let v = DVec3::new(0.0, 5.0, 0.0);
-        let limits = crate::Preset::Multirotor.limits();
         let w = View {
             limits: Some(&limits),
             ..view(DVec3::ZERO, v, v, &obstacle)
@@ -1831,20 +1839,9 @@ mod tests {
     /// engaged.
     #[test]
     fn the_idle_slack_is_not_trusted_where_the_slack_falls_fast() {
-        let mut options = evade_core::RobustOptions::new(LawOptions::with_gain(2.0, 24.0));
-        options.delay_s = 0.1;
-        options.law.zone = EvasionZone::Radius(150.0);
-        let law = RobustLaw::new(options).unwrap();
-        assert!(options.margin.sigmas > 0.0);
-        let obstacle = Perceived {
-            id: 1,
-            position: DVec3::new(0.0, 90.0, 0.0),
-            velocity: DVec3::ZERO,
-            radius: 0.5,
-            uncertainty: None,
-        };
+        let (law, obstacle, limits) = waiting_setup();
+        assert!(law.options().margin.sigmas > 0.0);
         let v = DVec3::new(0.0, 5.0, 0.0);
-        let limits = crate::Preset::Multirotor.limits();
         let ideal = [obstacle];
         let w = View {
             limits: Some(&limits),
