@@ -1833,9 +1833,10 @@ mod tests {
     /// The slack the watch of adaptive steps may trust (whatever
     /// `coast_while_waiting`): half that of the first plane that shows the
     /// wait, none where the slack can fall fast on straight lines — a
-    /// margin from the tracker's covariance (it grows between measurements:
-    /// a campaign's onboard encounters moved by 0.22 m when it was
-    /// trusted) and a velocity on the envelope's boundary — and none while
+    /// margin from the tracker's covariance (it grows between measurements;
+    /// trusted, encounter 3151 of the seed-7 campaign moved by 1.48 m) and
+    /// a velocity on the envelope's boundary (trusted there, an onboard
+    /// encounter descending at its limit moved by 0.22 m) — and none while
     /// engaged.
     #[test]
     fn the_idle_slack_is_not_trusted_where_the_slack_falls_fast() {
