@@ -177,8 +177,9 @@ pub trait Controller: Send + Sync {
     /// robust law waiting for its activation: half the time it has in
     /// hand, as for [`Quiet::For`], but whatever `coast_while_waiting`);
     /// 0 when it may act at any moment (the default), +∞ when it never
-    /// acts. Adaptive steps do not watch an idle controller inside a step
-    /// at the instants that this covers from either end
+    /// acts. Adaptive steps along straight lines do not watch inside a
+    /// step an idle controller for which this is at least the step's
+    /// length at both its ends
     /// ([`crate::engine::Adaptive::watch_within_slack`]).
     fn idle_slack(&self, _view: &View<'_>) -> f64 {
         0.0
