@@ -7,13 +7,14 @@ use evade_plot::{
     BarChart, BarGroup, Circle, Figure, GeometryChart, Panel, PlotError, Series, Series3, Sphere,
     TimeSeriesChart, View3d,
 };
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("evade-plot-tests-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A fresh directory, removed when the test ends (passed or failed).
+fn scratch(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("evade-plot-{name}-"))
+        .tempdir()
+        .unwrap()
 }
 
 fn sample_figure() -> Figure {
@@ -43,7 +44,8 @@ fn sample_figure() -> Figure {
 
 #[test]
 fn png_writer_produces_a_valid_png_of_the_requested_size() {
-    let dir = scratch("png");
+    let scratch = scratch("png");
+    let dir = scratch.path();
     let path = dir.join("fig.png");
     sample_figure().write_png(&path, 640, 480).unwrap();
     let bytes = std::fs::read(&path).unwrap();
@@ -56,7 +58,7 @@ fn png_writer_produces_a_valid_png_of_the_requested_size() {
     assert_eq!((info.width, info.height), (640, 480));
     assert!(buf[..info.buffer_size()].iter().any(|&b| b < 128));
     // No temporary file is left behind.
-    let names: Vec<_> = std::fs::read_dir(&dir)
+    let names: Vec<_> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name())
         .collect();
@@ -65,14 +67,15 @@ fn png_writer_produces_a_valid_png_of_the_requested_size() {
 
 #[test]
 fn svg_writer_produces_a_valid_svg_of_the_requested_size() {
-    let dir = scratch("svg");
+    let scratch = scratch("svg");
+    let dir = scratch.path();
     let path = dir.join("fig.svg");
     sample_figure().write_svg(&path, 800, 600).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
     assert_eq!(svg_size(&text), (800, 600));
     assert!(text.contains("<text"), "text is kept as text");
     assert!(text.contains("DejaVu Sans"));
-    let names: Vec<_> = std::fs::read_dir(&dir)
+    let names: Vec<_> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name())
         .collect();
@@ -93,7 +96,8 @@ fn odd_sizes_and_supersampling_factors_keep_the_size() {
 
 #[test]
 fn panels_can_be_written_alone() {
-    let dir = scratch("single");
+    let scratch = scratch("single");
+    let dir = scratch.path();
     let panel: Panel = TimeSeriesChart::new("t", "t [s]", "y")
         .series(Series::new("y", [(0.0, 1.0), (1.0, 2.0)]))
         .into();
@@ -129,7 +133,8 @@ fn invalid_sizes_are_errors() {
 
 #[test]
 fn failed_writes_leave_nothing_behind() {
-    let dir = scratch("fail");
+    let scratch = scratch("fail");
+    let dir = scratch.path();
     // The target's directory does not exist: an I/O error, no file.
     let missing = dir.join("no-such-dir").join("fig.png");
     assert!(matches!(
@@ -140,7 +145,7 @@ fn failed_writes_leave_nothing_behind() {
     // An invalid size fails before anything is written.
     let path = dir.join("fig.svg");
     assert!(sample_figure().write_svg(&path, 0, 0).is_err());
-    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+    assert_eq!(std::fs::read_dir(dir).unwrap().count(), 0);
     // A path without a file name is rejected.
     assert!(matches!(
         sample_figure().write_svg(Path::new("/"), 10, 10),
@@ -150,7 +155,8 @@ fn failed_writes_leave_nothing_behind() {
 
 #[test]
 fn an_existing_file_is_replaced_whole() {
-    let dir = scratch("replace");
+    let scratch = scratch("replace");
+    let dir = scratch.path();
     let path = dir.join("fig.png");
     std::fs::write(&path, b"old contents").unwrap();
     sample_figure().write_png(&path, 200, 150).unwrap();

@@ -193,7 +193,9 @@ pub struct EngineConfig {
 /// local error of a fourth-order step grows as its length to the fifth).
 /// Controllers commit once per step, at its start;
 /// the separation is followed over every `dt` inside a long step along the
-/// cubic through its ends' positions and velocities.
+/// cubic through its ends' positions and velocities — or, when no vehicle
+/// accelerates in it, over the one segment of the straight lines, as a
+/// coast follows it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Adaptive {
     /// Largest error estimate accepted per step, m and m/s (> 0).
@@ -401,6 +403,9 @@ pub struct Engine<C> {
     macro_cooldown: u64,
     /// Adaptive stepping: the states at the start of a long step.
     macro_start: Vec<Body>,
+    /// Adaptive stepping: the last long step [`Engine::macro_error`]
+    /// accepted flies every vehicle along a straight line.
+    macro_straight: bool,
     /// Per vehicle, whether a long step watches it inside ([`Adaptive`]).
     watched: Vec<bool>,
     /// Adaptive stepping: the alerts of the first stage.
@@ -591,6 +596,7 @@ impl<C: Controller> Engine<C> {
             macro_steps: config.adaptive.map_or(1, |a| a.max_steps.max(1)),
             macro_cooldown: 0,
             macro_start: Vec::new(),
+            macro_straight: false,
             watched: Vec::new(),
             alerted0: Vec::new(),
         };
@@ -1063,8 +1069,11 @@ impl<C: Controller> Engine<C> {
         self.step += m;
         let t1 = self.time();
         self.pin_recorded(t1);
-        if m == 1 {
-            self.after_step(&r0, t, dt);
+        if m == 1 || self.macro_straight {
+            // Along straight lines the separation's minimum over the step
+            // is that of one segment, and the headings do not turn: as a
+            // coast follows them.
+            self.after_step(&r0, t, h);
         } else {
             self.after_long_step(&mut r0, t, m);
         }
@@ -1130,6 +1139,7 @@ impl<C: Controller> Engine<C> {
     /// its end or an idle controller inside changes a mode, or its end
     /// leaves an envelope ([`Adaptive`]).
     fn macro_error(&mut self, t: f64, m: u64) -> Option<f64> {
+        self.macro_straight = false;
         let n = self.states.len();
         let dt = self.config.dt;
         let h = m as f64 * dt;
@@ -1202,7 +1212,9 @@ impl<C: Controller> Engine<C> {
             let mut end = std::mem::take(&mut self.macro_start);
             end.clone_from(&self.stage);
             let mut same = true;
-            'inside: for j in 1..2 * m {
+            // Nothing watched: no half step to place the vehicles at.
+            let halves = if watched.contains(&true) { 2 * m } else { 1 };
+            'inside: for j in 1..halves {
                 let s = j as f64 / (2 * m) as f64;
                 for i in 0..n {
                     let (p, v) = hermite(&self.states[i], &end[i], h, s);
@@ -1222,6 +1234,7 @@ impl<C: Controller> Engine<C> {
                 return None;
             }
         }
+        self.macro_straight = straight;
         Some(err)
     }
 
@@ -1303,7 +1316,8 @@ impl<C: Controller> Engine<C> {
 
     /// The separation and headings over a long step of `m` steps of dt just
     /// taken (from the states in `macro_start`), followed over each dt
-    /// along the cubic through its ends ([`Adaptive`]).
+    /// along the cubic through its ends ([`Adaptive`]); a step along
+    /// straight lines is followed as one segment instead.
     fn after_long_step(&mut self, r0: &mut Vec<DVec3>, t: f64, m: u64) {
         let dt = self.config.dt;
         let h = m as f64 * dt;
@@ -2192,6 +2206,63 @@ mod tests {
         assert_eq!(watched(0.0, true).0, every);
         // An idle controller flies the same either way.
         assert_eq!(format!("{end:?}"), format!("{covered_end:?}"));
+    }
+
+    /// Regression: a long step along straight lines followed its
+    /// separation and headings over each dt on the cubic through its ends,
+    /// whose velocities are the straight line's only up to rounding — a
+    /// vehicle that never turned reported a deflection of about 1e-6°.
+    /// Along straight lines the step is one segment, as a coast is: the
+    /// headings are the fixed steps' exactly, the separation to rounding.
+    #[test]
+    fn regression_a_straight_long_step_turns_no_heading() {
+        let idle = || Push {
+            a: 0.0,
+            until: -1.0,
+        };
+        let fly = |adaptive: Option<Adaptive>| {
+            let config = EngineConfig {
+                dt: 0.01,
+                adaptive,
+                ..EngineConfig::default()
+            };
+            let a = VehicleSetup::new("a", 0.5, DVec3::ZERO, DVec3::new(3.7, -1.3, 0.4), idle());
+            let b = VehicleSetup::new(
+                "b",
+                0.5,
+                DVec3::new(40.0, -30.0, 6.0),
+                DVec3::new(-2.9, 2.3, -0.7),
+                idle(),
+            );
+            struct Count(u64);
+            impl Observer<Push> for Count {
+                fn on_step(&mut self, _: &Engine<Push>) {
+                    self.0 += 1;
+                }
+            }
+            let mut e = Engine::new(config, vec![a, b]);
+            let mut count = Count(0);
+            e.run_until(20.0, &mut count);
+            (e, count.0)
+        };
+        let (fixed, n_fixed) = fly(None);
+        let (long, n_long) = fly(Some(Adaptive {
+            tolerance: 1e-6,
+            max_steps: 64,
+            watch_within_slack: true,
+        }));
+        assert!(16 * n_long <= n_fixed, "{n_long} of {n_fixed}");
+        for i in 0..2 {
+            let (h0, h1) = (
+                fixed.vehicle_record(i).min_heading_cos,
+                long.vehicle_record(i).min_heading_cos,
+            );
+            assert_eq!(h0.to_bits(), h1.to_bits(), "vehicle {i}: {h0} {h1}");
+        }
+        let (s0, s1) = (fixed.pairs()[0], long.pairs()[0]);
+        assert!(s0.min_separation < 30.0, "{}", s0.min_separation);
+        assert!((s0.min_separation - s1.min_separation).abs() < 1e-9);
+        assert!((s0.t_min_separation - s1.t_min_separation).abs() < 1e-9);
     }
 
     #[test]
