@@ -412,6 +412,11 @@ pub struct Engine<C> {
     alerted0: Vec<bool>,
 }
 
+/// The same vector to the bit (unlike `==`, which equates 0 and −0).
+fn same_bits(a: DVec3, b: DVec3) -> bool {
+    a.to_array().map(f64::to_bits) == b.to_array().map(f64::to_bits)
+}
+
 fn finite_or_zero(a: DVec3) -> DVec3 {
     if a.is_finite() {
         a
@@ -1089,6 +1094,27 @@ impl<C: Controller> Engine<C> {
         let n = self.states.len();
         for s in 1..4 {
             let ts = t + C[s] * h;
+            // Stage 3 sits where stage 2 does, at the same instant, when
+            // every vehicle's second slopes are its first to the bit (no one
+            // accelerates at the first two stages): the same states, the
+            // same perception, the same (pure) decisions — its slopes are
+            // stage 2's.
+            if s == 2
+                && (0..n).all(|i| {
+                    same_bits(self.k_pos[1][i], self.k_pos[0][i])
+                        && same_bits(self.k_vel[1][i], self.k_vel[0][i])
+                })
+            {
+                let [_, k1, k2, _] = &mut self.k_pos;
+                k2.clone_from(k1);
+                let [_, k1, k2, _] = &mut self.k_vel;
+                k2.clone_from(k1);
+                let [_, k1, k2, _] = &mut self.k_u2;
+                k2.clone_from(k1);
+                let [_, k1, k2, _] = &mut self.k_a2;
+                k2.clone_from(k1);
+                continue;
+            }
             for i in 0..n {
                 let b = self.states[i];
                 self.stage[i] = Body {
@@ -2263,6 +2289,50 @@ mod tests {
         assert!(s0.min_separation < 30.0, "{}", s0.min_separation);
         assert!((s0.min_separation - s1.min_separation).abs() < 1e-9);
         assert!((s0.t_min_separation - s1.t_min_separation).abs() < 1e-9);
+    }
+
+    /// Pushed along x at `a` (0: idle); counts its decisions.
+    struct Counted {
+        a: f64,
+        decided: std::sync::Arc<std::sync::atomic::AtomicU64>,
+    }
+
+    impl Controller for Counted {
+        fn decide(&self, _: &View<'_>) -> Decision {
+            self.decided
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            if self.a == 0.0 {
+                return Decision::IDLE;
+            }
+            Decision {
+                demand: Demand::Acceleration(DVec3::new(self.a, 0.0, 0.0)),
+                active: true,
+                ..Decision::IDLE
+            }
+        }
+    }
+
+    #[test]
+    fn stage_three_is_decided_only_where_it_differs_from_stage_two() {
+        let decisions = |a: f64| {
+            let decided = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
+            let config = EngineConfig {
+                dt: 0.01,
+                ..EngineConfig::default()
+            };
+            let c = Counted {
+                a,
+                decided: decided.clone(),
+            };
+            let v = VehicleSetup::new("a", 0.5, DVec3::ZERO, DVec3::X, c);
+            let mut e = Engine::new(config, vec![v]);
+            e.run_until(1.0, &mut ());
+            decided.load(std::sync::atomic::Ordering::Relaxed)
+        };
+        // 100 fixed steps: the first stage, stage 2 and stage 4 of a
+        // straight flight; all four stages of an accelerating one.
+        assert_eq!(decisions(0.0), 300);
+        assert_eq!(decisions(1.0), 400);
     }
 
     #[test]
