@@ -408,6 +408,13 @@ pub struct Engine<C> {
     macro_straight: bool,
     /// Per vehicle, whether a long step watches it inside ([`Adaptive`]).
     watched: Vec<bool>,
+    /// Adaptive stepping: the decisions at the end of the last long step
+    /// accepted, made on its end states at the next step's instant, and
+    /// those states.
+    ends: Vec<Decision>,
+    ends_states: Vec<Body>,
+    /// The step `ends` stand for, until that step's start takes them.
+    ends_at: Option<u64>,
     /// Adaptive stepping: the alerts of the first stage.
     alerted0: Vec<bool>,
 }
@@ -603,6 +610,9 @@ impl<C: Controller> Engine<C> {
             macro_start: Vec::new(),
             macro_straight: false,
             watched: Vec::new(),
+            ends: Vec::new(),
+            ends_states: Vec::new(),
+            ends_at: None,
             alerted0: Vec::new(),
         };
         engine.pin_recorded(config.t0);
@@ -623,7 +633,12 @@ impl<C: Controller> Engine<C> {
 
     /// Current time, s.
     pub fn time(&self) -> f64 {
-        self.config.t0 + self.step as f64 * self.config.dt
+        self.time_at(self.step)
+    }
+
+    /// The time of step `step`, s.
+    fn time_at(&self, step: u64) -> f64 {
+        self.config.t0 + step as f64 * self.config.dt
     }
 
     /// Number of vehicles.
@@ -818,6 +833,29 @@ impl<C: Controller> Engine<C> {
     /// Vehicle `i`'s decision at `t` on the stage states (`on_stage`) or
     /// the step-start states; committed when `commit`.
     fn decide_on(&mut self, i: usize, t: f64, on_stage: bool, commit: bool) -> Decision {
+        self.decide_or_commit(i, t, on_stage, commit, None)
+    }
+
+    /// True when vehicle `i` perceives the other vehicles as they are (no
+    /// sensor, or an ideal one): its perception is a function of the
+    /// states alone.
+    fn senses_truth(&self, i: usize) -> bool {
+        self.vehicles[i]
+            .onboard
+            .as_ref()
+            .is_none_or(|o| o.spec().is_ideal())
+    }
+
+    /// [`Engine::decide_on`], with the decision already `known` (then only
+    /// committed when `commit`).
+    fn decide_or_commit(
+        &mut self,
+        i: usize,
+        t: f64,
+        on_stage: bool,
+        commit: bool,
+        known: Option<Decision>,
+    ) -> Decision {
         if self.vehicles[i].controller.is_inert() {
             return Decision::IDLE;
         }
@@ -836,7 +874,7 @@ impl<C: Controller> Engine<C> {
             &state,
             &scratch,
         );
-        let d = v.controller.decide(&view);
+        let d = known.unwrap_or_else(|| v.controller.decide(&view));
         if commit {
             v.controller.commit(&view, &d);
         }
@@ -948,9 +986,22 @@ impl<C: Controller> Engine<C> {
         let mut alerted = std::mem::take(&mut self.alerted);
         alerted.clear();
         alerted.resize(n, false);
-        // The first stage: the step's decisions, committed and observed.
+        // The first stage: the step's decisions, committed and observed. A
+        // vehicle that senses the truth decides here what it decided at
+        // the end of the long step that led here, on the same states at the
+        // same instant with the same memory (decisions are pure): that
+        // decision, committed.
+        let ends = self.ends_at.take() == Some(self.step)
+            && self.ends_states.len() == n
+            && self.ends_states.iter().zip(&self.states).all(|(a, b)| {
+                same_bits(a.position, b.position) && same_bits(a.velocity, b.velocity)
+            });
         for i in 0..n {
             let d = match self.vehicles[i].schedule {
+                Schedule::EveryStage if ends && self.senses_truth(i) => {
+                    let d = self.ends[i];
+                    self.decide_or_commit(i, t, false, true, Some(d))
+                }
                 Schedule::EveryStage => self.decide_on(i, t, false, true),
                 Schedule::Sampled { .. } => self.vehicles[i].held,
             };
@@ -1169,6 +1220,10 @@ impl<C: Controller> Engine<C> {
         let n = self.states.len();
         let dt = self.config.dt;
         let h = m as f64 * dt;
+        // The end is the next step's instant, to the bit.
+        let t_end = self.time_at(self.step + m);
+        self.ends_at = None;
+        self.ends.resize(n, Decision::IDLE);
         for i in 0..n {
             let w =
                 |k: &[Vec<DVec3>; 4]| (k[0][i] + (k[1][i] + k[2][i]) * 2.0 + k[3][i]) * (h / 6.0);
@@ -1194,10 +1249,11 @@ impl<C: Controller> Engine<C> {
             .all(|k| k.iter().all(|a| *a == DVec3::ZERO));
         for i in 0..n {
             let d = match self.vehicles[i].schedule {
-                Schedule::EveryStage => self.decide_on(i, t + h, true, false),
+                Schedule::EveryStage => self.decide_on(i, t_end, true, false),
                 Schedule::Sampled { .. } => self.vehicles[i].held,
             };
-            let flown = self.resolve(i, &d, t + h, &self.stage[i]);
+            self.ends[i] = d;
+            let flown = self.resolve(i, &d, t_end, &self.stage[i]);
             if !self.keeps_mode(i, &d, &flown) {
                 return None;
             }
@@ -1209,6 +1265,7 @@ impl<C: Controller> Engine<C> {
         if !err.is_finite() {
             return None;
         }
+        self.ends_states.clone_from(&self.stage);
         // An idle controller's activation is latched where it is committed:
         // it is looked for at every half step inside, where fixed steps
         // would evaluate it, on the cubic through the ends.
@@ -1231,7 +1288,7 @@ impl<C: Controller> Engine<C> {
             for i in 0..n {
                 let w = watch(&self.vehicles[i], &self.decisions[i])
                     && !(within_slack
-                        && self.idle_slack(i, t + h, true) >= h
+                        && self.idle_slack(i, t_end, true) >= h
                         && self.idle_slack(i, t, false) >= h);
                 watched.push(w);
             }
@@ -1261,6 +1318,7 @@ impl<C: Controller> Engine<C> {
             }
         }
         self.macro_straight = straight;
+        self.ends_at = Some(self.step + m);
         Some(err)
     }
 
@@ -2333,6 +2391,34 @@ mod tests {
         // straight flight; all four stages of an accelerating one.
         assert_eq!(decisions(0.0), 300);
         assert_eq!(decisions(1.0), 400);
+    }
+
+    #[test]
+    fn a_long_steps_end_decision_is_the_next_steps_first() {
+        let decided = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
+        let config = EngineConfig {
+            dt: 0.01,
+            adaptive: Some(Adaptive {
+                tolerance: 1.0,
+                max_steps: 16,
+                watch_within_slack: true,
+            }),
+            ..EngineConfig::default()
+        };
+        let c = Counted {
+            a: 0.0,
+            decided: decided.clone(),
+        };
+        let v = VehicleSetup::new("a", 0.5, DVec3::ZERO, DVec3::X, c);
+        let mut e = Engine::new(config, vec![v]);
+        e.run_until(2.0, &mut ());
+        // Twelve steps of 16 dt and one of 8, straight: stages 2 and 4, the
+        // end, and the watch at every half step inside (31, or 15; the
+        // controller judges no slack); the first stage only at the first.
+        assert_eq!(
+            decided.load(std::sync::atomic::Ordering::Relaxed),
+            1 + 12 * (2 + 1 + 31) + (2 + 1 + 15)
+        );
     }
 
     #[test]
