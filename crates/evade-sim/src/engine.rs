@@ -409,8 +409,7 @@ pub struct Engine<C> {
     /// Per vehicle, whether a long step watches it inside ([`Adaptive`]).
     watched: Vec<bool>,
     /// Adaptive stepping: the decisions at the end of the last long step
-    /// accepted, made on its end states at the next step's instant, and
-    /// those states.
+    /// accepted, made on its end states at t + h, and those states.
     ends: Vec<Decision>,
     ends_states: Vec<Body>,
     /// The step `ends` stand for, until that step's start takes them.
@@ -1220,8 +1219,7 @@ impl<C: Controller> Engine<C> {
         let n = self.states.len();
         let dt = self.config.dt;
         let h = m as f64 * dt;
-        // The end is the next step's instant, to the bit.
-        let t_end = self.time_at(self.step + m);
+        let t_end = t + h;
         self.ends_at = None;
         self.ends.resize(n, Decision::IDLE);
         for i in 0..n {
@@ -1318,7 +1316,11 @@ impl<C: Controller> Engine<C> {
             }
         }
         self.macro_straight = straight;
-        self.ends_at = Some(self.step + m);
+        // The end's decisions stand for the next step's first where the end
+        // is that step's instant to the bit.
+        if t_end.to_bits() == self.time_at(self.step + m).to_bits() {
+            self.ends_at = Some(self.step + m);
+        }
         Some(err)
     }
 
@@ -2395,29 +2397,44 @@ mod tests {
 
     #[test]
     fn a_long_steps_end_decision_is_the_next_steps_first() {
-        let decided = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
-        let config = EngineConfig {
-            dt: 0.01,
-            adaptive: Some(Adaptive {
-                tolerance: 1.0,
-                max_steps: 16,
-                watch_within_slack: true,
-            }),
-            ..EngineConfig::default()
+        let decisions = |dt: f64, max_steps: u64, until: f64| {
+            let decided = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
+            let config = EngineConfig {
+                dt,
+                adaptive: Some(Adaptive {
+                    tolerance: 1.0,
+                    max_steps,
+                    watch_within_slack: true,
+                }),
+                ..EngineConfig::default()
+            };
+            let c = Counted {
+                a: 0.0,
+                decided: decided.clone(),
+            };
+            let v = VehicleSetup::new("a", 0.5, DVec3::ZERO, DVec3::X, c);
+            let mut e = Engine::new(config, vec![v]);
+            e.run_until(until, &mut ());
+            decided.load(std::sync::atomic::Ordering::Relaxed)
         };
-        let c = Counted {
-            a: 0.0,
-            decided: decided.clone(),
-        };
-        let v = VehicleSetup::new("a", 0.5, DVec3::ZERO, DVec3::X, c);
-        let mut e = Engine::new(config, vec![v]);
-        e.run_until(2.0, &mut ());
-        // Twelve steps of 16 dt and one of 8, straight: stages 2 and 4, the
-        // end, and the watch at every half step inside (31, or 15; the
-        // controller judges no slack); the first stage only at the first.
+        // dt = 1/16 s, every instant exact: eight straight steps of 4 dt,
+        // each deciding stages 2 and 4, the end and every half step inside
+        // (7; the controller judges no slack); the first stage only at the
+        // first step, after which it is the last end's decision.
+        assert_eq!(decisions(0.0625, 4, 2.0), 1 + 8 * (2 + 1 + 7));
+        // dt = 0.01 s: twelve steps of 16 dt and one of 8; the end's
+        // decision stands only where t + h is the next step's instant to the
+        // bit, and is decided again where it is not.
+        let inexact = (0..12u64)
+            .filter(|k| {
+                let (t, h) = ((16 * k) as f64 * 0.01, 16.0 * 0.01);
+                (t + h).to_bits() != ((16 * (k + 1)) as f64 * 0.01).to_bits()
+            })
+            .count() as u64;
+        assert!(inexact > 0 && inexact < 12, "{inexact}");
         assert_eq!(
-            decided.load(std::sync::atomic::Ordering::Relaxed),
-            1 + 12 * (2 + 1 + 31) + (2 + 1 + 15)
+            decisions(0.01, 16, 2.0),
+            1 + 12 * (2 + 1 + 31) + (2 + 1 + 15) + inexact
         );
     }
 
