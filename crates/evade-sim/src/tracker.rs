@@ -52,6 +52,116 @@ fn mul<const A: usize, const B: usize, const C: usize>(x: &Mat<A, B>, y: &Mat<B,
     out
 }
 
+/// True when every entry is finite (every one looked at: no branch per
+/// entry).
+fn all_finite<const A: usize, const B: usize>(m: &Mat<A, B>) -> bool {
+    m.iter()
+        .flatten()
+        .fold(true, |finite, v| finite & v.is_finite())
+}
+
+/// H = [Hp 0] (3×6): the measurement's Jacobian, which reads the position.
+fn measurement_matrix(hp: &Mat<3, 3>) -> Mat<3, 6> {
+    let mut hm: Mat<3, 6> = [[0.0; 6]; 3];
+    for i in 0..3 {
+        for k in 0..3 {
+            hm[i][k] = hp[i][k];
+        }
+    }
+    hm
+}
+
+/// P·Hᵀ for H = [Hp 0] and a finite P: the product's sums without the
+/// terms of H's zero block, each of which is ±0 and adds nothing to a sum
+/// started from +0 (which never becomes −0), so the bits of `mul`.
+fn position_columns(p: &Mat<6, 6>, hp: &Mat<3, 3>) -> Mat<6, 3> {
+    let mut out = [[0.0; 3]; 6];
+    for i in 0..6 {
+        for j in 0..3 {
+            let mut acc = 0.0;
+            for k in 0..3 {
+                acc += p[i][k] * hp[j][k];
+            }
+            out[i][j] = acc;
+        }
+    }
+    out
+}
+
+/// The Joseph form (I − K·H)·P·(I − K·H)ᵀ + K·R·Kᵀ with the full
+/// matrices, R = diag(`r`).
+fn joseph_full(p: &Mat<6, 6>, k: &Mat<6, 3>, hm: &Mat<3, 6>, r: &[f64; 3]) -> Mat<6, 6> {
+    let mut ikh = [[0.0; 6]; 6];
+    let kh = mul(k, hm);
+    for i in 0..6 {
+        for j in 0..6 {
+            ikh[i][j] = if i == j { 1.0 } else { 0.0 } - kh[i][j];
+        }
+    }
+    let mut rm = [[0.0; 3]; 3];
+    for i in 0..3 {
+        rm[i][i] = r[i];
+    }
+    add(
+        &mul(&mul(&ikh, p), &transpose(&ikh)),
+        &mul(&mul(k, &rm), &transpose(k)),
+    )
+}
+
+/// [`joseph_full`] for H = [Hp 0] and a finite P and K, bit for bit, with
+/// the structure written out: K·H is zero in its velocity columns, so
+/// I − K·H is the identity there, and a product with it keeps the sums
+/// over the position columns plus the one entry the identity picks (the
+/// other terms are ±0, which add nothing to a sum started from +0); R is
+/// diagonal, so K·R is K's columns scaled (0 + k·r, as the product's sum).
+fn joseph(p: &Mat<6, 6>, k: &Mat<6, 3>, hp: &Mat<3, 3>, r: &[f64; 3]) -> Mat<6, 6> {
+    // I − K·H in its position columns.
+    let mut ikh = [[0.0; 3]; 6];
+    for i in 0..6 {
+        for j in 0..3 {
+            let mut kh = 0.0;
+            for m in 0..3 {
+                kh += k[i][m] * hp[m][j];
+            }
+            ikh[i][j] = if i == j { 1.0 } else { 0.0 } - kh;
+        }
+    }
+    // A = (I − K·H)·P.
+    let mut a = [[0.0; 6]; 6];
+    for i in 0..6 {
+        for j in 0..6 {
+            let mut acc = 0.0;
+            for m in 0..3 {
+                acc += ikh[i][m] * p[m][j];
+            }
+            a[i][j] = if i < 3 { acc } else { acc + p[i][j] };
+        }
+    }
+    // A·(I − K·H)ᵀ + (K·R)·Kᵀ.
+    let mut kr = [[0.0; 3]; 6];
+    for i in 0..6 {
+        for j in 0..3 {
+            kr[i][j] = 0.0 + k[i][j] * r[j];
+        }
+    }
+    let mut out = [[0.0; 6]; 6];
+    for i in 0..6 {
+        for j in 0..6 {
+            let mut acc = 0.0;
+            for m in 0..3 {
+                acc += a[i][m] * ikh[j][m];
+            }
+            let b = if j < 3 { acc } else { acc + a[i][j] };
+            let mut c = 0.0;
+            for m in 0..3 {
+                c += kr[i][m] * k[j][m];
+            }
+            out[i][j] = b + c;
+        }
+    }
+    out
+}
+
 fn transpose<const A: usize, const B: usize>(x: &Mat<A, B>) -> Mat<B, A> {
     let mut out = [[0.0; A]; B];
     for i in 0..A {
@@ -579,14 +689,16 @@ impl Tracker {
             [s.y / h2, -s.x / h2, 0.0],
             [-s.x * s.z / (r2 * h), -s.y * s.z / (r2 * h), h / r2],
         ];
-        let mut hm: Mat<3, 6> = [[0.0; 6]; 3];
-        for i in 0..3 {
-            for k in 0..3 {
-                hm[i][k] = hp[i][k];
-            }
-        }
-        let pht = mul(&p, &transpose(&hm)); // 6×3
-        let mut sm = mul(&hm, &pht);
+        // H = [Hp 0]: the measurement reads the position alone.
+        let finite = all_finite(&p);
+        let (pht, mut sm) = if finite {
+            let pht = position_columns(&p, &hp); // 6×3
+            (pht, mul(&hp, &[pht[0], pht[1], pht[2]]))
+        } else {
+            let hm = measurement_matrix(&hp);
+            let pht = mul(&p, &transpose(&hm));
+            (pht, mul(&hm, &pht))
+        };
         for i in 0..3 {
             sm[i][i] += r_diag[i];
         }
@@ -605,24 +717,13 @@ impl Tracker {
                 xn[i] += k[i][j] * nu[j];
             }
         }
-        // Joseph form: (I − KH) P (I − KH)ᵀ + K R Kᵀ.
-        let mut ikh = [[0.0; 6]; 6];
-        let kh = mul(&k, &hm);
-        for i in 0..6 {
-            for j in 0..6 {
-                ikh[i][j] = if i == j { 1.0 } else { 0.0 } - kh[i][j];
-            }
-        }
-        let mut rm = [[0.0; 3]; 3];
-        for i in 0..3 {
-            rm[i][i] = r_diag[i];
-        }
-        let mut pn = add(
-            &mul(&mul(&ikh, &p), &transpose(&ikh)),
-            &mul(&mul(&k, &rm), &transpose(&k)),
-        );
+        let mut pn = if finite && all_finite(&k) {
+            joseph(&p, &k, &hp, &r_diag)
+        } else {
+            joseph_full(&p, &k, &measurement_matrix(&hp), &r_diag)
+        };
         symmetrise(&mut pn);
-        if !(xn.iter().all(|v| v.is_finite()) && pn.iter().flatten().all(|v| v.is_finite())) {
+        if !(all_finite(&[xn]) && all_finite(&pn)) {
             return TrackStatus::RejectedNonFinite;
         }
         self.state = Some(TrackState {
@@ -725,6 +826,36 @@ mod tests {
             prop_assert_eq!(bits(&got), bits(&want));
             let h: Mat<3, 6> = [p[0], p[1], p[2]];
             prop_assert_eq!(bits(&mul(&p, &transpose(&h))), bits(&mul_ijk(&p, &transpose(&h))));
+        }
+
+        /// The update's products written out for H = [Hp 0] and a diagonal
+        /// R are those of the full matrices, bit for bit (signed zeros and
+        /// values near underflow included).
+        #[test]
+        fn the_structured_update_keeps_the_bits_of_the_full_products(
+            entries in proptest::collection::vec(
+                prop_oneof![-1e3..1e3f64, Just(0.0), Just(-0.0), -1e-300..1e-300f64],
+                36 + 18 + 9 + 3,
+            ),
+        ) {
+            let p = matrix6(&entries[..36]);
+            let mut k = [[0.0; 3]; 6];
+            for (n, x) in entries[36..54].iter().enumerate() {
+                k[n / 3][n % 3] = *x;
+            }
+            let mut hp = [[0.0; 3]; 3];
+            for (n, x) in entries[54..63].iter().enumerate() {
+                hp[n / 3][n % 3] = *x;
+            }
+            let r = [entries[63].abs(), entries[64].abs(), entries[65].abs()];
+            let hm = measurement_matrix(&hp);
+            let pht = position_columns(&p, &hp);
+            prop_assert_eq!(bits(&pht), bits(&mul_ijk(&p, &transpose(&hm))));
+            prop_assert_eq!(
+                bits(&mul(&hp, &[pht[0], pht[1], pht[2]])),
+                bits(&mul_ijk(&hm, &pht))
+            );
+            prop_assert_eq!(bits(&joseph(&p, &k, &hp, &r)), bits(&joseph_full(&p, &k, &hm, &r)));
         }
     }
 
