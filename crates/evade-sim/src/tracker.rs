@@ -75,17 +75,8 @@ fn measurement_matrix(hp: &Mat<3, 3>) -> Mat<3, 6> {
 /// terms of H's zero block, each of which is ±0 and adds nothing to a sum
 /// started from +0 (which never becomes −0), so the bits of `mul`.
 fn position_columns(p: &Mat<6, 6>, hp: &Mat<3, 3>) -> Mat<6, 3> {
-    let mut out = [[0.0; 3]; 6];
-    for i in 0..6 {
-        for j in 0..3 {
-            let mut acc = 0.0;
-            for k in 0..3 {
-                acc += p[i][k] * hp[j][k];
-            }
-            out[i][j] = acc;
-        }
-    }
-    out
+    let columns = p.map(|row| [row[0], row[1], row[2]]);
+    mul(&columns, &transpose(hp))
 }
 
 /// The Joseph form (I − K·H)·P·(I − K·H)ᵀ + K·R·Kᵀ with the full
