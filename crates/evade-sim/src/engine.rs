@@ -2113,6 +2113,15 @@ mod tests {
         }
     }
 
+    /// Counts the integrated steps (the observer sees each once).
+    struct Count(u64);
+
+    impl Observer<Push> for Count {
+        fn on_step(&mut self, _: &Engine<Push>) {
+            self.0 += 1;
+        }
+    }
+
     /// A vehicle pushed along x at `a` from speed `v0` while within
     /// `until` of the origin, beside a still one at (`post`, 3, 0), over
     /// 5 s at `dt`.
@@ -2211,12 +2220,6 @@ mod tests {
     }
 
     fn pushed(adaptive: Option<Adaptive>) -> (Engine<Push>, u64) {
-        struct Count(u64);
-        impl Observer<Push> for Count {
-            fn on_step(&mut self, _: &Engine<Push>) {
-                self.0 += 1;
-            }
-        }
         let config = EngineConfig {
             dt: 0.01,
             adaptive,
@@ -2320,12 +2323,6 @@ mod tests {
                 DVec3::new(-2.9, 2.3, -0.7),
                 idle(),
             );
-            struct Count(u64);
-            impl Observer<Push> for Count {
-                fn on_step(&mut self, _: &Engine<Push>) {
-                    self.0 += 1;
-                }
-            }
             let mut e = Engine::new(config, vec![a, b]);
             let mut count = Count(0);
             e.run_until(20.0, &mut count);
