@@ -40,6 +40,7 @@
 use crate::control::{Controller, Decision, Demand, Perceived, Quiet, View};
 use crate::grid::Grid;
 use crate::guidance::{Guidance, Manoeuvre, Route, WhenIdle};
+use crate::neighbours::Neighbours;
 use crate::rng::Rng;
 use crate::sensor::{Onboard, SensorSpec};
 use crate::vehicle::{manoeuvre_within, saturate, LimitFlags, Saturated, VehicleLimits};
@@ -151,8 +152,9 @@ pub struct EngineConfig {
     /// can change.
     pub coast: bool,
     /// Perception radius of vehicles without a sensor, m: with a finite
-    /// value they see only the others within it, found through a uniform
-    /// grid (crowds); `f64::INFINITY`: every other vehicle.
+    /// value they see only the others within it, in increasing index, found
+    /// through neighbour lists over a uniform grid (crowds;
+    /// [`crate::neighbours`]); `f64::INFINITY`: every other vehicle.
     pub perception_range: f64,
     /// Evaluate controllers on all cores when there are at least this many
     /// vehicles (explicit integrator only; results do not depend on it).
@@ -228,8 +230,9 @@ impl Default for EngineConfig {
 }
 
 /// What the last explicit step's perception found in the state it started
-/// from, through its grid (a finite [`EngineConfig::perception_range`]):
-/// the crowd's closeness at no extra neighbour query.
+/// from, through its neighbour lists (a finite
+/// [`EngineConfig::perception_range`]): the crowd's closeness at no extra
+/// neighbour query.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Crowding {
     /// Smallest centre-to-centre distance of any pair within the perception
@@ -394,6 +397,9 @@ pub struct Engine<C> {
     grid: Grid,
     /// The grid is built over the current positions.
     grid_current: bool,
+    /// The explicit step's neighbour lists (perception range plus a skin),
+    /// kept while valid for the current positions.
+    neighbours: Neighbours,
     /// What the last explicit step perceived.
     crowding: Crowding,
     step: u64,
@@ -599,6 +605,7 @@ impl<C: Controller> Engine<C> {
             pairs,
             grid: Grid::new(),
             grid_current: false,
+            neighbours: Neighbours::new(),
             crowding: Crowding {
                 nearest: f64::INFINITY,
                 overlaps: Vec::new(),
@@ -1696,12 +1703,13 @@ impl<C: Controller> Engine<C> {
 
     // ------------------------------------------------------------ explicit
 
-    /// Builds the uniform grid over the current positions (cells of the
-    /// perception range; no-op when already built for this state).
+    /// Builds the uniform grid over the current positions (cells of at
+    /// least the perception range plus the neighbour lists' skin,
+    /// [`Neighbours::reach_for`]; no-op when already built for this state).
     pub fn ensure_grid(&mut self) {
         if !self.grid_current {
             let cell = if self.config.perception_range.is_finite() {
-                self.config.perception_range
+                Neighbours::reach_for(self.config.perception_range)
             } else {
                 1.0
             };
@@ -1730,10 +1738,23 @@ impl<C: Controller> Engine<C> {
         let dt = self.config.dt;
         let range = self.config.perception_range;
         let use_grid = range.is_finite();
-        if use_grid {
+        // On one thread the pool only adds a hand-over per region.
+        let parallel = n >= self.config.parallel_from && rayon::current_num_threads() > 1;
+        if use_grid
+            && !self
+                .neighbours
+                .is_valid_for(self.states.iter().map(|b| b.position), range)
+        {
             self.ensure_grid();
+            self.neighbours.rebuild(
+                &self.grid,
+                self.states.iter().map(|b| b.position),
+                range,
+                parallel,
+            );
         }
         let this = &*self;
+        let r2 = range * range;
         let decide_one = |i: usize, (scratch, ids): &mut (Vec<Perceived>, Vec<u32>)| -> Explicit {
             let own = &this.states[i];
             // The nearest neighbour's squared distance, and whether one
@@ -1744,22 +1765,22 @@ impl<C: Controller> Engine<C> {
                 overlap: false,
             };
             if use_grid {
-                // The others' ids within range, sorted (cheap to move),
-                // then their states in that order.
+                // The others' ids within range, in increasing id: the
+                // neighbour list's candidates (in increasing id) cut to the
+                // range, which is the grid's query; without a branch per
+                // candidate (about half are in range, in no order a
+                // predictor could follow). Then their states in that order.
                 ids.clear();
-                this.grid.extend_within(own.position, range, ids);
-                ids.retain(|&j| {
-                    if j as usize == i {
-                        return false;
-                    }
+                for &j in this.neighbours.candidates(i) {
                     let other = &this.states[j as usize];
                     let d2 = (other.position - own.position).length_squared();
-                    closest.d2 = closest.d2.min(d2);
-                    let hit = own.radius + other.radius;
-                    closest.overlap |= d2 < hit * hit * (1.0 + 1e-9);
-                    true
-                });
-                ids.sort_unstable();
+                    if d2 < r2 {
+                        closest.d2 = closest.d2.min(d2);
+                        let hit = own.radius + other.radius;
+                        closest.overlap |= d2 < hit * hit * (1.0 + 1e-9);
+                        ids.push(j);
+                    }
+                }
                 scratch.clear();
                 scratch.extend(ids.iter().map(|&j| {
                     let b = &this.states[j as usize];
@@ -1783,8 +1804,6 @@ impl<C: Controller> Engine<C> {
                 closest,
             }
         };
-        // On one thread the pool only adds a hand-over per region.
-        let parallel = n >= self.config.parallel_from && rayon::current_num_threads() > 1;
         let out: Vec<Explicit> = if parallel {
             (0..n)
                 .into_par_iter()
@@ -1845,14 +1864,16 @@ impl<C: Controller> Engine<C> {
 
     /// [`Engine::crowding`] of the current state from what each vehicle's
     /// perception found: the least distance, and the overlapping pairs,
-    /// queried again (exactly) around the vehicles that may overlap.
+    /// found again (exactly, through the neighbour lists cut to the range,
+    /// as the perception was) around the vehicles that may overlap.
     fn record_crowding(&mut self, out: &[Explicit]) {
         let least = out
             .iter()
             .map(|o| o.closest.d2)
             .fold(f64::INFINITY, f64::min);
-        let (states, grid) = (&self.states, &self.grid);
+        let (states, neighbours) = (&self.states, &self.neighbours);
         let range = self.config.perception_range;
+        let r2 = range * range;
         let c = &mut self.crowding;
         c.nearest = least.sqrt();
         c.overlaps.clear();
@@ -1861,12 +1882,16 @@ impl<C: Controller> Engine<C> {
                 continue;
             }
             let own = &states[i];
-            grid.for_each_within(own.position, range, |j, _, d2| {
-                let d = d2.sqrt();
-                if j > i && d < own.radius + states[j].radius {
-                    c.overlaps.push((i, j, d));
+            for &j in neighbours.candidates(i) {
+                let j = j as usize;
+                let d2 = (states[j].position - own.position).length_squared();
+                if d2 < r2 {
+                    let d = d2.sqrt();
+                    if j > i && d < own.radius + states[j].radius {
+                        c.overlaps.push((i, j, d));
+                    }
                 }
-            });
+            }
         }
         c.overlaps.sort_unstable_by_key(|&(i, j, _)| (i, j));
     }

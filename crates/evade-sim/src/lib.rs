@@ -9,6 +9,7 @@ pub mod files;
 pub mod grid;
 pub mod guidance;
 pub mod methods;
+pub mod neighbours;
 pub mod paper;
 pub mod record;
 pub mod rng;

@@ -1,0 +1,299 @@
+//! A Verlet neighbour list: each point's candidates within the perception
+//! range plus a skin, kept over several steps while no point has moved far
+//! enough for a new neighbour to appear.
+//!
+//! Built from a [`Grid`] over the positions with the radius `range + skin`
+//! and the positions of that instant (the anchors). Where every point has
+//! since moved by at most `skin / 2` from its anchor (a little less, for
+//! rounding: [`Neighbours::is_valid_for`]), two points within `range` of
+//! each other were within `range + skin` of each other at the build, so
+//! each point's list holds every point within `range` now: filtering the
+//! list by the exact distance gives the same set as a query of the grid
+//! over the current positions, at a fraction of the points read (a query
+//! reads 27 cells of side `range` for a ball of radius `range`, about 6.4×
+//! its volume; the list holds (1 + skin/range)³ of it). Each list is in
+//! increasing index, so what a filter of it keeps is in increasing index
+//! too, whatever the grid's order and whenever the list was built: the
+//! same on any number of threads and at any rebuild schedule.
+
+use evade_core::DVec3;
+use rayon::prelude::*;
+
+use crate::grid::Grid;
+
+/// The skin, as a fraction of the perception range: lists 1.2³ = 1.73× the
+/// ball, rebuilt once some point has moved 0.09·range.
+pub const SKIN_FRACTION: f64 = 0.2;
+
+/// Points per task of a parallel build.
+const CHUNK: usize = 2048;
+
+/// Each point's candidate neighbours (every other point within `range +
+/// skin` of it at the build), in compressed rows.
+#[derive(Clone, Debug, Default)]
+pub struct Neighbours {
+    /// The range the lists serve.
+    range: f64,
+    /// The skin they were built with.
+    skin: f64,
+    /// Positions at the build.
+    anchors: Vec<DVec3>,
+    /// `start[i]..start[i + 1]` indexes `ids` for point i.
+    start: Vec<u32>,
+    ids: Vec<u32>,
+}
+
+impl Neighbours {
+    /// Empty lists (valid for nothing).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The skin for perception range `range`.
+    pub fn skin_for(range: f64) -> f64 {
+        range * SKIN_FRACTION
+    }
+
+    /// Radius a grid must cover (its cell at least this) to build lists
+    /// for `range`.
+    pub fn reach_for(range: f64) -> f64 {
+        range + Self::skin_for(range)
+    }
+
+    /// True when the lists, built for `range`, still hold every point of
+    /// `positions` within `range` of every other: same number of points,
+    /// each within 0.45·skin of its anchor (0.05·skin left for the rounding
+    /// of the distances). Non-finite displacements invalidate.
+    pub fn is_valid_for(
+        &self,
+        positions: impl ExactSizeIterator<Item = DVec3>,
+        range: f64,
+    ) -> bool {
+        if self.range != range || positions.len() != self.anchors.len() || self.start.is_empty() {
+            return false;
+        }
+        let lim = 0.45 * self.skin;
+        let lim2 = lim * lim;
+        let mut valid = true;
+        for (p, a) in positions.zip(&self.anchors) {
+            // A NaN compares false.
+            valid &= (p - *a).length_squared() <= lim2;
+        }
+        valid
+    }
+
+    /// Rebuilds the lists for `range` from `grid`, built over `positions`
+    /// (point i of the grid is the i-th position) with a cell of at least
+    /// [`Neighbours::reach_for`]`(range)`. `parallel`: the queries on all
+    /// cores (the same lists).
+    pub fn rebuild(
+        &mut self,
+        grid: &Grid,
+        positions: impl Iterator<Item = DVec3>,
+        range: f64,
+        parallel: bool,
+    ) {
+        let skin = Self::skin_for(range);
+        let reach = range + skin;
+        self.range = range;
+        self.skin = skin;
+        self.anchors.clear();
+        self.anchors.extend(positions);
+        let n = self.anchors.len();
+        debug_assert!(grid.len() == n && !(grid.cell_size() < reach));
+        let Self {
+            anchors,
+            start,
+            ids,
+            ..
+        } = self;
+        start.clear();
+        start.push(0);
+        ids.clear();
+        let anchors = &*anchors;
+        let query = |points: std::ops::Range<usize>, start: &mut Vec<u32>, ids: &mut Vec<u32>| {
+            for i in points {
+                let base = ids.len();
+                grid.extend_within(anchors[i], reach, ids);
+                // Not itself (at distance 0, so always listed).
+                if let Some(k) = ids[base..].iter().position(|&j| j as usize == i) {
+                    ids.remove(base + k);
+                }
+                ids[base..].sort_unstable();
+                start.push(ids.len() as u32);
+            }
+        };
+        if parallel && n > CHUNK {
+            let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
+                .into_par_iter()
+                .map(|c| {
+                    let (mut start, mut ids) = (Vec::with_capacity(CHUNK), Vec::new());
+                    query(c * CHUNK..((c + 1) * CHUNK).min(n), &mut start, &mut ids);
+                    (start, ids)
+                })
+                .collect();
+            for (part_start, part_ids) in parts {
+                let offset = ids.len() as u32;
+                start.extend(part_start.iter().map(|&s| s + offset));
+                ids.extend_from_slice(&part_ids);
+            }
+        } else {
+            query(0..n, start, ids);
+        }
+    }
+
+    /// Point i's candidates: every other point within `range + skin` of it
+    /// at the build, in increasing index.
+    #[inline]
+    pub fn candidates(&self, i: usize) -> &[u32] {
+        &self.ids[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+
+    /// Drops the lists (the next [`Neighbours::is_valid_for`] is false).
+    pub fn invalidate(&mut self) {
+        self.start.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cloud(n: usize, side: f64, seed: u64) -> Vec<DVec3> {
+        let mut seed = seed;
+        (0..n)
+            .map(|_| {
+                let mut r = || {
+                    seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+                    (seed >> 11) as f64 / (1u64 << 53) as f64 * side
+                };
+                DVec3::new(r(), r(), r())
+            })
+            .collect()
+    }
+
+    fn build(pts: &[DVec3], range: f64, parallel: bool) -> Neighbours {
+        let mut g = Grid::new();
+        g.rebuild(pts, Neighbours::reach_for(range));
+        let mut nb = Neighbours::new();
+        nb.rebuild(&g, pts.iter().copied(), range, parallel);
+        nb
+    }
+
+    /// Within range by the list (filtered, in increasing index) is within
+    /// range by the grid at the build and at every later state while the
+    /// list is valid.
+    #[test]
+    fn a_valid_list_holds_every_neighbour_within_range() {
+        let range = 4.0;
+        let mut pts = cloud(3000, 40.0, 3);
+        let nb = build(&pts, range, false);
+        let mut drift = cloud(3000, 1.0, 9);
+        let mut states_checked = 0;
+        for _ in 0..50 {
+            if !nb.is_valid_for(pts.iter().copied(), range) {
+                break;
+            }
+            let mut g = Grid::new();
+            g.rebuild(&pts, range);
+            for (i, p) in pts.iter().enumerate() {
+                let mut by_grid: Vec<u32> = Vec::new();
+                g.extend_within(*p, range, &mut by_grid);
+                by_grid.retain(|&j| j as usize != i);
+                let by_list: Vec<u32> = nb
+                    .candidates(i)
+                    .iter()
+                    .copied()
+                    .filter(|&j| (pts[j as usize] - *p).length_squared() < range * range)
+                    .collect();
+                by_grid.sort_unstable();
+                assert_eq!(by_list, by_grid, "point {i}");
+            }
+            states_checked += 1;
+            // Every point drifts by up to 0.03·range per state, each its own way.
+            for (p, d) in pts.iter_mut().zip(&mut drift) {
+                *p += (*d - DVec3::splat(0.5)) * (0.06 * range / 3f64.sqrt());
+                *d = DVec3::new(d.y, d.z, d.x);
+            }
+        }
+        assert!(states_checked >= 3, "{states_checked}");
+        assert!(!nb.is_valid_for(pts.iter().copied(), range));
+    }
+
+    /// The worst case: pairs just beyond `range + skin` at the build, each
+    /// point then moved straight at its partner by as much as validity
+    /// allows. Each pair must stay out of range (if the bound were looser
+    /// than skin / 2 per point, they would meet inside it unlisted).
+    #[test]
+    fn the_largest_valid_drift_brings_no_unlisted_neighbour_in_range() {
+        let range = 3.0;
+        let reach = Neighbours::reach_for(range);
+        let dirs = cloud(40, 2.0, 21);
+        let mut pts = Vec::new();
+        for (k, d) in dirs.iter().enumerate() {
+            let u = (*d - DVec3::ONE).normalize();
+            let a = DVec3::new(100.0 * k as f64, 7.0, -3.0);
+            pts.push(a);
+            pts.push(a + u * (reach * (1.0 + 1e-12)));
+        }
+        let nb = build(&pts, range, false);
+        for i in 0..pts.len() {
+            assert!(nb.candidates(i).is_empty(), "{i}");
+        }
+        // The largest step each may take, by bisection on validity.
+        let (mut lo, mut hi) = (0.0, range);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            let moved: Vec<DVec3> = pts
+                .chunks(2)
+                .flat_map(|p| {
+                    let u = (p[1] - p[0]).normalize();
+                    [p[0] + u * mid, p[1] - u * mid]
+                })
+                .collect();
+            if nb.is_valid_for(moved.iter().copied(), range) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        assert!(lo > 0.4 * Neighbours::skin_for(range), "{lo}");
+        for p in pts.chunks(2) {
+            let u = (p[1] - p[0]).normalize();
+            let (a, b) = (p[0] + u * lo, p[1] - u * lo);
+            assert!((b - a).length() >= range, "{}", (b - a).length());
+        }
+    }
+
+    #[test]
+    fn parallel_and_serial_builds_are_the_same_lists() {
+        let pts = cloud(3 * CHUNK + 17, 60.0, 5);
+        let a = build(&pts, 3.0, false);
+        let b = build(&pts, 3.0, true);
+        assert_eq!(a.start, b.start);
+        assert_eq!(a.ids, b.ids);
+        assert!(a.ids.len() > pts.len(), "{}", a.ids.len());
+        for i in 0..pts.len() {
+            assert!(!a.candidates(i).contains(&(i as u32)));
+        }
+    }
+
+    #[test]
+    fn validity_is_refused_for_another_range_count_or_a_non_finite_point() {
+        let mut pts = cloud(100, 10.0, 1);
+        let mut nb = build(&pts, 2.0, false);
+        assert!(nb.is_valid_for(pts.iter().copied(), 2.0));
+        assert!(!nb.is_valid_for(pts.iter().copied(), 2.5));
+        assert!(!nb.is_valid_for(pts[1..].iter().copied(), 2.0));
+        // Just inside 0.45·skin, then just outside.
+        let lim = 0.45 * Neighbours::skin_for(2.0);
+        pts[7].x += 0.999 * lim;
+        assert!(nb.is_valid_for(pts.iter().copied(), 2.0));
+        pts[7].x += 0.002 * lim;
+        assert!(!nb.is_valid_for(pts.iter().copied(), 2.0));
+        pts[7].x = f64::NAN;
+        assert!(!nb.is_valid_for(pts.iter().copied(), 2.0));
+        nb.invalidate();
+        assert!(!nb.is_valid_for(pts[..0].iter().copied(), 2.0));
+    }
+}
