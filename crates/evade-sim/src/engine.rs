@@ -1755,7 +1755,7 @@ impl<C: Controller> Engine<C> {
         }
         let this = &*self;
         let r2 = range * range;
-        let decide_one = |i: usize, (scratch, ids): &mut (Vec<Perceived>, Vec<u32>)| -> Explicit {
+        let decide_one = |i: usize, scratch: &mut Vec<Perceived>| -> Explicit {
             let own = &this.states[i];
             // The nearest neighbour's squared distance, and whether one
             // may overlap (a test a little wide: the overlaps are found
@@ -1765,33 +1765,26 @@ impl<C: Controller> Engine<C> {
                 overlap: false,
             };
             if use_grid {
-                // The others' ids within range, in increasing id: the
+                // The others within range, in increasing id: the
                 // neighbour list's candidates (in increasing id) cut to the
-                // range, which is the grid's query; without a branch per
-                // candidate (about half are in range, in no order a
-                // predictor could follow). Then their states in that order.
-                ids.clear();
+                // range, which is the grid's query.
+                scratch.clear();
                 for &j in this.neighbours.candidates(i) {
-                    let other = &this.states[j as usize];
-                    let d2 = (other.position - own.position).length_squared();
+                    let b = &this.states[j as usize];
+                    let d2 = (b.position - own.position).length_squared();
                     if d2 < r2 {
                         closest.d2 = closest.d2.min(d2);
-                        let hit = own.radius + other.radius;
+                        let hit = own.radius + b.radius;
                         closest.overlap |= d2 < hit * hit * (1.0 + 1e-9);
-                        ids.push(j);
+                        scratch.push(Perceived {
+                            id: j as usize,
+                            position: b.position,
+                            velocity: b.velocity,
+                            radius: b.radius,
+                            uncertainty: None,
+                        });
                     }
                 }
-                scratch.clear();
-                scratch.extend(ids.iter().map(|&j| {
-                    let b = &this.states[j as usize];
-                    Perceived {
-                        id: j as usize,
-                        position: b.position,
-                        velocity: b.velocity,
-                        radius: b.radius,
-                        uncertainty: None,
-                    }
-                }));
             } else {
                 Self::perceive_into(&this.vehicles, i, t, &this.states, false, scratch);
             }
@@ -1807,13 +1800,10 @@ impl<C: Controller> Engine<C> {
         let out: Vec<Explicit> = if parallel {
             (0..n)
                 .into_par_iter()
-                .map_init(
-                    || (Vec::new(), Vec::new()),
-                    |scratch, i| decide_one(i, scratch),
-                )
+                .map_init(Vec::new, |scratch, i| decide_one(i, scratch))
                 .collect()
         } else {
-            let mut scratch = (Vec::new(), Vec::new());
+            let mut scratch = Vec::new();
             (0..n).map(|i| decide_one(i, &mut scratch)).collect()
         };
         for (i, o) in out.iter().enumerate() {
