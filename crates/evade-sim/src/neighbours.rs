@@ -25,7 +25,7 @@ use crate::grid::Grid;
 /// ball, rebuilt once some point has moved 0.09·range.
 pub const SKIN_FRACTION: f64 = 0.2;
 
-/// Points per task of a parallel build.
+/// Below this many points a build runs on one thread.
 const CHUNK: usize = 2048;
 
 /// Each point's candidate neighbours (every other point within `range +
@@ -41,6 +41,11 @@ pub struct Neighbours {
     /// `start[i]..start[i + 1]` indexes `ids` for point i.
     start: Vec<u32>,
     ids: Vec<u32>,
+    /// Scratch of the rebuild: the pairs within reach, the rows in the
+    /// pairs' order, the next free slot of each row.
+    pairs: Vec<(u32, u32)>,
+    rows: Vec<u32>,
+    fill: Vec<u32>,
 }
 
 impl Neighbours {
@@ -84,8 +89,14 @@ impl Neighbours {
 
     /// Rebuilds the lists for `range` from `grid`, built over `positions`
     /// (point i of the grid is the i-th position) with a cell of at least
-    /// [`Neighbours::reach_for`]`(range)`. `parallel`: the queries on all
-    /// cores (the same lists).
+    /// [`Neighbours::reach_for`]`(range)`. Every pair within reach is found
+    /// once, through the grid's forward half-neighbourhoods
+    /// ([`Grid::for_each_pair_from`]: half the distances of a query per
+    /// point), and written to both its rows; the rows are then put in
+    /// increasing index by reading them back in increasing index (the
+    /// transpose of a symmetric relation is itself, with sorted rows),
+    /// instead of a sort per row. `parallel`: the pairs found on all cores
+    /// (the same lists).
     pub fn rebuild(
         &mut self,
         grid: &Grid,
@@ -102,43 +113,71 @@ impl Neighbours {
         let n = self.anchors.len();
         debug_assert!(grid.len() == n && !(grid.cell_size() < reach));
         let Self {
-            anchors,
             start,
             ids,
+            pairs,
+            rows,
+            fill,
             ..
         } = self;
-        start.clear();
-        start.push(0);
-        ids.clear();
-        let anchors = &*anchors;
-        let query = |points: std::ops::Range<usize>, start: &mut Vec<u32>, ids: &mut Vec<u32>| {
-            for i in points {
-                let base = ids.len();
-                grid.extend_within(anchors[i], reach, ids);
-                // Not itself (at distance 0, so always listed).
-                if let Some(k) = ids[base..].iter().position(|&j| j as usize == i) {
-                    ids.remove(base + k);
-                }
-                ids[base..].sort_unstable();
-                start.push(ids.len() as u32);
+        // Every pair within reach, once.
+        pairs.clear();
+        let cells = grid.cell_count();
+        let find = |cells: std::ops::Range<usize>, out: &mut Vec<(u32, u32)>| {
+            for c in cells {
+                grid.for_each_pair_from(c, reach, |i, j, _| out.push((i as u32, j as u32)));
             }
         };
         if parallel && n > CHUNK {
-            let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
+            let per_task = cells.div_ceil(4 * rayon::current_num_threads()).max(1);
+            let parts: Vec<Vec<(u32, u32)>> = (0..cells.div_ceil(per_task))
                 .into_par_iter()
-                .map(|c| {
-                    let (mut start, mut ids) = (Vec::with_capacity(CHUNK), Vec::new());
-                    query(c * CHUNK..((c + 1) * CHUNK).min(n), &mut start, &mut ids);
-                    (start, ids)
+                .map(|k| {
+                    let mut out = Vec::new();
+                    find(k * per_task..((k + 1) * per_task).min(cells), &mut out);
+                    out
                 })
                 .collect();
-            for (part_start, part_ids) in parts {
-                let offset = ids.len() as u32;
-                start.extend(part_start.iter().map(|&s| s + offset));
-                ids.extend_from_slice(&part_ids);
+            for part in parts {
+                pairs.extend_from_slice(&part);
             }
         } else {
-            query(0..n, start, ids);
+            find(0..cells, pairs);
+        }
+        // Row lengths (each pair in both rows), then the rows in any order.
+        start.clear();
+        start.resize(n + 1, 0);
+        for &(i, j) in pairs.iter() {
+            start[i as usize + 1] += 1;
+            start[j as usize + 1] += 1;
+        }
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let total = start[n] as usize;
+        fill.clear();
+        fill.extend_from_slice(&start[..n]);
+        rows.clear();
+        rows.resize(total, 0);
+        for &(i, j) in pairs.iter() {
+            let (i, j) = (i as usize, j as usize);
+            rows[fill[i] as usize] = j as u32;
+            fill[i] += 1;
+            rows[fill[j] as usize] = i as u32;
+            fill[j] += 1;
+        }
+        // Read back in increasing index: row j receives its entries i in
+        // increasing i.
+        fill.clear();
+        fill.extend_from_slice(&start[..n]);
+        ids.clear();
+        ids.resize(total, 0);
+        for i in 0..n {
+            for &j in &rows[start[i] as usize..start[i + 1] as usize] {
+                let slot = &mut fill[j as usize];
+                ids[*slot as usize] = i as u32;
+                *slot += 1;
+            }
         }
     }
 
@@ -273,8 +312,15 @@ mod tests {
         assert_eq!(a.start, b.start);
         assert_eq!(a.ids, b.ids);
         assert!(a.ids.len() > pts.len(), "{}", a.ids.len());
-        for i in 0..pts.len() {
-            assert!(!a.candidates(i).contains(&(i as u32)));
+        // Each row is the grid's query at the reach, sorted, without itself.
+        let mut g = Grid::new();
+        g.rebuild(&pts, Neighbours::reach_for(3.0));
+        for (i, p) in pts.iter().enumerate() {
+            let mut q = Vec::new();
+            g.extend_within(*p, Neighbours::reach_for(3.0), &mut q);
+            q.retain(|&j| j as usize != i);
+            q.sort_unstable();
+            assert_eq!(a.candidates(i), &q[..], "point {i}");
         }
     }
 
