@@ -371,51 +371,53 @@ pub struct Swarm {
     elapsed_s: f64,
 }
 
-/// The engine's vehicle for agent `a` flying `method`.
+/// A new agent's controller for `method` (agents start alike, so it is
+/// built once, its per-intruder law checked once, and cloned).
+fn controller_of(method: &Method) -> evade_sim::Method {
+    match method {
+        Method::Cts(p) => evade_sim::Method::CrowdLaw(CrowdLaw::new(*p)),
+        Method::Orca(p) => evade_sim::Method::Orca(Orca {
+            time_horizon: p.time_horizon,
+            neighbour_distance: p.neighbour_distance,
+            max_neighbours: p.max_neighbours,
+            clearance: 0.0,
+            radius_margin: 0.0,
+            reciprocal: true,
+            time_step: None,
+            deadband: 0.0,
+        }),
+        Method::Vo(p) => evade_sim::Method::VelocityObstacle(VelocityObstacle {
+            time_horizon: p.time_horizon,
+            clearance: p.clearance,
+            radius_margin: 0.0,
+        }),
+        Method::PotentialField(p) => evade_sim::Method::PotentialField(PotentialField {
+            influence_radius: p.influence_radius,
+            repulsion_gain: p.repulsion_gain,
+            clearance: p.clearance,
+        }),
+    }
+}
+
+/// The acceleration limit and the tracking time constant an agent flying
+/// `method` has (ORCA's agents set their velocity at once: RVO2's).
+fn limits_of(method: &Method, dt: f64) -> (f64, f64) {
+    match method {
+        Method::Cts(p) => (p.max_accel, p.tracking_time_constant),
+        Method::Orca(_) => (f64::INFINITY, dt),
+        Method::Vo(p) | Method::PotentialField(p) => (p.max_accel, p.tracking_time),
+    }
+}
+
+/// The engine's vehicle for agent `a` flying `method` with `controller`
+/// (a new agent's: [`controller_of`]).
 fn vehicle(
     a: &crate::scene::AgentSpec,
     method: &Method,
     dt: f64,
+    controller: evade_sim::Method,
 ) -> VehicleSetup<evade_sim::Method> {
-    let (controller, max_acceleration, tracking_time) = match method {
-        Method::Cts(p) => (
-            evade_sim::Method::CrowdLaw(CrowdLaw::new(*p)),
-            p.max_accel,
-            p.tracking_time_constant,
-        ),
-        Method::Orca(p) => (
-            evade_sim::Method::Orca(Orca {
-                time_horizon: p.time_horizon,
-                neighbour_distance: p.neighbour_distance,
-                max_neighbours: p.max_neighbours,
-                clearance: 0.0,
-                radius_margin: 0.0,
-                reciprocal: true,
-                time_step: None,
-                deadband: 0.0,
-            }),
-            f64::INFINITY,
-            dt,
-        ),
-        Method::Vo(p) => (
-            evade_sim::Method::VelocityObstacle(VelocityObstacle {
-                time_horizon: p.time_horizon,
-                clearance: p.clearance,
-                radius_margin: 0.0,
-            }),
-            p.max_accel,
-            p.tracking_time,
-        ),
-        Method::PotentialField(p) => (
-            evade_sim::Method::PotentialField(PotentialField {
-                influence_radius: p.influence_radius,
-                repulsion_gain: p.repulsion_gain,
-                clearance: p.clearance,
-            }),
-            p.max_accel,
-            p.tracking_time,
-        ),
-    };
+    let (max_acceleration, tracking_time) = limits_of(method, dt);
     VehicleSetup {
         guidance: Guidance {
             route: Route::Goal {
@@ -453,9 +455,10 @@ impl Swarm {
         let mut sort_scratch = Vec::with_capacity(n);
         morton_order(&starts, &scene_index, &mut sort_scratch);
         let order: Vec<usize> = sort_scratch.iter().map(|&(_, _, k)| k).collect();
+        let controller = controller_of(&method);
         let vehicles = order
             .iter()
-            .map(|&k| vehicle(&scene.agents[k], &method, scene.dt))
+            .map(|&k| vehicle(&scene.agents[k], &method, scene.dt, controller.clone()))
             .collect();
         let mut s = Self {
             scene: scene.clone(),
@@ -574,8 +577,12 @@ impl Swarm {
                 VehicleSetup {
                     position: bodies[e].position,
                     velocity: bodies[e].velocity,
-                    controller: self.engine.controller(e).clone(),
-                    ..vehicle(a, &self.method, self.scene.dt)
+                    ..vehicle(
+                        a,
+                        &self.method,
+                        self.scene.dt,
+                        self.engine.controller(e).clone(),
+                    )
                 }
             })
             .collect();
