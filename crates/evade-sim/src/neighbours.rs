@@ -21,9 +21,14 @@ use rayon::prelude::*;
 
 use crate::grid::Grid;
 
-/// The skin, as a fraction of the perception range: lists 1.2³ = 1.73× the
-/// ball, rebuilt once some point has moved 0.09·range.
-pub const SKIN_FRACTION: f64 = 0.2;
+/// The skin, as a fraction of the perception range: lists 1.12³ = 1.40×
+/// the ball, rebuilt once some point has moved 0.054·range (in the swarm
+/// scenes, every 2–3 steps). Measured in whole swarm runs, one thread,
+/// fractions alternated: 0.08, 0.12, 0.15, 0.2 and 0.3 gave the Sphere
+/// 244, 241, 254, 254 and 275 µs a step and 10,000 random agents 2.79,
+/// 2.64, 2.89 and 2.82 ms (0.3 not run): fewer candidates to cut at each
+/// step against more frequent (but cheap) rebuilds.
+pub const SKIN_FRACTION: f64 = 0.12;
 
 /// Below this many points a build runs on one thread.
 const CHUNK: usize = 2048;
@@ -249,9 +254,10 @@ mod tests {
                 assert_eq!(by_list, by_grid, "point {i}");
             }
             states_checked += 1;
-            // Every point drifts by up to 0.03·range per state, each its own way.
+            // Every point drifts by up to 0.15·skin per state, each its own way.
+            let skin = Neighbours::skin_for(range);
             for (p, d) in pts.iter_mut().zip(&mut drift) {
-                *p += (*d - DVec3::splat(0.5)) * (0.06 * range / 3f64.sqrt());
+                *p += (*d - DVec3::splat(0.5)) * (0.3 * skin / 3f64.sqrt());
                 *d = DVec3::new(d.y, d.z, d.x);
             }
         }
