@@ -30,8 +30,9 @@ use crate::grid::Grid;
 /// step against more frequent (but cheap) rebuilds.
 pub const SKIN_FRACTION: f64 = 0.12;
 
-/// Below this many points a build runs on one thread.
-const CHUNK: usize = 2048;
+/// Below this many points a build runs on one thread (the Sphere's 812
+/// on two threads: 210 → 199 µs a step with the pair search shared).
+const PARALLEL_FROM: usize = 256;
 
 /// Each point's candidate neighbours (every other point within `range +
 /// skin` of it at the build), in compressed rows.
@@ -133,7 +134,7 @@ impl Neighbours {
                 grid.for_each_pair_from(c, reach, |i, j, _| out.push((i as u32, j as u32)));
             }
         };
-        if parallel && n > CHUNK {
+        if parallel && n > PARALLEL_FROM {
             let per_task = cells.div_ceil(4 * rayon::current_num_threads()).max(1);
             let parts: Vec<Vec<(u32, u32)>> = (0..cells.div_ceil(per_task))
                 .into_par_iter()
@@ -312,7 +313,7 @@ mod tests {
 
     #[test]
     fn parallel_and_serial_builds_are_the_same_lists() {
-        let pts = cloud(3 * CHUNK + 17, 60.0, 5);
+        let pts = cloud(3 * PARALLEL_FROM + 17, 25.0, 5);
         let a = build(&pts, 3.0, false);
         let b = build(&pts, 3.0, true);
         assert_eq!(a.start, b.start);
