@@ -284,22 +284,24 @@ impl Grid {
     }
 }
 
+/// `n` points uniform in a cube of side `side` (a fixed LCG: tests).
+#[cfg(test)]
+pub(crate) fn cloud(n: usize, side: f64, seed: u64) -> Vec<DVec3> {
+    let mut seed = seed;
+    (0..n)
+        .map(|_| {
+            let mut r = || {
+                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+                (seed >> 11) as f64 / (1u64 << 53) as f64 * side
+            };
+            DVec3::new(r(), r(), r())
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn cloud(n: usize, side: f64, seed: u64) -> Vec<DVec3> {
-        let mut seed = seed;
-        (0..n)
-            .map(|_| {
-                let mut r = || {
-                    seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
-                    (seed >> 11) as f64 / (1u64 << 53) as f64 * side
-                };
-                DVec3::new(r(), r(), r())
-            })
-            .collect()
-    }
 
     #[test]
     fn finds_every_point_within_a_cell_size() {

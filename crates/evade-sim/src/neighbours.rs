@@ -193,29 +193,12 @@ impl Neighbours {
     pub fn candidates(&self, i: usize) -> &[u32] {
         &self.ids[self.start[i] as usize..self.start[i + 1] as usize]
     }
-
-    /// Drops the lists (the next [`Neighbours::is_valid_for`] is false).
-    pub fn invalidate(&mut self) {
-        self.start.clear();
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn cloud(n: usize, side: f64, seed: u64) -> Vec<DVec3> {
-        let mut seed = seed;
-        (0..n)
-            .map(|_| {
-                let mut r = || {
-                    seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
-                    (seed >> 11) as f64 / (1u64 << 53) as f64 * side
-                };
-                DVec3::new(r(), r(), r())
-            })
-            .collect()
-    }
+    use crate::grid::cloud;
 
     fn build(pts: &[DVec3], range: f64, parallel: bool) -> Neighbours {
         let mut g = Grid::new();
@@ -334,7 +317,7 @@ mod tests {
     #[test]
     fn validity_is_refused_for_another_range_count_or_a_non_finite_point() {
         let mut pts = cloud(100, 10.0, 1);
-        let mut nb = build(&pts, 2.0, false);
+        let nb = build(&pts, 2.0, false);
         assert!(nb.is_valid_for(pts.iter().copied(), 2.0));
         assert!(!nb.is_valid_for(pts.iter().copied(), 2.5));
         assert!(!nb.is_valid_for(pts[1..].iter().copied(), 2.0));
@@ -346,7 +329,7 @@ mod tests {
         assert!(!nb.is_valid_for(pts.iter().copied(), 2.0));
         pts[7].x = f64::NAN;
         assert!(!nb.is_valid_for(pts.iter().copied(), 2.0));
-        nb.invalidate();
-        assert!(!nb.is_valid_for(pts[..0].iter().copied(), 2.0));
+        // Never built: valid for nothing, not even no points at its range.
+        assert!(!Neighbours::new().is_valid_for(pts[..0].iter().copied(), 0.0));
     }
 }
