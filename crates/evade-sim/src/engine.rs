@@ -1764,11 +1764,14 @@ impl<C: Controller> Engine<C> {
                 d2: f64::INFINITY,
                 overlap: false,
             };
-            if use_grid {
+            let seen = if use_grid {
                 // The others within range, in increasing id: the
                 // neighbour list's candidates (in increasing id) cut to the
-                // range, which is the grid's query.
-                scratch.clear();
+                // range, which is the grid's query. The scratch only
+                // grows: its first `kept` entries are overwritten field by
+                // field (a 224-byte perceived intruder written whole at
+                // each hit was a tenth of a crowd's step).
+                let mut kept = 0;
                 for &j in this.neighbours.candidates(i) {
                     let b = &this.states[j as usize];
                     let d2 = (b.position - own.position).length_squared();
@@ -1776,19 +1779,30 @@ impl<C: Controller> Engine<C> {
                         closest.d2 = closest.d2.min(d2);
                         let hit = own.radius + b.radius;
                         closest.overlap |= d2 < hit * hit * (1.0 + 1e-9);
-                        scratch.push(Perceived {
-                            id: j as usize,
-                            position: b.position,
-                            velocity: b.velocity,
-                            radius: b.radius,
-                            uncertainty: None,
-                        });
+                        if let Some(p) = scratch.get_mut(kept) {
+                            p.id = j as usize;
+                            p.position = b.position;
+                            p.velocity = b.velocity;
+                            p.radius = b.radius;
+                            p.uncertainty = None;
+                        } else {
+                            scratch.push(Perceived {
+                                id: j as usize,
+                                position: b.position,
+                                velocity: b.velocity,
+                                radius: b.radius,
+                                uncertainty: None,
+                            });
+                        }
+                        kept += 1;
                     }
                 }
+                &scratch[..kept]
             } else {
                 Self::perceive_into(&this.vehicles, i, t, &this.states, false, scratch);
-            }
-            let view = this.view(i, t, own, scratch);
+                &scratch[..]
+            };
+            let view = this.view(i, t, own, seen);
             let decision = this.vehicles[i].controller.decide(&view);
             Explicit {
                 decision,
