@@ -1769,8 +1769,8 @@ impl<C: Controller> Engine<C> {
                 // neighbour list's candidates (in increasing id) cut to the
                 // range, which is the grid's query. The scratch only
                 // grows: its first `kept` entries are overwritten field by
-                // field (a 224-byte perceived intruder written whole at
-                // each hit was a tenth of a crowd's step).
+                // field, not written whole (224 bytes, most of them the
+                // covariance a crowd never has) at each hit.
                 let mut kept = 0;
                 for &j in this.neighbours.candidates(i) {
                     let b = &this.states[j as usize];
