@@ -1740,22 +1740,28 @@ impl<C: Controller> Engine<C> {
         let use_grid = range.is_finite();
         // On one thread the pool only adds a hand-over per region.
         let parallel = n >= self.config.parallel_from && rayon::current_num_threads() > 1;
-        if use_grid
-            && !self
+        // The neighbour lists, kept or rebuilt; where a crowd is too dense
+        // for them (`Neighbours::rebuild` refuses), a query of the grid per
+        // vehicle, which perceives the same.
+        let lists = use_grid
+            && (self
                 .neighbours
                 .is_valid_for(self.states.iter().map(|b| b.position), range)
-        {
+                || (self.neighbours.may_rebuild() && {
+                    self.ensure_grid();
+                    self.neighbours.rebuild(
+                        &self.grid,
+                        self.states.iter().map(|b| b.position),
+                        range,
+                        parallel,
+                    )
+                }));
+        if use_grid && !lists {
             self.ensure_grid();
-            self.neighbours.rebuild(
-                &self.grid,
-                self.states.iter().map(|b| b.position),
-                range,
-                parallel,
-            );
         }
         let this = &*self;
         let r2 = range * range;
-        let decide_one = |i: usize, scratch: &mut Vec<Perceived>| -> Explicit {
+        let decide_one = |i: usize, (scratch, ids): &mut (Vec<Perceived>, Vec<u32>)| -> Explicit {
             let own = &this.states[i];
             // The nearest neighbour's squared distance, and whether one
             // may overlap (a test a little wide: the overlaps are found
@@ -1767,12 +1773,22 @@ impl<C: Controller> Engine<C> {
             let seen = if use_grid {
                 // The others within range, in increasing id: the
                 // neighbour list's candidates (in increasing id) cut to the
-                // range, which is the grid's query. The scratch only
-                // grows: its first `kept` entries are overwritten field by
-                // field, not written whole (224 bytes, most of them the
-                // covariance a crowd never has) at each hit.
+                // range, which is the grid's query — or that query itself,
+                // sorted. The scratch only grows: its first `kept` entries
+                // are overwritten field by field, not written whole (224
+                // bytes, most of them the covariance a crowd never has) at
+                // each hit.
+                let candidates = if lists {
+                    this.neighbours.candidates(i)
+                } else {
+                    ids.clear();
+                    this.grid.extend_within(own.position, range, ids);
+                    ids.retain(|&j| j as usize != i);
+                    ids.sort_unstable();
+                    &ids[..]
+                };
                 let mut kept = 0;
-                for &j in this.neighbours.candidates(i) {
+                for &j in candidates {
                     let b = &this.states[j as usize];
                     let d2 = (b.position - own.position).length_squared();
                     if d2 < r2 {
@@ -1814,17 +1830,20 @@ impl<C: Controller> Engine<C> {
         let out: Vec<Explicit> = if parallel {
             (0..n)
                 .into_par_iter()
-                .map_init(Vec::new, |scratch, i| decide_one(i, scratch))
+                .map_init(
+                    || (Vec::new(), Vec::new()),
+                    |scratch, i| decide_one(i, scratch),
+                )
                 .collect()
         } else {
-            let mut scratch = Vec::new();
+            let mut scratch = (Vec::new(), Vec::new());
             (0..n).map(|i| decide_one(i, &mut scratch)).collect()
         };
         for (i, o) in out.iter().enumerate() {
             self.decisions[i] = o.decision;
         }
         if use_grid {
-            self.record_crowding(&out);
+            self.record_crowding(&out, lists);
         }
         self.observe_step();
         observer.on_step(self);
@@ -1868,14 +1887,15 @@ impl<C: Controller> Engine<C> {
 
     /// [`Engine::crowding`] of the current state from what each vehicle's
     /// perception found: the least distance, and the overlapping pairs,
-    /// found again (exactly, through the neighbour lists cut to the range,
-    /// as the perception was) around the vehicles that may overlap.
-    fn record_crowding(&mut self, out: &[Explicit]) {
+    /// found again (exactly, through the neighbour lists cut to the range
+    /// or the grid, as the perception was: `lists`) around the vehicles
+    /// that may overlap.
+    fn record_crowding(&mut self, out: &[Explicit], lists: bool) {
         let least = out
             .iter()
             .map(|o| o.closest.d2)
             .fold(f64::INFINITY, f64::min);
-        let (states, neighbours) = (&self.states, &self.neighbours);
+        let (states, neighbours, grid) = (&self.states, &self.neighbours, &self.grid);
         let range = self.config.perception_range;
         let r2 = range * range;
         let c = &mut self.crowding;
@@ -1886,15 +1906,22 @@ impl<C: Controller> Engine<C> {
                 continue;
             }
             let own = &states[i];
-            for &j in neighbours.candidates(i) {
-                let j = j as usize;
-                let d2 = (states[j].position - own.position).length_squared();
-                if d2 < r2 {
-                    let d = d2.sqrt();
-                    if j > i && d < own.radius + states[j].radius {
-                        c.overlaps.push((i, j, d));
+            let mut found = |j: usize, d2: f64| {
+                let d = d2.sqrt();
+                if j > i && d < own.radius + states[j].radius {
+                    c.overlaps.push((i, j, d));
+                }
+            };
+            if lists {
+                for &j in neighbours.candidates(i) {
+                    let j = j as usize;
+                    let d2 = (states[j].position - own.position).length_squared();
+                    if d2 < r2 {
+                        found(j, d2);
                     }
                 }
+            } else {
+                grid.for_each_within(own.position, range, |j, _, d2| found(j, d2));
             }
         }
         c.overlaps.sort_unstable_by_key(|&(i, j, _)| (i, j));
@@ -2246,6 +2273,83 @@ mod tests {
                 overlaps: vec![]
             }
         );
+    }
+
+    /// Remembers what it perceived at its last decision: an FNV-1a hash
+    /// of the intruders' ids in the order given, and their count.
+    #[derive(Clone, Copy, Default)]
+    struct Seen {
+        hash: u64,
+    }
+
+    fn hash_ids(ids: impl Iterator<Item = usize>) -> u64 {
+        ids.fold(0xcbf2_9ce4_8422_2325, |h, id| {
+            (h ^ id as u64).wrapping_mul(0x0000_0100_0000_01b3)
+        })
+    }
+
+    impl Controller for Seen {
+        fn decide(&self, view: &View<'_>) -> Decision {
+            Decision {
+                memo: hash_ids(view.intruders.iter().map(|p| p.id)),
+                ..Decision::IDLE
+            }
+        }
+        fn commit(&mut self, _: &View<'_>, decision: &Decision) {
+            self.hash = decision.memo;
+        }
+    }
+
+    /// A crowd packed so tight that its neighbour lists would hold more
+    /// than `MAX_ENTRIES_PER_POINT` per vehicle (and `MIN_ENTRIES` in
+    /// all): the build is refused and the step queries the grid per
+    /// vehicle. Each vehicle must still perceive every other within range
+    /// in increasing id (the crowd spans several cells, so the grid's
+    /// order is not the ids'), and the crowding must be the pairs' own.
+    #[test]
+    fn a_crowd_too_dense_for_the_lists_is_perceived_by_queries() {
+        use crate::neighbours::{MAX_ENTRIES_PER_POINT, MIN_ENTRIES};
+        let (n, range) = (3000, 5.0);
+        let config = EngineConfig {
+            dt: 0.1,
+            integrator: Integrator::Explicit,
+            pair_metrics: false,
+            perception_range: range,
+            ..EngineConfig::default()
+        };
+        let points = crate::grid::cloud(n, 12.0, 4);
+        let vehicles = points
+            .iter()
+            .map(|p| VehicleSetup::new("v", 0.02, *p, DVec3::ZERO, Seen::default()))
+            .collect();
+        let mut e = Engine::new(config, vehicles);
+        e.advance(1, &mut ());
+        let mut nearest = f64::INFINITY;
+        let mut overlaps = Vec::new();
+        let mut entries = 0;
+        for i in 0..n {
+            let within = (0..n)
+                .filter(|&j| j != i && (points[j] - points[i]).length_squared() < range * range);
+            entries += within.clone().count();
+            assert_eq!(e.controller(i).hash, hash_ids(within), "vehicle {i}");
+            for j in (i + 1)..n {
+                let d2 = (points[j] - points[i]).length_squared();
+                if d2 < range * range {
+                    nearest = nearest.min(d2);
+                    if d2.sqrt() < 0.04 {
+                        overlaps.push((i, j, d2.sqrt()));
+                    }
+                }
+            }
+        }
+        // Within range alone, more entries than a build may hold.
+        assert!(
+            entries > (MAX_ENTRIES_PER_POINT * n).max(MIN_ENTRIES),
+            "{entries}"
+        );
+        assert!(!overlaps.is_empty());
+        assert_eq!(e.crowding().nearest, nearest.sqrt());
+        assert_eq!(e.crowding().overlaps, overlaps);
     }
 
     fn pushed(adaptive: Option<Adaptive>) -> (Engine<Push>, u64) {

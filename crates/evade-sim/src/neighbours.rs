@@ -14,7 +14,9 @@
 //! its volume; the list holds (1 + skin/range)³ of it). Each list is in
 //! increasing index, so what a filter of it keeps is in increasing index
 //! too, whatever the grid's order and whenever the list was built: the
-//! same on any number of threads and at any rebuild schedule.
+//! same on any number of threads and at any rebuild schedule. Their
+//! memory is bounded ([`MAX_ENTRIES_PER_POINT`]): a crowd too dense for
+//! them is refused, and the engine queries the grid per point instead.
 
 use evade_core::DVec3;
 use rayon::prelude::*;
@@ -34,6 +36,19 @@ pub const SKIN_FRACTION: f64 = 0.12;
 /// on two threads: 210 → 199 µs a step with the pair search shared).
 const PARALLEL_FROM: usize = 256;
 
+/// At most this many list entries per point on average (and at least
+/// [`MIN_ENTRIES`] in all): a denser crowd is refused, and its step queries
+/// the grid directly (the same perception, without lists). The swarm
+/// scenes hold 6–35 per point.
+pub const MAX_ENTRIES_PER_POINT: usize = 64;
+
+/// The least cap on the entries of a build, whatever the count of points.
+pub const MIN_ENTRIES: usize = 1 << 20;
+
+/// After a build refused for its size, builds are not tried again for this
+/// many steps ([`Neighbours::may_rebuild`]).
+pub const RETRY_AFTER: u32 = 64;
+
 /// Each point's candidate neighbours (every other point within `range +
 /// skin` of it at the build), in compressed rows.
 #[derive(Clone, Debug, Default)]
@@ -52,6 +67,8 @@ pub struct Neighbours {
     pairs: Vec<(u32, u32)>,
     rows: Vec<u32>,
     fill: Vec<u32>,
+    /// Steps left before a refused build is tried again.
+    wait: u32,
 }
 
 impl Neighbours {
@@ -103,13 +120,20 @@ impl Neighbours {
     /// transpose of a symmetric relation is itself, with sorted rows),
     /// instead of a sort per row. `parallel`: the pairs found on all cores
     /// (the same lists).
+    ///
+    /// Memory is bounded: a build that would hold more than
+    /// [`MAX_ENTRIES_PER_POINT`] entries per point (at least
+    /// [`MIN_ENTRIES`]) is refused — false, the lists left invalid, and
+    /// [`Neighbours::may_rebuild`] false for the next [`RETRY_AFTER`]
+    /// calls — so that a crowd packed into one cell costs no more memory
+    /// than a direct query of the grid per point would.
     pub fn rebuild(
         &mut self,
         grid: &Grid,
         positions: impl Iterator<Item = DVec3>,
         range: f64,
         parallel: bool,
-    ) {
+    ) -> bool {
         let skin = Self::skin_for(range);
         let reach = range + skin;
         self.range = range;
@@ -126,29 +150,48 @@ impl Neighbours {
             fill,
             ..
         } = self;
-        // Every pair within reach, once.
+        // Every pair within reach, once, up to the cap (each pair is two
+        // entries; u32 rows).
+        let cap = (MAX_ENTRIES_PER_POINT * n)
+            .max(MIN_ENTRIES)
+            .min(u32::MAX as usize)
+            / 2;
         pairs.clear();
         let cells = grid.cell_count();
-        let find = |cells: std::ops::Range<usize>, out: &mut Vec<(u32, u32)>| {
+        let find = |cells: std::ops::Range<usize>, out: &mut Vec<(u32, u32)>| -> bool {
+            let mut fits = true;
             for c in cells {
-                grid.for_each_pair_from(c, reach, |i, j, _| out.push((i as u32, j as u32)));
+                grid.for_each_pair_from(c, reach, |i, j, _| {
+                    if out.len() < cap {
+                        out.push((i as u32, j as u32));
+                    } else {
+                        fits = false;
+                    }
+                });
             }
+            fits
         };
         if parallel && n > PARALLEL_FROM {
             let per_task = cells.div_ceil(4 * rayon::current_num_threads()).max(1);
-            let parts: Vec<Vec<(u32, u32)>> = (0..cells.div_ceil(per_task))
+            let parts: Vec<(bool, Vec<(u32, u32)>)> = (0..cells.div_ceil(per_task))
                 .into_par_iter()
                 .map(|k| {
                     let mut out = Vec::new();
-                    find(k * per_task..((k + 1) * per_task).min(cells), &mut out);
-                    out
+                    let fits = find(k * per_task..((k + 1) * per_task).min(cells), &mut out);
+                    (fits, out)
                 })
                 .collect();
-            for part in parts {
-                pairs.extend_from_slice(&part);
+            let fits = parts.iter().all(|(f, _)| *f)
+                && parts.iter().map(|(_, p)| p.len()).sum::<usize>() <= cap;
+            if fits {
+                for (_, part) in parts {
+                    pairs.extend_from_slice(&part);
+                }
+            } else {
+                return self.refuse();
             }
-        } else {
-            find(0..cells, pairs);
+        } else if !find(0..cells, pairs) {
+            return self.refuse();
         }
         // Row lengths (each pair in both rows), then the rows in any order.
         start.clear();
@@ -184,6 +227,27 @@ impl Neighbours {
                 ids[*slot as usize] = i as u32;
                 *slot += 1;
             }
+        }
+        true
+    }
+
+    /// A refused build: the lists invalid, the scratch released, builds
+    /// paused for [`RETRY_AFTER`] calls of [`Neighbours::may_rebuild`].
+    fn refuse(&mut self) -> bool {
+        self.start.clear();
+        self.pairs = Vec::new();
+        self.wait = RETRY_AFTER;
+        false
+    }
+
+    /// True when a build may be tried now; after a refused one, false for
+    /// the next [`RETRY_AFTER`] calls (the crowd may still be as dense).
+    pub fn may_rebuild(&mut self) -> bool {
+        if self.wait > 0 {
+            self.wait -= 1;
+            false
+        } else {
+            true
         }
     }
 
@@ -312,6 +376,34 @@ mod tests {
             q.sort_unstable();
             assert_eq!(a.candidates(i), &q[..], "point {i}");
         }
+    }
+
+    /// A crowd packed into one cell: every pair within reach, 2.25 M
+    /// entries, over the cap (1,500 × 64 and 2²⁰): refused on one thread
+    /// and on all, builds paused, then built again once the crowd spreads.
+    #[test]
+    fn a_build_too_large_is_refused_then_tried_again_later() {
+        let range = 2.0;
+        let packed = cloud(1500, 1.0, 8);
+        assert!(1500 * 1499 > (MAX_ENTRIES_PER_POINT * 1500).max(MIN_ENTRIES));
+        let mut g = Grid::new();
+        g.rebuild(&packed, Neighbours::reach_for(range));
+        let mut nb = Neighbours::new();
+        for parallel in [false, true] {
+            assert!(nb.may_rebuild());
+            assert!(!nb.rebuild(&g, packed.iter().copied(), range, parallel));
+            assert!(!nb.is_valid_for(packed.iter().copied(), range));
+            // What was found before the cap is released.
+            assert_eq!(nb.pairs.capacity(), 0);
+            for _ in 0..RETRY_AFTER {
+                assert!(!nb.may_rebuild());
+            }
+        }
+        assert!(nb.may_rebuild());
+        let spread = cloud(1500, 200.0, 8);
+        g.rebuild(&spread, Neighbours::reach_for(range));
+        assert!(nb.rebuild(&g, spread.iter().copied(), range, false));
+        assert!(nb.is_valid_for(spread.iter().copied(), range));
     }
 
     #[test]
