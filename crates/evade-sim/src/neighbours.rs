@@ -26,10 +26,11 @@ use crate::grid::Grid;
 /// The skin, as a fraction of the perception range: lists 1.12³ = 1.40×
 /// the ball, rebuilt once some point has moved 0.054·range (in the swarm
 /// scenes, every 2–3 steps). Measured in whole swarm runs, one thread,
-/// fractions alternated: 0.08, 0.12, 0.15, 0.2 and 0.3 gave the Sphere
-/// 244, 241, 254, 254 and 275 µs a step and 10,000 random agents 2.79,
-/// 2.64, 2.89 and 2.82 ms (0.3 not run): fewer candidates to cut at each
-/// step against more frequent (but cheap) rebuilds.
+/// the builds alternated, in two sets: 0.2, 0.08, 0.12 and 0.15 gave the
+/// Sphere 254, 244, 241 and 254 µs a step and 10,000 random agents 2.82,
+/// 2.79, 2.64 and 2.89 ms; 0.2, 0.12 and 0.3 gave the Sphere 258, 248 and
+/// 275 µs. Fewer candidates to cut at each step against more frequent
+/// (but cheap) rebuilds.
 pub const SKIN_FRACTION: f64 = 0.12;
 
 /// Below this many points a build runs on one thread (the Sphere's 812
@@ -39,7 +40,7 @@ const PARALLEL_FROM: usize = 256;
 /// At most this many list entries per point on average (and at least
 /// [`MIN_ENTRIES`] in all): a denser crowd is refused, and its step queries
 /// the grid directly (the same perception, without lists). The swarm
-/// scenes hold 6–35 per point.
+/// scenes hold about 6–35 per point.
 pub const MAX_ENTRIES_PER_POINT: usize = 64;
 
 /// The least cap on the entries of a build, whatever the count of points.
@@ -90,8 +91,9 @@ impl Neighbours {
 
     /// True when the lists, built for `range`, still hold every point of
     /// `positions` within `range` of every other: same number of points,
-    /// each within 0.45·skin of its anchor (0.05·skin left for the rounding
-    /// of the distances). Non-finite displacements invalidate.
+    /// each within 0.45·skin of its anchor (0.05·skin per point left for
+    /// the rounding of the distances). Non-finite displacements
+    /// invalidate.
     pub fn is_valid_for(
         &self,
         positions: impl ExactSizeIterator<Item = DVec3>,
