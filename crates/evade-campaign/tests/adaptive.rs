@@ -71,10 +71,15 @@ fn adaptive_steps_keep_the_fixed_step_outcomes_of_a_law_held_at_20_hz() {
 
 /// `adaptive_watch_within_slack` (on by default) does not watch inside a
 /// long step a robust law that judges at both ends that it waits for at
-/// least the whole step; with ideal sensing (the only one it trusts: see
-/// `RobustController::idle_slack`) every outcome is that of the full watch
-/// here, to the bit but for rounding (20,000 default ideal encounters
-/// through the CLI came out byte-identical), and onboard it changes nothing.
+/// least the whole step, and along straight lines sizes the step by that
+/// slack and takes the law's stage decisions inside as its first
+/// (MODEL §8.1). With ideal sensing (the only one it trusts: see
+/// `RobustController::idle_slack`) the steps are therefore not those of
+/// the full watch: two adaptive integrations of the same encounter, each
+/// within the tolerance of the fixed step, so every flag is the same and
+/// the outcomes agree as adaptive steps agree with the fixed step (1e-3 m,
+/// 1e-3° and 1e-3; here at most 1.5e-4 m, 1.2e-4° and 7.7e-5). Onboard it changes
+/// nothing.
 #[test]
 fn watching_within_the_slack_keeps_every_outcome_of_the_full_watch() {
     for (sensor, manoeuvre, n) in [
@@ -90,12 +95,18 @@ fn watching_within_the_slack_keeps_every_outcome_of_the_full_watch() {
         let mut full = within.clone();
         full.simulation.adaptive_watch_within_slack = false;
         for method in [Method::Cts, Method::CtsCoop] {
-            let mut moved = 0u64;
+            let (mut moved, mut largest) = (0u64, [0.0f64; 4]);
             common::fly_both(&full, &within, method, n, |at, d| {
-                assert!(d.iter().all(|&d| d <= 1e-9), "{sensor:?} {at}: {d:?}");
+                assert!(d.iter().all(|&d| d <= 1e-3), "{sensor:?} {at}: {d:?}");
                 moved += u64::from(d.iter().any(|&d| d > 0.0));
+                for (l, d) in largest.iter_mut().zip(d) {
+                    *l = l.max(d);
+                }
             });
-            eprintln!("{sensor:?}, manoeuvres {manoeuvre}, {method:?}: {moved} of {n} encounters moved at all");
+            eprintln!(
+                "{sensor:?}, manoeuvres {manoeuvre}, {method:?}: {moved} of {n} encounters moved at all; largest differences {:.1e} m, {:.1e}°, {:.1e}°, {:.1e}",
+                largest[0], largest[1], largest[2], largest[3]
+            );
             if sensor == SensorModel::Onboard {
                 assert_eq!(moved, 0, "onboard the slack is not trusted");
             }

@@ -182,6 +182,11 @@ pub struct EngineConfig {
 ///   stages would be lost — unless, with `watch_within_slack`, no vehicle
 ///   accelerates in the step and the controller judges at both ends that
 ///   it stays idle for at least the whole step ([`Controller::idle_slack`]);
+///   then the step is also no longer than the least such slack at its
+///   start (when that is at least 2·dt), and those controllers' decisions
+///   at its stages are taken as the first stage's, not asked (their end is
+///   decided; a judgement that does not cover the step, or an acceleration
+///   after all, has the step evaluated stage by stage);
 /// - the embedded third-order estimate of its error, the difference
 ///   between RK4 and the third-order method that shares its stages and
 ///   evaluates the end (b̂ = (1/6, 1/3, 1/3, 0, 1/6)): h/6·|f(t+h, y₁) −
@@ -191,8 +196,9 @@ pub struct EngineConfig {
 /// Otherwise the step is shortened — halved when a mode changes, to
 /// m·max(0.2, 0.9·(tolerance/estimate)^(1/5)) when the estimate is too
 /// large — down to 1, the fixed step, which is the reference bit for bit.
-/// The next step asks for m·min(2, 0.9·(tolerance/estimate)^(1/5)) (the
-/// local error of a fourth-order step grows as its length to the fifth).
+/// The next step asks for m·min(2, 0.9·(tolerance/estimate)^(1/5)), at
+/// least 2 (the local error of a fourth-order step grows as its length to
+/// the fifth; a step of one dt has no estimate to grow from).
 /// Controllers commit once per step, at its start;
 /// the separation is followed over every `dt` inside a long step along the
 /// cubic through its ends' positions and velocities — or, when no vehicle
@@ -210,6 +216,16 @@ pub struct Adaptive {
     /// both at least the step's length (true); watch it at every half step
     /// (false).
     pub watch_within_slack: bool,
+}
+
+/// Why a long step is shortened or tried again ([`Adaptive`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Shortened {
+    /// A mode changes inside or at the end, or the end leaves an envelope.
+    ModeChanges,
+    /// The stage decisions presumed idle are not vouched for by the
+    /// judgement at the step's ends (or the step is not straight).
+    NotVouched,
 }
 
 impl Default for EngineConfig {
@@ -420,6 +436,13 @@ pub struct Engine<C> {
     ends_states: Vec<Body>,
     /// The step `ends` stand for, until that step's start takes them.
     ends_at: Option<u64>,
+    /// Adaptive stepping: each vehicle's [`Controller::idle_slack`] at the
+    /// end of the last long step accepted, where it was asked (NaN
+    /// otherwise), standing for the next step's start with `ends`.
+    ends_slack: Vec<f64>,
+    /// Adaptive stepping: each vehicle's idle slack at the current step's
+    /// start, once asked (NaN before).
+    start_slack: Vec<f64>,
     /// Adaptive stepping: the alerts of the first stage.
     alerted0: Vec<bool>,
 }
@@ -490,6 +513,27 @@ fn hermite(b0: &Body, b1: &Body, h: f64, s: f64) -> (DVec3, DVec3) {
         + b0.velocity * (3.0 * s2 - 4.0 * s + 1.0)
         + b1.velocity * (3.0 * s2 - 2.0 * s);
     (p, v)
+}
+
+/// The length, in steps of dt, of a step scaled from one of `m` whose
+/// error estimate is `e` for tolerance `tol`, between 1 and `most`: the
+/// error of a fourth-order step grows as its length to the fifth
+/// ([`Adaptive`]).
+fn scaled_steps(m: u64, e: f64, tol: f64, most: u64) -> u64 {
+    let f = if e > 0.0 {
+        0.9 * (tol / e).powf(0.2)
+    } else {
+        2.0
+    };
+    ((m as f64 * f.clamp(0.2, 2.0)).floor() as u64).clamp(1, most)
+}
+
+/// The length to try after a step of `m` accepted with error `e`: scaled,
+/// and at least 2 (where `most` allows) — a step of one dt gives no
+/// estimate to grow from, so asking for 1 would keep every later step at
+/// dt.
+fn steps_after(m: u64, e: f64, tol: f64, most: u64) -> u64 {
+    scaled_steps(m, e, tol, most).max(2.min(most))
 }
 
 fn segment_min(r0: DVec3, r1: DVec3) -> (f64, f64) {
@@ -619,6 +663,8 @@ impl<C: Controller> Engine<C> {
             ends: Vec::new(),
             ends_states: Vec::new(),
             ends_at: None,
+            ends_slack: Vec::new(),
+            start_slack: Vec::new(),
             alerted0: Vec::new(),
         };
         engine.pin_recorded(config.t0);
@@ -1020,6 +1066,18 @@ impl<C: Controller> Engine<C> {
             self.decisions[i] = d;
             self.flown[i] = flown;
         }
+        // The idle slacks asked at the end of that long step stand for this
+        // start too (the same states, instant and memory; an idle decision
+        // leaves a controller's memory as it was).
+        self.start_slack.clear();
+        self.start_slack.resize(n, f64::NAN);
+        if ends && self.ends_slack.len() == n {
+            for i in 0..n {
+                if self.senses_truth(i) {
+                    self.start_slack[i] = self.ends_slack[i];
+                }
+            }
+        }
         if self.config.coast && max_steps > 1 {
             let k = self.coast_steps(max_steps);
             if k >= 1 {
@@ -1039,13 +1097,39 @@ impl<C: Controller> Engine<C> {
             _ => 1,
         };
         self.macro_cooldown = self.macro_cooldown.saturating_sub(1);
+        // Along straight lines, a long step is sized by the idle slack of
+        // the vehicles it would watch (at most the least of them, so that it
+        // is covered from its start), and their decisions at the stages
+        // inside are presumed to be the first stage's: the judgement at the
+        // step's end that lets the watch skip the half steps vouches for
+        // them, or the step is evaluated in full. A slack shorter than two
+        // steps of dt leaves the step as it is (watched inside).
+        let mut presume = false;
+        if m > 1
+            && self.config.adaptive.is_some_and(|a| a.watch_within_slack)
+            && self.k_vel[0].iter().all(|a| *a == DVec3::ZERO)
+        {
+            let (mut least, mut any) = (f64::INFINITY, false);
+            for i in 0..n {
+                if self.watchable(i) {
+                    any = true;
+                    least = least.min(self.start_slack_of(i, t));
+                }
+            }
+            if any && least >= 2.0 * dt {
+                if least.is_finite() {
+                    m = m.min((least / dt) as u64);
+                }
+                presume = true;
+            }
+        }
         if m > 1 {
             self.alerted0.clone_from(&alerted);
         }
         loop {
             let h = m as f64 * dt;
             if m == 1 {
-                self.later_stages(t, h, &mut alerted, false);
+                self.later_stages(t, h, &mut alerted, false, false);
                 break;
             }
             let adaptive = self.config.adaptive.unwrap_or(Adaptive {
@@ -1054,30 +1138,27 @@ impl<C: Controller> Engine<C> {
                 watch_within_slack: false,
             });
             let (tol, most) = (adaptive.tolerance, adaptive.max_steps.max(1));
-            // The error of a fourth-order step grows as its length to the
-            // fifth: the next length asked for, from this one's error.
-            let scaled = |e: f64| {
-                let f = if e > 0.0 {
-                    0.9 * (tol / e).powf(0.2)
-                } else {
-                    2.0
-                };
-                ((m as f64 * f.clamp(0.2, 2.0)).floor() as u64).clamp(1, most)
-            };
-            let error = if self.later_stages(t, h, &mut alerted, true) {
-                self.macro_error(t, m)
+            let error = if self.later_stages(t, h, &mut alerted, true, presume) {
+                self.macro_error(t, m, presume)
             } else {
-                None
+                Err(Shortened::ModeChanges)
             };
             match error {
-                Some(e) if e <= tol => {
-                    self.macro_steps = scaled(e);
+                Ok(e) if e <= tol => {
+                    self.macro_steps = steps_after(m, e, tol, most);
                     break;
                 }
                 // Too long for the tolerance.
-                Some(e) => m = scaled(e).min(m - 1),
+                Ok(e) => m = scaled_steps(m, e, tol, most).min(m - 1),
                 // A mode changes inside.
-                None => m /= 2,
+                Err(Shortened::ModeChanges) => m /= 2,
+                // The presumed stages are not vouched for: the same step,
+                // evaluated.
+                Err(Shortened::NotVouched) => {
+                    presume = false;
+                    alerted.clone_from(&self.alerted0);
+                    continue;
+                }
             }
             alerted.clone_from(&self.alerted0);
             self.macro_steps = m.max(1);
@@ -1146,7 +1227,14 @@ impl<C: Controller> Engine<C> {
     /// RK4's stages 2–4 over a step of `h` from the first stage's slopes;
     /// with `same_mode`, false as soon as a decision leaves the first
     /// stage's mode ([`Adaptive`]).
-    fn later_stages(&mut self, t: f64, h: f64, alerted: &mut [bool], same_mode: bool) -> bool {
+    fn later_stages(
+        &mut self,
+        t: f64,
+        h: f64,
+        alerted: &mut [bool],
+        same_mode: bool,
+        presume: bool,
+    ) -> bool {
         const C: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
         let n = self.states.len();
         for s in 1..4 {
@@ -1182,6 +1270,7 @@ impl<C: Controller> Engine<C> {
             }
             for i in 0..n {
                 let d = match self.vehicles[i].schedule {
+                    Schedule::EveryStage if presume && self.watchable(i) => self.decisions[i],
                     Schedule::EveryStage => self.decide_on(i, ts, true, false),
                     Schedule::Sampled { .. } => self.vehicles[i].held,
                 };
@@ -1218,10 +1307,12 @@ impl<C: Controller> Engine<C> {
     }
 
     /// The error estimate of the step of `m` steps of dt whose stages are
-    /// in place (the largest over the vehicles, m and m/s), or `None` when
-    /// its end or an idle controller inside changes a mode, or its end
-    /// leaves an envelope ([`Adaptive`]).
-    fn macro_error(&mut self, t: f64, m: u64) -> Option<f64> {
+    /// in place (the largest over the vehicles, m and m/s), or why it is
+    /// shortened: its end or an idle controller inside changes a mode, or
+    /// its end leaves an envelope ([`Adaptive`]); or, with `presumed` (the
+    /// idle vehicles' stage decisions taken as their first), the step is not
+    /// straight or their judgement at its ends does not cover it.
+    fn macro_error(&mut self, t: f64, m: u64, presumed: bool) -> Result<f64, Shortened> {
         self.macro_straight = false;
         let n = self.states.len();
         let dt = self.config.dt;
@@ -1240,7 +1331,7 @@ impl<C: Controller> Engine<C> {
             };
             if let Some(l) = &self.vehicles[i].limits {
                 if l.project_velocity(end.velocity) != end.velocity {
-                    return None;
+                    return Err(Shortened::ModeChanges);
                 }
             }
             self.stage[i] = end;
@@ -1260,7 +1351,7 @@ impl<C: Controller> Engine<C> {
             self.ends[i] = d;
             let flown = self.resolve(i, &d, t_end, &self.stage[i]);
             if !self.keeps_mode(i, &d, &flown) {
-                return None;
+                return Err(Shortened::ModeChanges);
             }
             straight &= flown.acceleration == DVec3::ZERO;
             let e_pos = (self.stage[i].velocity - self.k_pos[3][i]).length() * (h / 6.0);
@@ -1268,21 +1359,18 @@ impl<C: Controller> Engine<C> {
             err = err.max(e_pos).max(e_vel);
         }
         if !err.is_finite() {
-            return None;
+            return Err(Shortened::ModeChanges);
+        }
+        if presumed && !straight {
+            return Err(Shortened::NotVouched);
         }
         self.ends_states.clone_from(&self.stage);
+        self.ends_slack.clear();
+        self.ends_slack.resize(n, f64::NAN);
         // An idle controller's activation is latched where it is committed:
         // it is looked for at every half step inside, where fixed steps
         // would evaluate it, on the cubic through the ends.
-        let watch = |v: &Vehicle<C>, d: &Decision| {
-            matches!(v.schedule, Schedule::EveryStage) && !d.active && !v.controller.is_inert()
-        };
-        if self
-            .vehicles
-            .iter()
-            .zip(&self.decisions)
-            .any(|(v, d)| watch(v, d))
-        {
+        if (0..n).any(|i| self.watchable(i)) {
             // Along straight lines, a vehicle whose controller judges at
             // both ends that it stays idle for at least the whole step is
             // not watched inside.
@@ -1291,11 +1379,19 @@ impl<C: Controller> Engine<C> {
             let within_slack =
                 straight && self.config.adaptive.is_some_and(|a| a.watch_within_slack);
             for i in 0..n {
-                let w = watch(&self.vehicles[i], &self.decisions[i])
+                let w = self.watchable(i)
                     && !(within_slack
-                        && self.idle_slack(i, t_end, true) >= h
-                        && self.idle_slack(i, t, false) >= h);
+                        && {
+                            let end = self.idle_slack(i, t_end, true);
+                            self.ends_slack[i] = end;
+                            end >= h
+                        }
+                        && self.start_slack_of(i, t) >= h);
                 watched.push(w);
+            }
+            if presumed && watched.contains(&true) {
+                self.watched = watched;
+                return Err(Shortened::NotVouched);
             }
             let mut end = std::mem::take(&mut self.macro_start);
             end.clone_from(&self.stage);
@@ -1319,7 +1415,7 @@ impl<C: Controller> Engine<C> {
             self.macro_start = end;
             self.watched = watched;
             if !same {
-                return None;
+                return Err(Shortened::ModeChanges);
             }
         }
         self.macro_straight = straight;
@@ -1328,7 +1424,26 @@ impl<C: Controller> Engine<C> {
         if t_end.to_bits() == self.time_at(self.step + m).to_bits() {
             self.ends_at = Some(self.step + m);
         }
-        Some(err)
+        Ok(err)
+    }
+
+    /// Vehicle `i` is one a long step watches inside unless its slack
+    /// covers the step: evaluated at every stage, idle at the first, not
+    /// inert.
+    fn watchable(&self, i: usize) -> bool {
+        let v = &self.vehicles[i];
+        matches!(v.schedule, Schedule::EveryStage)
+            && !self.decisions[i].active
+            && !v.controller.is_inert()
+    }
+
+    /// Vehicle `i`'s idle slack at the step's start `t` (on the step-start
+    /// states), asked once per step.
+    fn start_slack_of(&mut self, i: usize, t: f64) -> f64 {
+        if self.start_slack[i].is_nan() {
+            self.start_slack[i] = self.idle_slack(i, t, false);
+        }
+        self.start_slack[i]
     }
 
     /// `f` of vehicle `i`'s controller and what it perceives at `t` on the
@@ -2367,14 +2482,18 @@ mod tests {
     }
 
     /// Always idle, judging itself idle for `slack` s; counts the watch's
-    /// questions ([`Controller::certainly_idle`] is asked by it alone).
+    /// questions ([`Controller::certainly_idle`] is asked by it alone) and
+    /// its decisions.
     struct Watched {
         slack: f64,
         asked: std::sync::Arc<std::sync::atomic::AtomicU64>,
+        decided: std::sync::Arc<std::sync::atomic::AtomicU64>,
     }
 
     impl Controller for Watched {
         fn decide(&self, _: &View<'_>) -> Decision {
+            self.decided
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             Decision::IDLE
         }
         fn certainly_idle(&self, _: &View<'_>) -> bool {
@@ -2387,10 +2506,11 @@ mod tests {
         }
     }
 
-    /// The watch's questions over 2 s of steps of up to 0.16 s, and the
-    /// vehicle's end state.
-    fn watched(slack: f64, watch_within_slack: bool) -> (u64, Body) {
+    /// The watch's questions over 2 s of steps of up to 0.16 s, the
+    /// vehicle's end state and its decisions.
+    fn watched(slack: f64, watch_within_slack: bool) -> (u64, Body, u64) {
         let asked = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
+        let decided = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
         let config = EngineConfig {
             dt: 0.01,
             adaptive: Some(Adaptive {
@@ -2403,6 +2523,7 @@ mod tests {
         let controller = Watched {
             slack,
             asked: asked.clone(),
+            decided: decided.clone(),
         };
         let v = VehicleSetup::new("a", 0.5, DVec3::ZERO, DVec3::X, controller);
         let mut e = Engine::new(config, vec![v]);
@@ -2410,24 +2531,57 @@ mod tests {
         (
             asked.load(std::sync::atomic::Ordering::Relaxed),
             e.bodies()[0],
+            decided.load(std::sync::atomic::Ordering::Relaxed),
         )
+    }
+
+    /// Regression: a step of 2 dt accepted with an estimate above
+    /// 0.59 of the tolerance asked for floor(2·0.9·(tol/e)^(1/5)) = 1 next,
+    /// and a step of one dt has no estimate to change that: every later
+    /// step of the run was a fixed one.
+    #[test]
+    fn regression_a_step_of_two_accepted_near_the_tolerance_keeps_long_steps() {
+        // 0.9·(1/0.8)^0.2 = 0.9410: 2 × 0.9410 = 1.88, rounded down to 1.
+        assert_eq!(scaled_steps(2, 0.8, 1.0, 16), 1);
+        assert_eq!(steps_after(2, 0.8, 1.0, 16), 2);
+        // Elsewhere the scaled length: 8 × 0.9 × 2^0.2 = 8.27 → 8, and
+        // doubling at most, within the longest step.
+        assert_eq!(steps_after(8, 0.5, 1.0, 16), 8);
+        assert_eq!(steps_after(8, 0.0, 1.0, 12), 12);
+        // Long steps off (at most one dt): one.
+        assert_eq!(steps_after(1, 0.0, 1.0, 1), 1);
     }
 
     #[test]
     fn the_watch_skips_a_step_that_the_idle_slack_covers_from_both_ends() {
-        let (every, end) = watched(f64::INFINITY, false);
+        let (every, end, decided_every) = watched(f64::INFINITY, false);
         // 2 s in twelve steps of 16 dt (31 half steps inside each) and one
         // of 8 (15).
         assert_eq!(every, 12 * 31 + 15);
-        // Covered from both ends: not asked; a slack shorter than a step:
-        // that step is watched as without the option.
-        let (covered, covered_end) = watched(0.16, true);
+        // Covered from both ends: not asked, and the stages inside are
+        // the first stage's: two decisions fewer in each of the 13 steps
+        // (stages 2 and 4; stage 3 is stage 2 where nothing accelerates).
+        let (covered, covered_end, decided) = watched(0.16, true);
         assert_eq!(covered, 0);
-        assert_eq!(watched(0.15, true).0, 12 * 31);
-        assert_eq!(watched(0.079, true).0, every);
+        assert_eq!(decided_every - decided, 2 * 13);
+        // A slack shorter than the longest step sizes the steps (0.15 s:
+        // fourteen steps of dt, as the quotient rounds down), still
+        // covered; one shorter than two steps of dt leaves them watched as
+        // without the option.
+        let (short, short_end, short_decided) = watched(0.15, true);
+        assert_eq!(short, 0);
+        // Fifteen steps (14 × 14 dt and 4 dt): their ends, and a first
+        // stage where an end's instant is not the next step's to the bit.
+        assert!(
+            (15..=1 + 2 * 15).contains(&short_decided),
+            "{short_decided}"
+        );
+        assert_eq!(watched(0.079, true).0, 0);
+        assert_eq!(watched(0.019, true).0, every);
         assert_eq!(watched(0.0, true).0, every);
         // An idle controller flies the same either way.
         assert_eq!(format!("{end:?}"), format!("{covered_end:?}"));
+        assert!((short_end.position - end.position).length() < 1e-12);
     }
 
     /// Regression: a long step along straight lines followed its

@@ -371,25 +371,11 @@ impl RobustController {
         let Activation::Time { .. } = o.activation else {
             return None;
         };
-        let delay = o.delay_s;
         let cap = capability(view.limits);
         let mut least = f64::INFINITY;
         for p in self.screened(view, *own) {
-            let (r, v) = (own.position - p.position, own.velocity - p.velocity);
-            if p.uncertainty.is_none() || o.margin.sigmas == 0.0 {
-                // Without a covariance the margin is its floor plus v_t·τ,
-                // and v_t ≤ |v|: on straight lines (y fixed, |v| fixed) a
-                // pass missing the largest such sphere is never acted on.
-                let r_p = view.radius + p.radius + o.law.clearance;
-                let drift = if o.margin.delay {
-                    v.length() * delay
-                } else {
-                    0.0
-                };
-                let largest = r_p + (o.margin.floor + drift).min(o.margin.max_fraction * r_p);
-                if !may_threaten(r, v, largest) {
-                    continue;
-                }
+            if self.never_acted_on(view, own, p) {
+                continue;
             }
             let cov = covariance(p);
             let (intruder, memory) = (body(p), Memory::default());
@@ -405,6 +391,27 @@ impl RobustController {
             }
         }
         Some(least)
+    }
+
+    /// True when the un-engaged law never acts on `p` while both fly
+    /// straight lines: without a covariance the margin is its floor plus
+    /// v_t·τ (MODEL §9.1), at most its cap, and v_t ≤ |v|, so on straight
+    /// lines (the miss distance y and |v| fixed) a pass that misses the
+    /// largest such sphere is never a threat (MODEL §4).
+    fn never_acted_on(&self, view: &View<'_>, own: &Body, p: &Perceived) -> bool {
+        let o = self.law.options();
+        if p.uncertainty.is_some() && o.margin.sigmas > 0.0 {
+            return false;
+        }
+        let (r, v) = (own.position - p.position, own.velocity - p.velocity);
+        let r_p = view.radius + p.radius + o.law.clearance;
+        let drift = if o.margin.delay {
+            v.length() * o.delay_s
+        } else {
+            0.0
+        };
+        let largest = r_p + (o.margin.floor + drift).min(o.margin.max_fraction * r_p);
+        !may_threaten(r, v, largest)
     }
 
     /// The largest radius the law can aim at against `p` (margin at its
@@ -539,21 +546,17 @@ impl Controller for RobustController {
         if self.engaged.is_some() {
             return Quiet::No;
         }
+        let own = Body::new(view.position, view.velocity, view.radius);
         let threat = self.law.options().law.gain > 0.0
-            && view.intruders.iter().any(|p| {
-                may_threaten(
-                    view.position - p.position,
-                    view.velocity - p.velocity,
-                    self.reach(view.radius, p),
-                )
-            });
+            && self
+                .screened(view, own)
+                .any(|p| !self.never_acted_on(view, &own, p));
         if !threat {
             return Quiet::UntilPerceptionChanges;
         }
         if !self.coast_while_waiting || self.law.options().law.gain == 0.0 {
             return Quiet::No;
         }
-        let own = Body::new(view.position, view.velocity, view.radius);
         match self.waiting_for(view, &own, false) {
             Some(s) => Quiet::For(s),
             None => Quiet::No,
@@ -577,7 +580,9 @@ impl Controller for RobustController {
     }
 
     fn quiet_wants_uncertainty(&self) -> bool {
-        self.coast_while_waiting && self.wants_uncertainty()
+        // The screen of the intruders it never acts on trusts only those
+        // without a covariance.
+        self.wants_uncertainty()
     }
 }
 
@@ -1826,6 +1831,62 @@ mod tests {
         let slack = 13.0 - 1.5 * (wait.time_needed + 0.1);
         assert!(slack > 0.0, "{slack}");
         assert_eq!(c.quiet(&w), Quiet::For(0.5 * slack));
+        c.engaged = Some((1, Memory { engaged: true }));
+        assert_eq!(c.quiet(&w), Quiet::No);
+    }
+
+    /// Without `coast_while_waiting` the robust law is still quiet where
+    /// it can never act along straight lines: an obstacle whose straight
+    /// line misses the largest sphere it could aim at without a
+    /// covariance (R + v_t·τ ≤ 25 + 5 × 0.1 = 25.5 m) though it is inside
+    /// the wide screen (R at the margin's cap and hysteresis on, 37.5 m
+    /// at least). Not with a covariance (the margin could reach the cap),
+    /// not inside that sphere, not while engaged.
+    #[test]
+    fn the_robust_law_is_quiet_where_it_never_acts_along_straight_lines() {
+        let (law, obstacle, limits) = waiting_setup();
+        let v = DVec3::new(0.0, 5.0, 0.0);
+        let at = |x: f64| Perceived {
+            position: DVec3::new(x, 90.0, 0.0),
+            ..obstacle
+        };
+        let wide = [at(30.0)];
+        let w = View {
+            limits: Some(&limits),
+            ..view(DVec3::ZERO, v, v, &wide)
+        };
+        let mut c = RobustController::new(law);
+        assert!(!c.coast_while_waiting);
+        let own = Body::new(DVec3::ZERO, v, 0.5);
+        assert!(
+            c.screened(&w, own).next().is_some(),
+            "inside the wide screen"
+        );
+        assert_eq!(c.decide(&w), Decision::IDLE);
+        assert_eq!(c.quiet(&w), Quiet::UntilPerceptionChanges);
+        assert!(c.quiet_wants_uncertainty());
+        // Inside the largest sphere: waiting, not quiet.
+        let near = [at(20.0)];
+        let w_near = View {
+            intruders: &near,
+            ..w
+        };
+        assert_eq!(c.decide(&w_near), Decision::IDLE);
+        assert_eq!(c.quiet(&w_near), Quiet::No);
+        // A covariance behind the margin: not judged.
+        let tracked = [Perceived {
+            uncertainty: Some(crate::control::Uncertainty {
+                position: [[4.0, 0.0, 0.0], [0.0, 4.0, 0.0], [0.0, 0.0, 4.0]],
+                velocity: [[0.1, 0.0, 0.0], [0.0, 0.1, 0.0], [0.0, 0.0, 0.1]],
+                process_noise: 1.0,
+            }),
+            ..at(30.0)
+        }];
+        let w_tracked = View {
+            intruders: &tracked,
+            ..w
+        };
+        assert_eq!(c.quiet(&w_tracked), Quiet::No);
         c.engaged = Some((1, Memory { engaged: true }));
         assert_eq!(c.quiet(&w), Quiet::No);
     }
