@@ -445,6 +445,9 @@ pub struct Engine<C> {
     start_slack: Vec<f64>,
     /// Adaptive stepping: the alerts of the first stage.
     alerted0: Vec<bool>,
+    /// Per pair, the closest approach found by [`Engine::follow_step`] and
+    /// not yet written to its record: squared distance, time.
+    closest: Vec<(f64, f64)>,
 }
 
 /// The same vector to the bit (unlike `==`, which equates 0 and −0).
@@ -536,15 +539,23 @@ fn steps_after(m: u64, e: f64, tol: f64, most: u64) -> u64 {
     scaled_steps(m, e, tol, most).max(2.min(most))
 }
 
-fn segment_min(r0: DVec3, r1: DVec3) -> (f64, f64) {
+/// The least squared length of the segment from `r0` to `r1`, and where
+/// along it (0..1). Still closing at the end (−r0·dr ≥ |dr|²) it is the end:
+/// the quotient's clamp without the division.
+fn segment_min2(r0: DVec3, r1: DVec3) -> (f64, f64) {
     let dr = r1 - r0;
     let dr2 = dr.length_squared();
     let s = if dr2 > 0.0 {
-        (-r0.dot(dr) / dr2).clamp(0.0, 1.0)
+        let x = -r0.dot(dr);
+        if x >= dr2 {
+            1.0
+        } else {
+            (x / dr2).clamp(0.0, 1.0)
+        }
     } else {
         0.0
     };
-    ((r0 + dr * s).length(), s)
+    ((r0 + dr * s).length_squared(), s)
 }
 
 // The step loops index several per-vehicle arrays (states, stages, the
@@ -666,6 +677,7 @@ impl<C: Controller> Engine<C> {
             ends_slack: Vec::new(),
             start_slack: Vec::new(),
             alerted0: Vec::new(),
+            closest: Vec::new(),
         };
         engine.pin_recorded(config.t0);
         engine
@@ -1543,35 +1555,46 @@ impl<C: Controller> Engine<C> {
                 }
             }
             self.states = std::mem::take(&mut at);
-            self.after_step(r0, t + (j - 1) as f64 * dt, dt);
+            self.follow_step(r0, t + (j - 1) as f64 * dt, dt);
             pair_offsets(&self.pairs, &self.states, r0);
             at = std::mem::take(&mut self.states);
         }
         self.states = at;
+        self.write_closest();
     }
 
     /// Separation along the step just taken (from the relative positions
     /// `r0` at its start), headings.
     fn after_step(&mut self, r0: &[DVec3], t: f64, h: f64) {
+        self.follow_step(r0, t, h);
+        self.write_closest();
+    }
+
+    /// [`Engine::after_step`] with the pairs' new closest approaches held
+    /// as squared distances ([`Engine::write_closest`] takes their roots):
+    /// a run of steps that close in on each other takes one root, not one
+    /// per step.
+    fn follow_step(&mut self, r0: &[DVec3], t: f64, h: f64) {
         let t1 = t + h;
-        for (k, p) in self.pairs.iter_mut().enumerate() {
+        self.closest
+            .resize(self.pairs.len(), (f64::INFINITY, f64::NAN));
+        for (k, p) in self.pairs.iter().enumerate() {
             let (vi, vj) = (&self.vehicles[p.i], &self.vehicles[p.j]);
             if !(present(vi, t) && present(vj, t) && present(vi, t1) && present(vj, t1)) {
                 continue;
             }
             let r1 = self.states[p.i].position - self.states[p.j].position;
+            let held = &mut self.closest[k];
+            let m2 = (p.min_separation * p.min_separation).min(held.0);
             // The step comes no nearer than |r0| − |r1 − r0|, and
             // |r0|² > 2·(m² + |r1 − r0|²) makes that more than the minimum
             // m so far (with a margin over rounding): it stands.
-            let m = p.min_separation;
-            if r0[k].length_squared() > 2.0 * (m * m + (r1 - r0[k]).length_squared()) * (1.0 + 1e-9)
-            {
+            if r0[k].length_squared() > 2.0 * (m2 + (r1 - r0[k]).length_squared()) * (1.0 + 1e-9) {
                 continue;
             }
-            let (d, s) = segment_min(r0[k], r1);
-            if d < p.min_separation {
-                p.min_separation = d;
-                p.t_min_separation = t + s * h;
+            let (d2, s) = segment_min2(r0[k], r1);
+            if d2 < m2 {
+                *held = (d2, t + s * h);
             }
         }
         for (i, v) in self.vehicles.iter_mut().enumerate() {
@@ -1580,6 +1603,21 @@ impl<C: Controller> Engine<C> {
             let (l0, l1) = (v.initial_speed, v1.length());
             if l0 > 0.0 && l1 > 0.0 {
                 v.record.min_heading_cos = v.record.min_heading_cos.min(v1.dot(v0) / (l0 * l1));
+            }
+        }
+    }
+
+    /// The closest approaches [`Engine::follow_step`] holds, written to the
+    /// pairs' records.
+    fn write_closest(&mut self) {
+        for (p, held) in self.pairs.iter_mut().zip(&mut self.closest) {
+            if held.0 < f64::INFINITY {
+                let d = held.0.sqrt();
+                if d < p.min_separation {
+                    p.min_separation = d;
+                    p.t_min_separation = held.1;
+                }
+                *held = (f64::INFINITY, f64::NAN);
             }
         }
     }
@@ -1804,9 +1842,10 @@ impl<C: Controller> Engine<C> {
                     self.states[*i].position = *p;
                     self.states[*i].velocity = w;
                 }
-                self.after_step(&r0, t + (j - 1) as f64 * dt, dt);
+                self.follow_step(&r0, t + (j - 1) as f64 * dt, dt);
                 pair_offsets(&self.pairs, &self.states, &mut r0);
             }
+            self.write_closest();
             for (i, m) in &turning {
                 self.vehicles[*i].record.accel_cost += m.acceleration_cost(start[*i].velocity, h);
             }
