@@ -1,10 +1,11 @@
 //! Encounters per second per core for each method (one thread), on the
 //! built-in default campaign's encounters: dt = 0.01 s, 45–55 s encounters
 //! (25–35 s to the closest point plus 20 s after it); and the robust law
-//! with ideal sensing, the settings of the campaign speed aim, coasting
-//! (with `coast_while_waiting`) and adaptive steps (the default) beside
-//! coasting at the fixed step (`adaptive = false`), the fixed-step flight
-//! (`coast = false`, `adaptive = false`) and the law held at 20 Hz
+//! with ideal sensing, the settings of the campaign speed aim: the
+//! default simulation (coasting and adaptive steps, `cts_ideal`), and with
+//! `coast_while_waiting` coasting and adaptive steps beside coasting at
+//! the fixed step (`adaptive = false`), the fixed-step flight (`coast =
+//! false`, `adaptive = false`) and the law held at 20 Hz
 //! (`control_period = 0.05`) in the same run.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
@@ -33,8 +34,9 @@ fn bench(cr: &mut Criterion) {
             })
         });
     }
-    let mut ideal = c.clone();
-    ideal.sensor.model = SensorModel::Ideal;
+    let mut default_ideal = c.clone();
+    default_ideal.sensor.model = SensorModel::Ideal;
+    let mut ideal = default_ideal.clone();
     ideal.simulation.coast_while_waiting = true;
     let mut every_dt = ideal.clone();
     every_dt.simulation.adaptive = false;
@@ -44,6 +46,7 @@ fn bench(cr: &mut Criterion) {
     let mut held = ideal.clone();
     held.simulation.control_period = 0.05;
     for (name, campaign) in [
+        ("cts_ideal", default_ideal),
         ("cts_ideal_coasting", ideal),
         ("cts_ideal_coasting_every_dt", every_dt),
         ("cts_ideal_fixed_step", fixed),
