@@ -1228,7 +1228,7 @@ impl<C: Controller> Engine<C> {
             // Along straight lines the separation's minimum over the step
             // is that of one segment, and the headings do not turn: as a
             // coast follows them.
-            self.after_step(&r0, t, h);
+            self.after_step(&mut r0, t, h);
         } else {
             self.after_long_step(&mut r0, t, m);
         }
@@ -1538,7 +1538,7 @@ impl<C: Controller> Engine<C> {
     /// taken (from the states in `macro_start`), followed over each dt
     /// along the cubic through its ends ([`Adaptive`]); a step along
     /// straight lines is followed as one segment instead.
-    fn after_long_step(&mut self, r0: &mut Vec<DVec3>, t: f64, m: u64) {
+    fn after_long_step(&mut self, r0: &mut [DVec3], t: f64, m: u64) {
         let dt = self.config.dt;
         let h = m as f64 * dt;
         let end = std::mem::take(&mut self.states);
@@ -1555,8 +1555,7 @@ impl<C: Controller> Engine<C> {
                 }
             }
             self.states = std::mem::take(&mut at);
-            self.follow_step(r0, t + (j - 1) as f64 * dt, dt);
-            pair_offsets(&self.pairs, &self.states, r0);
+            self.follow_step(r0, t + (j - 1) as f64 * dt, dt, None);
             at = std::mem::take(&mut self.states);
         }
         self.states = at;
@@ -1564,46 +1563,57 @@ impl<C: Controller> Engine<C> {
     }
 
     /// Separation along the step just taken (from the relative positions
-    /// `r0` at its start), headings.
-    fn after_step(&mut self, r0: &[DVec3], t: f64, h: f64) {
-        self.follow_step(r0, t, h);
+    /// `r0` at its start, left at its end), headings.
+    fn after_step(&mut self, r0: &mut [DVec3], t: f64, h: f64) {
+        self.follow_step(r0, t, h, None);
         self.write_closest();
     }
 
     /// [`Engine::after_step`] with the pairs' new closest approaches held
     /// as squared distances ([`Engine::write_closest`] takes their roots):
     /// a run of steps that close in on each other takes one root, not one
-    /// per step.
-    fn follow_step(&mut self, r0: &[DVec3], t: f64, h: f64) {
+    /// per step. `r0` is left holding the relative positions at the step's
+    /// end (the next step's start); the headings are those of every
+    /// vehicle, or of `turning` alone (the others' velocities unchanged
+    /// since their last heading).
+    fn follow_step(&mut self, r0: &mut [DVec3], t: f64, h: f64, turning: Option<&[usize]>) {
         let t1 = t + h;
         self.closest
             .resize(self.pairs.len(), (f64::INFINITY, f64::NAN));
         for (k, p) in self.pairs.iter().enumerate() {
+            let r1 = self.states[p.i].position - self.states[p.j].position;
+            let r = std::mem::replace(&mut r0[k], r1);
             let (vi, vj) = (&self.vehicles[p.i], &self.vehicles[p.j]);
             if !(present(vi, t) && present(vj, t) && present(vi, t1) && present(vj, t1)) {
                 continue;
             }
-            let r1 = self.states[p.i].position - self.states[p.j].position;
             let held = &mut self.closest[k];
             let m2 = (p.min_separation * p.min_separation).min(held.0);
             // The step comes no nearer than |r0| − |r1 − r0|, and
             // |r0|² > 2·(m² + |r1 − r0|²) makes that more than the minimum
             // m so far (with a margin over rounding): it stands.
-            if r0[k].length_squared() > 2.0 * (m2 + (r1 - r0[k]).length_squared()) * (1.0 + 1e-9) {
+            if r.length_squared() > 2.0 * (m2 + (r1 - r).length_squared()) * (1.0 + 1e-9) {
                 continue;
             }
-            let (d2, s) = segment_min2(r0[k], r1);
+            let (d2, s) = segment_min2(r, r1);
             if d2 < m2 {
                 *held = (d2, t + s * h);
             }
         }
-        for (i, v) in self.vehicles.iter_mut().enumerate() {
-            let v0 = v.record.initial_velocity;
-            let v1 = self.states[i].velocity;
-            let (l0, l1) = (v.initial_speed, v1.length());
-            if l0 > 0.0 && l1 > 0.0 {
-                v.record.min_heading_cos = v.record.min_heading_cos.min(v1.dot(v0) / (l0 * l1));
-            }
+        match turning {
+            None => (0..self.vehicles.len()).for_each(|i| self.record_heading(i)),
+            Some(ids) => ids.iter().for_each(|&i| self.record_heading(i)),
+        }
+    }
+
+    /// Vehicle `i`'s heading now against its initial one, into its record.
+    fn record_heading(&mut self, i: usize) {
+        let v = &mut self.vehicles[i];
+        let v0 = v.record.initial_velocity;
+        let v1 = self.states[i].velocity;
+        let (l0, l1) = (v.initial_speed, v1.length());
+        if l0 > 0.0 && l1 > 0.0 {
+            v.record.min_heading_cos = v.record.min_heading_cos.min(v1.dot(v0) / (l0 * l1));
         }
     }
 
@@ -1822,9 +1832,10 @@ impl<C: Controller> Engine<C> {
             for s in self.states.iter_mut() {
                 s.position += s.velocity * h;
             }
-            self.after_step(&r0, t, h);
+            self.after_step(&mut r0, t, h);
         } else {
             let start = self.states.clone();
+            let ids: Vec<usize> = turning.iter().map(|(i, _)| *i).collect();
             // The closed form over one step, applied step after step.
             let mut turns: Vec<_> = turning
                 .iter()
@@ -1842,8 +1853,10 @@ impl<C: Controller> Engine<C> {
                     self.states[*i].position = *p;
                     self.states[*i].velocity = w;
                 }
-                self.follow_step(&r0, t + (j - 1) as f64 * dt, dt);
-                pair_offsets(&self.pairs, &self.states, &mut r0);
+                // The others fly straight: their headings, taken at the
+                // first step, stay as they are.
+                let only = (j > 1).then_some(&ids[..]);
+                self.follow_step(&mut r0, t + (j - 1) as f64 * dt, dt, only);
             }
             self.write_closest();
             for (i, m) in &turning {
@@ -2025,7 +2038,7 @@ impl<C: Controller> Engine<C> {
                 vehicles.iter_mut().enumerate().for_each(commit);
             }
         }
-        let r0: Vec<DVec3> = self
+        let mut r0: Vec<DVec3> = self
             .pairs
             .iter()
             .map(|p| self.states[p.i].position - self.states[p.j].position)
@@ -2036,7 +2049,7 @@ impl<C: Controller> Engine<C> {
         }
         self.grid_current = false;
         self.step += 1;
-        self.after_step(&r0, t, dt);
+        self.after_step(&mut r0, t, dt);
     }
 
     /// [`Engine::crowding`] of the current state from what each vehicle's
