@@ -1582,7 +1582,7 @@ impl<C: Controller> Engine<C> {
             .resize(self.pairs.len(), (f64::INFINITY, f64::NAN));
         for (k, p) in self.pairs.iter().enumerate() {
             let r1 = self.states[p.i].position - self.states[p.j].position;
-            let r = std::mem::replace(&mut r0[k], r1);
+            let r = r0[k];
             let (vi, vj) = (&self.vehicles[p.i], &self.vehicles[p.j]);
             if !(present(vi, t) && present(vj, t) && present(vi, t1) && present(vj, t1)) {
                 continue;
@@ -1603,6 +1603,12 @@ impl<C: Controller> Engine<C> {
         match turning {
             None => (0..self.vehicles.len()).for_each(|i| self.record_heading(i)),
             Some(ids) => ids.iter().for_each(|&i| self.record_heading(i)),
+        }
+        // In a pass of its own: written in the loop above, the offset went
+        // through the stack in pieces and was read back whole (a stall on
+        // store forwarding, a third of this function's time).
+        for (r, p) in r0.iter_mut().zip(&self.pairs) {
+            *r = self.states[p.i].position - self.states[p.j].position;
         }
     }
 
