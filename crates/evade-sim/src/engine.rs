@@ -925,7 +925,7 @@ impl<C: Controller> Engine<C> {
         }
         let mut scratch = std::mem::take(&mut self.scratch);
         let states = if on_stage { &self.stage } else { &self.states };
-        let state = states[i];
+        let state = &states[i];
         let wants = self.vehicles[i].controller.wants_uncertainty();
         Self::perceive_into(&self.vehicles, i, t, states, wants, &mut scratch);
         let dt = self.config.dt;
@@ -935,7 +935,7 @@ impl<C: Controller> Engine<C> {
             v.tracking_time,
             v.limits.as_ref(),
             (i, t, dt),
-            &state,
+            state,
             &scratch,
         );
         let d = known.unwrap_or_else(|| v.controller.decide(&view));
@@ -1469,7 +1469,7 @@ impl<C: Controller> Engine<C> {
     ) -> R {
         let mut scratch = std::mem::take(&mut self.scratch);
         let states = if on_stage { &self.stage } else { &self.states };
-        let state = states[i];
+        let state = &states[i];
         let wants = self.vehicles[i].controller.wants_uncertainty();
         Self::perceive_into(&self.vehicles, i, t, states, wants, &mut scratch);
         let v = &self.vehicles[i];
@@ -1478,7 +1478,7 @@ impl<C: Controller> Engine<C> {
             v.tracking_time,
             v.limits.as_ref(),
             (i, t, self.config.dt),
-            &state,
+            state,
             &scratch,
         );
         let r = f(&v.controller, &view);
