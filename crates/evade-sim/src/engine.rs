@@ -1238,7 +1238,10 @@ impl<C: Controller> Engine<C> {
 
     /// RK4's stages 2–4 over a step of `h` from the first stage's slopes;
     /// with `same_mode`, false as soon as a decision leaves the first
-    /// stage's mode ([`Adaptive`]).
+    /// stage's mode; with `presume`, the vehicles a long step would watch
+    /// keep their first stage's decision instead of deciding
+    /// ([`Adaptive`]: their judgement at the step's ends vouches for it in
+    /// [`Engine::macro_error`]).
     fn later_stages(
         &mut self,
         t: f64,
