@@ -7,7 +7,7 @@
 //! manoeuvres, the law at every stage or held at 20 Hz: every encounter's
 //! hit, violation and alert are the same and the minimum separation
 //! agrees to 1e-3 m (here at most 5.4e-4 m, a CBF encounter; the robust
-//! law 1.4e-4 m); for every method but the CBF the deflection, the largest
+//! law 1.9e-4 m); for every method but the CBF the deflection, the largest
 //! deflection (°) and the kinetic-energy change agree to 1e-3 (here at most
 //! 3.1e-4). A local error of 1e-6 grows where a method's decision is
 //! discontinuous: the CBF's active constraint (a difference of 1e-9 m can
