@@ -494,14 +494,13 @@ fn whole_steps(t_free: f64, dt: f64, max_steps: u64) -> u64 {
     }
 }
 
-/// The pairs' relative positions p_i − p_j in `states`, into `out`.
+/// The pairs' relative positions p_i − p_j in `states`, into `out` (in
+/// place: called at every step of dt inside long steps and coasts).
 fn pair_offsets(pairs: &[PairRecord], states: &[Body], out: &mut Vec<DVec3>) {
-    out.clear();
-    out.extend(
-        pairs
-            .iter()
-            .map(|p| states[p.i].position - states[p.j].position),
-    );
+    out.resize(pairs.len(), DVec3::ZERO);
+    for (r, p) in out.iter_mut().zip(pairs) {
+        *r = states[p.i].position - states[p.j].position;
+    }
 }
 
 /// Position and velocity at fraction `s` of a step of `h` on the cubic
@@ -1228,7 +1227,7 @@ impl<C: Controller> Engine<C> {
             // Along straight lines the separation's minimum over the step
             // is that of one segment, and the headings do not turn: as a
             // coast follows them.
-            self.after_step(&mut r0, t, h);
+            self.after_step(&r0, t, h);
         } else {
             self.after_long_step(&mut r0, t, m);
         }
@@ -1541,7 +1540,7 @@ impl<C: Controller> Engine<C> {
     /// taken (from the states in `macro_start`), followed over each dt
     /// along the cubic through its ends ([`Adaptive`]); a step along
     /// straight lines is followed as one segment instead.
-    fn after_long_step(&mut self, r0: &mut [DVec3], t: f64, m: u64) {
+    fn after_long_step(&mut self, r0: &mut Vec<DVec3>, t: f64, m: u64) {
         let dt = self.config.dt;
         let h = m as f64 * dt;
         let end = std::mem::take(&mut self.states);
@@ -1559,6 +1558,11 @@ impl<C: Controller> Engine<C> {
             }
             self.states = std::mem::take(&mut at);
             self.follow_step(r0, t + (j - 1) as f64 * dt, dt, None);
+            // The next step's offsets in a pass of their own: written in
+            // the loop that follows the pairs, each went through the stack
+            // in pieces and was read back whole (a stall on store
+            // forwarding, a third of that loop's time).
+            pair_offsets(&self.pairs, &self.states, r0);
             at = std::mem::take(&mut self.states);
         }
         self.states = at;
@@ -1566,8 +1570,8 @@ impl<C: Controller> Engine<C> {
     }
 
     /// Separation along the step just taken (from the relative positions
-    /// `r0` at its start, left at its end), headings.
-    fn after_step(&mut self, r0: &mut [DVec3], t: f64, h: f64) {
+    /// `r0` at its start), headings.
+    fn after_step(&mut self, r0: &[DVec3], t: f64, h: f64) {
         self.follow_step(r0, t, h, None);
         self.write_closest();
     }
@@ -1575,11 +1579,9 @@ impl<C: Controller> Engine<C> {
     /// [`Engine::after_step`] with the pairs' new closest approaches held
     /// as squared distances ([`Engine::write_closest`] takes their roots):
     /// a run of steps that close in on each other takes one root, not one
-    /// per step. `r0` is left holding the relative positions at the step's
-    /// end (the next step's start); the headings are those of every
-    /// vehicle, or of `turning` alone (the others' velocities unchanged
-    /// since their last heading).
-    fn follow_step(&mut self, r0: &mut [DVec3], t: f64, h: f64, turning: Option<&[usize]>) {
+    /// per step. The headings are those of every vehicle, or of `turning`
+    /// alone (the others' velocities unchanged since their last heading).
+    fn follow_step(&mut self, r0: &[DVec3], t: f64, h: f64, turning: Option<&[usize]>) {
         let t1 = t + h;
         self.closest
             .resize(self.pairs.len(), (f64::INFINITY, f64::NAN));
@@ -1606,12 +1608,6 @@ impl<C: Controller> Engine<C> {
         match turning {
             None => (0..self.vehicles.len()).for_each(|i| self.record_heading(i)),
             Some(ids) => ids.iter().for_each(|&i| self.record_heading(i)),
-        }
-        // In a pass of its own: written in the loop above, the offset went
-        // through the stack in pieces and was read back whole (a stall on
-        // store forwarding, a third of this function's time).
-        for (r, p) in r0.iter_mut().zip(&self.pairs) {
-            *r = self.states[p.i].position - self.states[p.j].position;
         }
     }
 
@@ -1841,7 +1837,7 @@ impl<C: Controller> Engine<C> {
             for s in self.states.iter_mut() {
                 s.position += s.velocity * h;
             }
-            self.after_step(&mut r0, t, h);
+            self.after_step(&r0, t, h);
         } else {
             let start = self.states.clone();
             let ids: Vec<usize> = turning.iter().map(|(i, _)| *i).collect();
@@ -1865,7 +1861,8 @@ impl<C: Controller> Engine<C> {
                 // The others fly straight: their headings, taken at the
                 // first step, stay as they are.
                 let only = (j > 1).then_some(&ids[..]);
-                self.follow_step(&mut r0, t + (j - 1) as f64 * dt, dt, only);
+                self.follow_step(&r0, t + (j - 1) as f64 * dt, dt, only);
+                pair_offsets(&self.pairs, &self.states, &mut r0);
             }
             self.write_closest();
             for (i, m) in &turning {
@@ -2047,18 +2044,16 @@ impl<C: Controller> Engine<C> {
                 vehicles.iter_mut().enumerate().for_each(commit);
             }
         }
-        let mut r0: Vec<DVec3> = self
-            .pairs
-            .iter()
-            .map(|p| self.states[p.i].position - self.states[p.j].position)
-            .collect();
+        let mut r0 = std::mem::take(&mut self.r0);
+        pair_offsets(&self.pairs, &self.states, &mut r0);
         for (i, Explicit { velocity: v, .. }) in out.into_iter().enumerate() {
             self.states[i].velocity = v;
             self.states[i].position += v * dt;
         }
         self.grid_current = false;
         self.step += 1;
-        self.after_step(&mut r0, t, dt);
+        self.after_step(&r0, t, dt);
+        self.r0 = r0;
     }
 
     /// [`Engine::crowding`] of the current state from what each vehicle's
