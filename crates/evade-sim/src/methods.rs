@@ -210,18 +210,61 @@ fn out_of_reach_for(r: DVec3, v: DVec3, zone: f64, accel: f64) -> f64 {
     outside.max(opening) * (1.0 - 1e-6)
 }
 
+/// How long the pair at `r`, `v` (own − intruder), its relative
+/// acceleration at most `accel` (> 0), certainly stays on lines that miss
+/// the sphere of radius `largest(s)` about the intruder, s after now
+/// (`largest` non-decreasing): a law that acts only on a line entering
+/// that sphere (MODEL §4) stays idle so long. After s, v_s = v + δv with
+/// |δv| ≤ accel·s and r_s = r + v·s + δr with |δr| ≤ accel·s²/2, so
+/// r_s × v_s = r × v + r × δv + s·v × δv + δr × v + δr × δv (v × v = 0)
+/// and |r_s × v_s| ≥ |r × v| − accel·s·(|r| + 1.5·|v|·s + accel·s²/2),
+/// while |v_s| ≤ |v| + accel·s: the miss |r_s × v_s|/|v_s| is at least
+/// their ratio, which only falls with s (and |r_s| is at least the miss).
+/// The last s where that ratio still clears `largest(s)` (with a
+/// millionth of room for rounding) is found by bisection below
+/// |r × v|/(accel·|r|), past which the bound is negative. 0 when the line
+/// does not clear it now.
+fn missing_for(r: DVec3, v: DVec3, accel: f64, largest: impl Fn(f64) -> f64) -> f64 {
+    let (c, d, w) = (r.cross(v).length(), r.length(), v.length());
+    let clears = |s: f64| {
+        let across = c - accel * s * (d + 1.5 * w * s + 0.5 * accel * s * s);
+        across > largest(s) * (1.0 + 1e-6) * (w + accel * s)
+    };
+    if !(accel > 0.0) || !clears(0.0) {
+        return 0.0;
+    }
+    let (mut lo, mut hi) = (0.0, c / (accel * d));
+    for _ in 0..24 {
+        let mid = 0.5 * (lo + hi);
+        if clears(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
 /// [`Controller::quiet_accelerating`] of the laws: idle against every
-/// perceived intruder for the least time it stays out of reach
-/// ([`out_of_reach_for`]) with the zone `zone_of` it gives.
-fn quiet_out_of_reach(view: &View<'_>, accel: f64, zone_of: impl Fn(&Perceived) -> f64) -> Quiet {
+/// perceived intruder for the least time it stays out of reach — outside
+/// the zone `zone_of` gives, or not closing ([`out_of_reach_for`]), or on
+/// lines that miss the largest sphere the law could act on
+/// ([`missing_for`]; `sphere_at(p, speed)` its radius at relative speed at
+/// most `speed`, +∞ where the law's sphere is not bounded by the geometry
+/// alone).
+fn quiet_out_of_reach(
+    view: &View<'_>,
+    accel: f64,
+    zone_of: impl Fn(&Perceived) -> f64,
+    sphere_at: impl Fn(&Perceived, f64) -> f64,
+) -> Quiet {
     let mut least = f64::INFINITY;
     for p in view.intruders {
-        let t = out_of_reach_for(
-            view.position - p.position,
-            view.velocity - p.velocity,
-            zone_of(p),
-            accel,
-        );
+        let (r, v) = (view.position - p.position, view.velocity - p.velocity);
+        let speed = v.length();
+        let outside = out_of_reach_for(r, v, zone_of(p), accel);
+        let missing = missing_for(r, v, accel, |s| sphere_at(p, speed + accel * s));
+        let t = outside.max(missing);
         if !(t > 0.0) {
             return Quiet::No;
         }
@@ -320,9 +363,9 @@ impl Controller for LawController {
         if o.gain == 0.0 {
             return Quiet::UntilPerceptionChanges;
         }
-        quiet_out_of_reach(view, accel, |p| {
-            o.zone.radius(view.radius + p.radius + o.clearance)
-        })
+        // The paper's law acts only on a line entering R (MODEL §4).
+        let sphere = |p: &Perceived| view.radius + p.radius + o.clearance;
+        quiet_out_of_reach(view, accel, |p| o.zone.radius(sphere(p)), |p, _| sphere(p))
     }
 }
 
@@ -399,19 +442,31 @@ impl RobustController {
     /// lines (the miss distance y and |v| fixed) a pass that misses the
     /// largest such sphere is never a threat (MODEL §4).
     fn never_acted_on(&self, view: &View<'_>, own: &Body, p: &Perceived) -> bool {
-        let o = self.law.options();
-        if p.uncertainty.is_some() && o.margin.sigmas > 0.0 {
+        if self.margin_from_covariance(p) {
             return false;
         }
         let (r, v) = (own.position - p.position, own.velocity - p.velocity);
+        !may_threaten(r, v, self.largest_aim(view, p, v.length()))
+    }
+
+    /// True when the law's margin against `p` may hold a term from the
+    /// tracker's covariance (not bounded by the geometry alone).
+    fn margin_from_covariance(&self, p: &Perceived) -> bool {
+        p.uncertainty.is_some() && self.law.options().margin.sigmas > 0.0
+    }
+
+    /// The largest sphere the un-engaged law aims at against `p` without a
+    /// covariance, at relative speed at most `speed`: R plus the margin's
+    /// floor plus v_t·τ (v_t ≤ |v|), at most its cap (MODEL §9.1).
+    fn largest_aim(&self, view: &View<'_>, p: &Perceived, speed: f64) -> f64 {
+        let o = self.law.options();
         let r_p = view.radius + p.radius + o.law.clearance;
         let drift = if o.margin.delay {
-            v.length() * o.delay_s
+            speed * o.delay_s
         } else {
             0.0
         };
-        let largest = r_p + (o.margin.floor + drift).min(o.margin.max_fraction * r_p);
-        !may_threaten(r, v, largest)
+        r_p + (o.margin.floor + drift).min(o.margin.max_fraction * r_p)
     }
 
     /// The largest radius the law can aim at against `p` (margin at its
@@ -571,8 +626,22 @@ impl Controller for RobustController {
             return Quiet::No;
         }
         // The largest zone the law can use: its radius at the largest aim.
+        // Inside it, an intruder without a covariance whose lines keep
+        // missing the largest sphere the law could aim at stays out of its
+        // reach too (`never_acted_on`, under the bounded acceleration).
         let zone = &self.law.options().law.zone;
-        quiet_out_of_reach(view, accel, |p| zone.radius(self.reach(view.radius, p)))
+        quiet_out_of_reach(
+            view,
+            accel,
+            |p| zone.radius(self.reach(view.radius, p)),
+            |p, speed| {
+                if self.margin_from_covariance(p) {
+                    f64::INFINITY
+                } else {
+                    self.largest_aim(view, p, speed)
+                }
+            },
+        )
     }
 
     fn wants_uncertainty(&self) -> bool {
@@ -1664,6 +1733,99 @@ mod tests {
         }
     }
 
+    proptest! {
+        /// While `missing_for` says so, a pair whose relative acceleration
+        /// is at most the bound — constant toward the other vehicle,
+        /// against the relative velocity, across it, or any direction, and
+        /// switched to another at a random instant — never passes
+        /// `may_threaten` for the sphere it was given (here R + κ·|v|, as
+        /// the delay margin grows with the speed).
+        #[test]
+        fn a_pair_missing_the_sphere_never_threatens_under_bounded_acceleration(
+            r in prop::array::uniform3(-300.0f64..300.0),
+            v in prop::array::uniform3(-30.0f64..30.0),
+            accel in 0.05f64..6.0, radius in 5.0f64..60.0, kappa in 0.0f64..0.5,
+            kinds in (0u8..4, 0u8..4), dirs in (prop::array::uniform3(-1.0f64..1.0), prop::array::uniform3(-1.0f64..1.0)),
+            scale in 0.0f64..1.0, switch in 0.0f64..1.0,
+        ) {
+            let (r, v) = (DVec3::from_array(r), DVec3::from_array(v));
+            let t_max = missing_for(r, v, accel, |s| radius + kappa * (v.length() + accel * s));
+            prop_assume!(t_max > 0.0);
+            let pick = |kind: u8, dir: [f64; 3], r: DVec3, v: DVec3| match kind {
+                0 => -r.normalize_or_zero() * accel,
+                1 => -v.normalize_or_zero() * accel,
+                2 => v.cross(r).cross(v).normalize_or_zero() * -accel,
+                _ => DVec3::from_array(dir).normalize_or_zero() * (accel * scale),
+            };
+            let a0 = pick(kinds.0, dirs.0, r, v);
+            let t1 = t_max * switch;
+            let (r1, v1) = (r + v * t1 + a0 * (0.5 * t1 * t1), v + a0 * t1);
+            let a1 = pick(kinds.1, dirs.1, r1, v1);
+            for k in 0..=400 {
+                let t = t_max * f64::from(k) / 400.0;
+                let (rt, vt) = if t <= t1 {
+                    (r + v * t + a0 * (0.5 * t * t), v + a0 * t)
+                } else {
+                    let u = t - t1;
+                    (r1 + v1 * u + a1 * (0.5 * u * u), v1 + a1 * u)
+                };
+                let sphere = radius + kappa * vt.length();
+                prop_assert!(
+                    !may_threaten(rt, vt, sphere),
+                    "t {} of {}: d {} miss {} sphere {}",
+                    t, t_max, rt.length(), rt.cross(vt).length() / vt.length(), sphere
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn missing_for_by_hand() {
+        // r = (−100, 50, 0), v = (10, 0, 0): |r × v| = 500, |r| = √12500,
+        // |v| = 10; the miss 50 m against a sphere of 30 m, 1 m/s² at most.
+        // The bound clears the sphere while
+        // 500 − s·(√12500 + 15·s + s²/2) > 30·(10 + s), i.e. up to the root
+        // of s³/2 + 15·s² + (√12500 + 30)·s = 200: s = 1.2408078 s (the
+        // millionth of room for rounding takes 1.9e-6 s off it).
+        let t = missing_for(
+            DVec3::new(-100.0, 50.0, 0.0),
+            DVec3::new(10.0, 0.0, 0.0),
+            1.0,
+            |_| 30.0,
+        );
+        let root = {
+            let f = |s: f64| s * s * s / 2.0 + 15.0 * s * s + (12500f64.sqrt() + 30.0) * s - 200.0;
+            let (mut lo, mut hi) = (0.0, 2.0);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if f(mid) < 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            lo
+        };
+        assert!((root - 1.2408078).abs() < 1e-6, "{root}");
+        assert!(t <= root && t > root - 1e-5, "{t} against {root}");
+        // A line through the sphere now: no time at all; nor without a
+        // bound on the acceleration.
+        let through = missing_for(
+            DVec3::new(-100.0, 20.0, 0.0),
+            DVec3::new(10.0, 0.0, 0.0),
+            1.0,
+            |_| 30.0,
+        );
+        assert_eq!(through, 0.0);
+        let unbounded = missing_for(
+            DVec3::new(-100.0, 50.0, 0.0),
+            DVec3::new(10.0, 0.0, 0.0),
+            0.0,
+            |_| 30.0,
+        );
+        assert_eq!(unbounded, 0.0);
+    }
+
     #[test]
     fn out_of_reach_by_hand() {
         // 300 m apart closing head-on at 20 m/s, zone 150, 2 m/s² at most:
@@ -1889,6 +2051,67 @@ mod tests {
         assert_eq!(c.quiet(&w_tracked), Quiet::No);
         c.engaged = Some((1, Memory { engaged: true }));
         assert_eq!(c.quiet(&w), Quiet::No);
+    }
+
+    /// Inside its zone, an intruder accelerating at most `accel` whose
+    /// lines keep missing the largest sphere the un-engaged law could aim
+    /// at leaves the law quiet for as long as `missing_for` bounds it (the
+    /// engine coasts along its manoeuvre); one that may enter it, one with
+    /// a covariance behind the margin, and an engaged law are not.
+    #[test]
+    fn the_robust_law_is_quiet_while_a_manoeuvring_intruder_keeps_missing() {
+        let (law, obstacle, limits) = waiting_setup();
+        let v = DVec3::new(0.0, 5.0, 0.0);
+        let at = |x: f64| Perceived {
+            position: DVec3::new(x, 90.0, 0.0),
+            ..obstacle
+        };
+        let wide = [at(30.0)];
+        let w = View {
+            limits: Some(&limits),
+            ..view(DVec3::ZERO, v, v, &wide)
+        };
+        let mut c = RobustController::new(law);
+        let zone = c.law.options().law.zone.radius(c.reach(w.radius, &wide[0]));
+        let (r, rel) = (-wide[0].position, v - wide[0].velocity);
+        assert!(r.length() < zone, "inside the zone");
+        assert!(r.dot(rel) < 0.0, "closing");
+        assert_eq!(out_of_reach_for(r, rel, zone, 1.0), 0.0);
+        let expected = missing_for(r, rel, 1.0, |s| {
+            c.largest_aim(&w, &wide[0], rel.length() + s)
+        });
+        // The miss 30 m against 25.5 m (R = 25 m, τ·|v| = 0.5 m): about
+        // 22.5/(|r| + 26) = 0.19 s at 1 m/s².
+        assert!(expected > 0.15 && expected < 0.2, "{expected}");
+        assert_eq!(c.quiet_accelerating(&w, 1.0), Quiet::For(expected));
+        // A harder turn leaves less time.
+        match c.quiet_accelerating(&w, 4.0) {
+            Quiet::For(t) => assert!(t > 0.0 && t < expected, "{t}"),
+            q => panic!("{q:?}"),
+        }
+        // Inside the largest sphere: not quiet.
+        let near = [at(20.0)];
+        let w_near = View {
+            intruders: &near,
+            ..w
+        };
+        assert_eq!(c.quiet_accelerating(&w_near, 1.0), Quiet::No);
+        // A covariance behind the margin: not judged.
+        let tracked = [Perceived {
+            uncertainty: Some(crate::control::Uncertainty {
+                position: [[4.0, 0.0, 0.0], [0.0, 4.0, 0.0], [0.0, 0.0, 4.0]],
+                velocity: [[0.1, 0.0, 0.0], [0.0, 0.1, 0.0], [0.0, 0.0, 0.1]],
+                process_noise: 1.0,
+            }),
+            ..at(30.0)
+        }];
+        let w_tracked = View {
+            intruders: &tracked,
+            ..w
+        };
+        assert_eq!(c.quiet_accelerating(&w_tracked, 1.0), Quiet::No);
+        c.engaged = Some((1, Memory { engaged: true }));
+        assert_eq!(c.quiet_accelerating(&w, 1.0), Quiet::No);
     }
 
     /// The slack the watch of adaptive steps may trust (whatever
