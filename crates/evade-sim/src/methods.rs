@@ -1787,12 +1787,15 @@ mod tests {
         // 500 − s·(√12500 + 15·s + s²/2) > 30·(10 + s), i.e. up to the root
         // of s³/2 + 15·s² + (√12500 + 30)·s = 200: s = 1.2408078 s (the
         // millionth of room for rounding takes 1.9e-6 s off it).
-        let t = missing_for(
-            DVec3::new(-100.0, 50.0, 0.0),
-            DVec3::new(10.0, 0.0, 0.0),
-            1.0,
-            |_| 30.0,
-        );
+        let abeam = |y: f64, accel: f64| {
+            missing_for(
+                DVec3::new(-100.0, y, 0.0),
+                DVec3::new(10.0, 0.0, 0.0),
+                accel,
+                |_| 30.0,
+            )
+        };
+        let t = abeam(50.0, 1.0);
         let root = {
             let f = |s: f64| s * s * s / 2.0 + 15.0 * s * s + (12500f64.sqrt() + 30.0) * s - 200.0;
             let (mut lo, mut hi) = (0.0, 2.0);
@@ -1808,22 +1811,10 @@ mod tests {
         };
         assert!((root - 1.2408078).abs() < 1e-6, "{root}");
         assert!(t <= root && t > root - 1e-5, "{t} against {root}");
-        // A line through the sphere now: no time at all; nor without a
-        // bound on the acceleration.
-        let through = missing_for(
-            DVec3::new(-100.0, 20.0, 0.0),
-            DVec3::new(10.0, 0.0, 0.0),
-            1.0,
-            |_| 30.0,
-        );
-        assert_eq!(through, 0.0);
-        let unbounded = missing_for(
-            DVec3::new(-100.0, 50.0, 0.0),
-            DVec3::new(10.0, 0.0, 0.0),
-            0.0,
-            |_| 30.0,
-        );
-        assert_eq!(unbounded, 0.0);
+        // A line through the sphere now (miss 20 m): no time at all; nor
+        // without a bound on the acceleration.
+        assert_eq!(abeam(20.0, 1.0), 0.0);
+        assert_eq!(abeam(50.0, 0.0), 0.0);
     }
 
     #[test]
@@ -2002,10 +1993,13 @@ mod tests {
     /// line misses the largest sphere it could aim at without a
     /// covariance (R + v_t·τ ≤ 25 + 5 × 0.1 = 25.5 m) though it is inside
     /// the wide screen (R at the margin's cap and hysteresis on, 37.5 m
-    /// at least). Not with a covariance (the margin could reach the cap),
+    /// at least). While the vehicles accelerate (at most `accel`, the
+    /// intruder on its manoeuvre) it is quiet for as long as their lines
+    /// keep missing that sphere ([`missing_for`]), inside the zone and
+    /// closing. Not with a covariance (the margin could reach the cap),
     /// not inside that sphere, not while engaged.
     #[test]
-    fn the_robust_law_is_quiet_where_it_never_acts_along_straight_lines() {
+    fn the_robust_law_is_quiet_where_it_never_acts() {
         let (law, obstacle, limits) = waiting_setup();
         let v = DVec3::new(0.0, 5.0, 0.0);
         let at = |x: f64| Perceived {
@@ -2027,6 +2021,22 @@ mod tests {
         assert_eq!(c.decide(&w), Decision::IDLE);
         assert_eq!(c.quiet(&w), Quiet::UntilPerceptionChanges);
         assert!(c.quiet_wants_uncertainty());
+        // Accelerating: inside the zone and closing, so only the miss
+        // keeps it quiet — 30 m against 25.5 m, about
+        // 22.5/(|r| + 26) = 0.19 s at 1 m/s², less at 4 m/s².
+        let zone = c.law.options().law.zone.radius(c.reach(w.radius, &wide[0]));
+        let (r, rel) = (-wide[0].position, v - wide[0].velocity);
+        assert!(r.length() < zone && r.dot(rel) < 0.0);
+        assert_eq!(out_of_reach_for(r, rel, zone, 1.0), 0.0);
+        let bound = missing_for(r, rel, 1.0, |s| {
+            c.largest_aim(&w, &wide[0], rel.length() + s)
+        });
+        assert!(bound > 0.15 && bound < 0.2, "{bound}");
+        assert_eq!(c.quiet_accelerating(&w, 1.0), Quiet::For(bound));
+        match c.quiet_accelerating(&w, 4.0) {
+            Quiet::For(t) => assert!(t > 0.0 && t < bound, "{t}"),
+            q => panic!("{q:?}"),
+        }
         // Inside the largest sphere: waiting, not quiet.
         let near = [at(20.0)];
         let w_near = View {
@@ -2035,66 +2045,6 @@ mod tests {
         };
         assert_eq!(c.decide(&w_near), Decision::IDLE);
         assert_eq!(c.quiet(&w_near), Quiet::No);
-        // A covariance behind the margin: not judged.
-        let tracked = [Perceived {
-            uncertainty: Some(crate::control::Uncertainty {
-                position: [[4.0, 0.0, 0.0], [0.0, 4.0, 0.0], [0.0, 0.0, 4.0]],
-                velocity: [[0.1, 0.0, 0.0], [0.0, 0.1, 0.0], [0.0, 0.0, 0.1]],
-                process_noise: 1.0,
-            }),
-            ..at(30.0)
-        }];
-        let w_tracked = View {
-            intruders: &tracked,
-            ..w
-        };
-        assert_eq!(c.quiet(&w_tracked), Quiet::No);
-        c.engaged = Some((1, Memory { engaged: true }));
-        assert_eq!(c.quiet(&w), Quiet::No);
-    }
-
-    /// Inside its zone, an intruder accelerating at most `accel` whose
-    /// lines keep missing the largest sphere the un-engaged law could aim
-    /// at leaves the law quiet for as long as `missing_for` bounds it (the
-    /// engine coasts along its manoeuvre); one that may enter it, one with
-    /// a covariance behind the margin, and an engaged law are not.
-    #[test]
-    fn the_robust_law_is_quiet_while_a_manoeuvring_intruder_keeps_missing() {
-        let (law, obstacle, limits) = waiting_setup();
-        let v = DVec3::new(0.0, 5.0, 0.0);
-        let at = |x: f64| Perceived {
-            position: DVec3::new(x, 90.0, 0.0),
-            ..obstacle
-        };
-        let wide = [at(30.0)];
-        let w = View {
-            limits: Some(&limits),
-            ..view(DVec3::ZERO, v, v, &wide)
-        };
-        let mut c = RobustController::new(law);
-        let zone = c.law.options().law.zone.radius(c.reach(w.radius, &wide[0]));
-        let (r, rel) = (-wide[0].position, v - wide[0].velocity);
-        assert!(r.length() < zone, "inside the zone");
-        assert!(r.dot(rel) < 0.0, "closing");
-        assert_eq!(out_of_reach_for(r, rel, zone, 1.0), 0.0);
-        let expected = missing_for(r, rel, 1.0, |s| {
-            c.largest_aim(&w, &wide[0], rel.length() + s)
-        });
-        // The miss 30 m against 25.5 m (R = 25 m, τ·|v| = 0.5 m): about
-        // 22.5/(|r| + 26) = 0.19 s at 1 m/s².
-        assert!(expected > 0.15 && expected < 0.2, "{expected}");
-        assert_eq!(c.quiet_accelerating(&w, 1.0), Quiet::For(expected));
-        // A harder turn leaves less time.
-        match c.quiet_accelerating(&w, 4.0) {
-            Quiet::For(t) => assert!(t > 0.0 && t < expected, "{t}"),
-            q => panic!("{q:?}"),
-        }
-        // Inside the largest sphere: not quiet.
-        let near = [at(20.0)];
-        let w_near = View {
-            intruders: &near,
-            ..w
-        };
         assert_eq!(c.quiet_accelerating(&w_near, 1.0), Quiet::No);
         // A covariance behind the margin: not judged.
         let tracked = [Perceived {
@@ -2109,8 +2059,10 @@ mod tests {
             intruders: &tracked,
             ..w
         };
+        assert_eq!(c.quiet(&w_tracked), Quiet::No);
         assert_eq!(c.quiet_accelerating(&w_tracked, 1.0), Quiet::No);
         c.engaged = Some((1, Memory { engaged: true }));
+        assert_eq!(c.quiet(&w), Quiet::No);
         assert_eq!(c.quiet_accelerating(&w, 1.0), Quiet::No);
     }
 
