@@ -557,6 +557,21 @@ fn segment_min2(r0: DVec3, r1: DVec3) -> (f64, f64) {
     ((r0 + dr * s).length_squared(), s)
 }
 
+/// Whole steps over which an offset `r`, moving by at most `reach` a step,
+/// certainly stays beyond the squared distance `m2` along every segment
+/// between its steps ([`segment_min2`] of each at least `m2`): the k-th
+/// segment from now lies within k·reach of `r`, so while
+/// k·reach < |r| − m (with a millionth of m to spare for rounding). 0
+/// where `r` is not clearly beyond.
+fn steps_beyond(r: DVec3, m2: f64, reach: f64) -> u64 {
+    let d2 = r.length_squared();
+    if !(d2 > m2 * (1.0 + 1e-5)) {
+        return 0;
+    }
+    let gap = d2.sqrt() - m2.sqrt() * (1.0 + 1e-6);
+    (gap / reach * (1.0 - 1e-9)).floor() as u64
+}
+
 // The step loops index several per-vehicle arrays (states, stages, the
 // RK4 slopes) at once, and the stage index the tableau too.
 #[allow(clippy::needless_range_loop)]
@@ -1605,10 +1620,35 @@ impl<C: Controller> Engine<C> {
                 *held = (d2, t + s * h);
             }
         }
+        self.record_headings(turning);
+    }
+
+    /// The headings of every vehicle, or of `turning` alone, into their
+    /// records.
+    fn record_headings(&mut self, turning: Option<&[usize]>) {
         match turning {
             None => (0..self.vehicles.len()).for_each(|i| self.record_heading(i)),
             Some(ids) => ids.iter().for_each(|&i| self.record_heading(i)),
         }
+    }
+
+    /// Whole steps of dt after which no pair can yet have come within its
+    /// closest approach so far, from the offsets `r0` now, an offset moving
+    /// by at most `reach` in a step ([`Engine::follow_step`] would find
+    /// nothing new over them): every point of the k-th segment from now is
+    /// within k·reach of r0, so it stays beyond the minimum m while
+    /// k·reach < |r0| − m (with a millionth of m to spare for rounding).
+    /// 0 where a pair is at its minimum or has none yet.
+    fn steps_apart(&self, r0: &[DVec3], reach: f64) -> u64 {
+        let mut steps = u64::MAX;
+        for (p, (r, held)) in self.pairs.iter().zip(r0.iter().zip(&self.closest)) {
+            let m2 = (p.min_separation * p.min_separation).min(held.0);
+            steps = steps.min(steps_beyond(*r, m2, reach));
+            if steps == 0 {
+                break;
+            }
+        }
+        steps
     }
 
     /// Vehicle `i`'s heading now against its initial one, into its record.
@@ -1846,6 +1886,25 @@ impl<C: Controller> Engine<C> {
                 .iter()
                 .map(|(i, m)| (*i, m.over(dt), start[*i].position, start[*i].velocity))
                 .collect();
+            // The most a pair's offset moves in a step: the largest
+            // relative speed at the start plus what the manoeuvres can add
+            // over the coast (their accelerations' bound, as coast_steps
+            // takes it).
+            let accel: f64 = turning
+                .iter()
+                .map(|(i, m)| m.acceleration_bound(start[*i].velocity))
+                .sum();
+            let speed = self
+                .pairs
+                .iter()
+                .map(|p| (start[p.i].velocity - start[p.j].velocity).length())
+                .fold(0.0, f64::max);
+            let reach = (speed + accel * h) * dt * (1.0 + 1e-9);
+            self.closest
+                .resize(self.pairs.len(), (f64::INFINITY, f64::NAN));
+            // Steps up to this one need no following: every pair stays
+            // beyond its closest approach so far.
+            let mut apart_until = 0;
             for j in 1..=k {
                 let hj = j as f64 * dt;
                 for (s, b) in self.states.iter_mut().zip(&start) {
@@ -1861,7 +1920,17 @@ impl<C: Controller> Engine<C> {
                 // The others fly straight: their headings, taken at the
                 // first step, stay as they are.
                 let only = (j > 1).then_some(&ids[..]);
-                self.follow_step(&r0, t + (j - 1) as f64 * dt, dt, only);
+                if j <= apart_until {
+                    self.record_headings(only);
+                } else {
+                    self.follow_step(&r0, t + (j - 1) as f64 * dt, dt, only);
+                }
+                if j >= apart_until {
+                    pair_offsets(&self.pairs, &self.states, &mut r0);
+                    apart_until = j.saturating_add(self.steps_apart(&r0, reach));
+                }
+            }
+            if k < apart_until {
                 pair_offsets(&self.pairs, &self.states, &mut r0);
             }
             self.write_closest();
@@ -2232,6 +2301,51 @@ fn view_preferring<'a>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    proptest::proptest! {
+        /// Over the steps `steps_beyond` grants, an offset moved by any
+        /// steps of at most `reach` — straight at the origin, or in random
+        /// directions — never has a segment whose closest point
+        /// (`segment_min2`, as the following computes it) comes within the
+        /// minimum: skipping them leaves the record as it was.
+        #[test]
+        fn the_steps_beyond_the_minimum_never_reach_it(
+            r in proptest::array::uniform3(-300.0f64..300.0),
+            fraction in 0.0f64..1.0, reach in 0.001f64..5.0,
+            straight in proptest::bool::ANY,
+            dirs in proptest::collection::vec((proptest::array::uniform3(-1.0f64..1.0), 0.0f64..1.0), 64),
+        ) {
+            let r = DVec3::from_array(r);
+            let m2 = (r.length() * fraction).powi(2);
+            let n = steps_beyond(r, m2, reach).min(4000);
+            let mut at = r;
+            for k in 0..n {
+                let step = if straight {
+                    -r.normalize_or_zero() * reach
+                } else {
+                    let (d, scale) = dirs[k as usize % dirs.len()];
+                    DVec3::from_array(d).normalize_or_zero() * (reach * scale)
+                };
+                let next = at + step;
+                let (d2, _) = segment_min2(at, next);
+                proptest::prop_assert!(d2 >= m2, "step {} of {}: {} < {}", k, n, d2, m2);
+                at = next;
+            }
+        }
+    }
+
+    #[test]
+    fn steps_beyond_by_hand() {
+        // 100 m out, the minimum 40 m, 1 m a step: 60 m of room less a
+        // millionth of 40 m, so 59 whole steps (the 60th could end on the
+        // minimum); 0.5 m a step, 119; at or inside the minimum, none.
+        let r = DVec3::new(100.0, 0.0, 0.0);
+        assert_eq!(steps_beyond(r, 1600.0, 1.0), 59);
+        assert_eq!(steps_beyond(r, 1600.0, 0.5), 119);
+        assert_eq!(steps_beyond(r, 10_000.0, 1.0), 0);
+        assert_eq!(steps_beyond(r, f64::INFINITY, 1.0), 0);
+        assert_eq!(steps_beyond(r, 1600.0, 0.0), u64::MAX);
+    }
 
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
