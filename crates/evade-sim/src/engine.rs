@@ -1632,13 +1632,9 @@ impl<C: Controller> Engine<C> {
         }
     }
 
-    /// Whole steps of dt after which no pair can yet have come within its
-    /// closest approach so far, from the offsets `r0` now, an offset moving
-    /// by at most `reach` in a step ([`Engine::follow_step`] would find
-    /// nothing new over them): every point of the k-th segment from now is
-    /// within k·reach of r0, so it stays beyond the minimum m while
-    /// k·reach < |r0| − m (with a millionth of m to spare for rounding).
-    /// 0 where a pair is at its minimum or has none yet.
+    /// The least [`steps_beyond`] over the pairs, from their offsets `r0`
+    /// now and their closest approaches so far: steps over which
+    /// [`Engine::follow_step`] would find nothing new.
     fn steps_apart(&self, r0: &[DVec3], reach: f64) -> u64 {
         let mut steps = u64::MAX;
         for (p, (r, held)) in self.pairs.iter().zip(r0.iter().zip(&self.closest)) {
