@@ -71,5 +71,39 @@ fn bench(cr: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// The bootstrap of the safety table's risk ratios (1,000 replicates) over
+/// 20,000 encounters with two methods, events as rare as the default
+/// campaign's (a reference event in 1 encounter of 30, a method's in 1 of
+/// 200 and 1 of 1,000).
+fn bootstrap(cr: &mut Criterion) {
+    let n = 20_000;
+    let mut state = 3u64;
+    let mut next = || {
+        state = evade_sim::rng::mix64(state);
+        state
+    };
+    let weights: Vec<f64> = (0..n).map(|_| 0.5 + (next() % 100) as f64 / 50.0).collect();
+    let reference: Vec<bool> = (0..n).map(|_| next() % 30 == 0).collect();
+    let events: Vec<Vec<bool>> = [200, 1000]
+        .iter()
+        .map(|&k| (0..n).map(|_| next() % k == 0).collect())
+        .collect();
+    let mut g = cr.benchmark_group("bootstrap");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(n as u64));
+    g.bench_function("risk_ratios_20000", |b| {
+        b.iter(|| {
+            black_box(evade_campaign::stats::risk_ratios(
+                black_box(&events),
+                &reference,
+                &weights,
+                evade_campaign::report::BOOTSTRAP_REPLICATES,
+                7,
+            ))
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, bootstrap);
 criterion_main!(benches);

@@ -156,13 +156,28 @@ pub fn risk_ratios(
     // Each replicate draws n indices, one SplitMix64 step each: replicate
     // b starts b·n steps into the stream, so the replicates are resampled
     // apart (in parallel) and kept in their order.
+    // Most draws add nothing (no event in the reference or any method):
+    // a byte an encounter tells them apart without reading their `Draw`.
+    let adds: Vec<bool> = draws.iter().map(|d| d.reference || d.count > 0).collect();
+    let narrow = n <= u32::MAX as usize;
+    let (scale, last) = (n as f64, n.saturating_sub(1) as u32);
     let resample = |b: usize| -> Option<Vec<f64>> {
         let mut rng = SplitMix64::new(seed);
         rng.skip((b as u64).wrapping_mul(n as u64));
         let mut r = 0.0;
         let mut sums = vec![0.0; m];
         for _ in 0..n {
-            let d = &draws[rng.below(n)];
+            // `rng.below(n)`; while n fits in 32 bits, its float-to-index
+            // conversion done in 32 bits (the same index, fewer checks).
+            let i = if narrow {
+                ((rng.uniform() * scale) as u32).min(last) as usize
+            } else {
+                rng.below(n)
+            };
+            if !adds[i] {
+                continue;
+            }
+            let d = &draws[i];
             if d.reference {
                 r += d.weight;
             }
