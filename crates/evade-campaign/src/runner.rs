@@ -7,10 +7,12 @@ use crate::encounter::{generate, Encounter};
 use crate::fly::{Flyer, Outcome};
 use crate::recorded::{load, RecordedEncounter};
 use evade_core::DVec3;
-use rayon::prelude::*;
+use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Mutex;
 use thiserror::Error;
 
 /// Name of the per-encounter results file in the output directory.
@@ -528,7 +530,9 @@ fn sample_rows(n: usize) -> Vec<usize> {
 ///
 /// With an output directory, rows stream to `encounters.csv` chunk by chunk,
 /// each chunk followed by its checksum in `encounters.chunks`, so a killed
-/// campaign loses at most the chunk in flight. A resume verifies what it
+/// campaign loses only what was flown after its last complete chunk (the
+/// threads take encounters in index order, so that is the chunk in flight
+/// and the few encounters flown ahead of it). A resume verifies what it
 /// reuses before it continues: the campaign file must be the same (only
 /// `encounters` may grow), every chunk its checksum, every row parse
 /// strictly, and a sample of rows is flown again and must come out
@@ -685,36 +689,104 @@ pub fn run(campaign: &Campaign, options: &RunOptions) -> Result<Vec<Row>, RunErr
         p(rows.len() as u64, last - first);
     }
     let chunk = campaign.chunk.max(1) as u64;
-    let mut next = first + rows.len() as u64;
-    while next < last {
-        let end = (next + chunk).min(last);
-        let done: Vec<Row> = pool.install(|| (next..end).into_par_iter().map(fly).collect());
-        if let Some((w, path, chunks, offset)) = writer.as_mut() {
-            let mut text = Vec::new();
-            {
-                let mut c = csv::WriterBuilder::new()
-                    .has_headers(false)
-                    .from_writer(&mut text);
-                for r in &done {
-                    c.write_record(r.fields())
-                        .map_err(|e| io(path)(std::io::Error::other(e)))?;
-                }
-                c.flush().map_err(io(path))?;
+    let start = first + rows.len() as u64;
+    if start >= last {
+        return Ok(rows);
+    }
+    // Every thread of the pool takes the next encounter in index order as
+    // soon as it has flown one, with no barrier between chunks (a chunk's
+    // last encounter would otherwise leave the other threads idle). The
+    // rows are put back in order, and the thread that completes the next
+    // chunk to write writes it (and any complete ones after it). The
+    // chunks, their rows and their bytes are those of a run that flies one
+    // chunk at a time.
+    struct Written {
+        pending: BTreeMap<u64, Row>,
+        next: u64,
+        failed: Option<RunError>,
+    }
+    let taken = AtomicU64::new(start);
+    let stop = AtomicBool::new(false);
+    let state = Mutex::new((
+        Written {
+            pending: BTreeMap::new(),
+            next: start,
+            failed: None,
+        },
+        &mut rows,
+        writer.as_mut(),
+    ));
+    pool.broadcast(|_| {
+        while !stop.load(Ordering::Relaxed) {
+            let i = taken.fetch_add(1, Ordering::Relaxed);
+            if i >= last {
+                break;
             }
-            w.write_all(&text).map_err(io(path))?;
-            w.flush().map_err(io(path))?;
-            let to = *offset + text.len() as u64;
-            writeln!(chunks, "{},{},{:016x}", *offset, to, checksum(&text)).map_err(io(path))?;
-            chunks.flush().map_err(io(path))?;
-            *offset = to;
+            let row = fly(i);
+            let Ok(mut guard) = state.lock() else {
+                break;
+            };
+            let (written, rows, writer) = &mut *guard;
+            written.pending.insert(i, row);
+            loop {
+                let (next, end) = (written.next, (written.next + chunk).min(last));
+                if next >= last || written.pending.range(next..end).count() as u64 != end - next {
+                    break;
+                }
+                let done: Vec<Row> = (next..end)
+                    .filter_map(|k| written.pending.remove(&k))
+                    .collect();
+                if let Some((w, path, chunks, offset)) = writer.as_deref_mut() {
+                    if let Err(e) = write_chunk(&done, w, path, chunks, offset) {
+                        // The other threads stop after the encounter each
+                        // is flying.
+                        written.failed = Some(e);
+                        stop.store(true, Ordering::Relaxed);
+                        break;
+                    }
+                }
+                rows.extend(done);
+                written.next = end;
+                if let Some(p) = &options.progress {
+                    p(end - first, last - first);
+                }
+            }
         }
-        rows.extend(done);
-        if let Some(p) = &options.progress {
-            p(end - first, last - first);
-        }
-        next = end;
+    });
+    let (written, _, _) = state.into_inner().unwrap_or_else(|e| e.into_inner());
+    if let Some(e) = written.failed {
+        return Err(e);
     }
     Ok(rows)
+}
+
+/// Appends the rows of one chunk to encounters.csv and its byte range and
+/// checksum to the chunks file (`offset`: the csv's length so far).
+fn write_chunk(
+    done: &[Row],
+    w: &mut BufWriter<File>,
+    path: &Path,
+    chunks: &mut File,
+    offset: &mut u64,
+) -> Result<(), RunError> {
+    let mut text = Vec::new();
+    {
+        let mut c = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(&mut text);
+        for r in done {
+            c.write_record(r.fields())
+                .map_err(|e| io(path)(std::io::Error::other(e)))?;
+        }
+        c.flush().map_err(io(path))?;
+    }
+    w.write_all(&text).map_err(io(path))?;
+    w.flush().map_err(io(path))?;
+    let to = *offset + text.len() as u64;
+    writeln!(chunks, "{},{},{:016x}", *offset, to, checksum(&text)).map_err(io(path))?;
+    chunks.flush().map_err(io(path))?;
+    *offset = to;
+    Ok(())
 }
 
 /// Writes `rows` (every encounter of `campaign`, in index order) as a

@@ -62,3 +62,64 @@ fn one_and_two_threads_and_reruns_agree_bit_for_bit_with_ideal_sensing() {
     c.sensor = SensorSettings::ideal(150.0);
     agree(&c);
 }
+
+/// The threads take encounters one by one and whichever completes a chunk
+/// writes it: the chunks (their rows, byte ranges and checksums) and the
+/// progress reports must still come in index order, as from one thread.
+#[test]
+fn chunks_completed_by_either_thread_are_written_in_index_order() {
+    use evade_campaign::runner::CHUNKS_FILE;
+    use std::sync::{Arc, Mutex};
+    let mut c = common::small(23);
+    c.sensor = SensorSettings::ideal(150.0);
+    c.chunk = 3;
+    let t = tempfile::tempdir().unwrap();
+    let flown = |threads: usize| {
+        let dir = t.path().join(format!("threads{threads}"));
+        let told = Arc::new(Mutex::new(Vec::new()));
+        let record = Arc::clone(&told);
+        let rows = run(
+            &c,
+            &RunOptions {
+                out_dir: Some(dir.clone()),
+                threads: Some(threads),
+                progress: Some(Arc::new(move |done, total| {
+                    record.lock().unwrap().push((done, total));
+                })),
+                ..RunOptions::default()
+            },
+        )
+        .unwrap();
+        let indices: Vec<u64> = rows.iter().map(|r| r.index).collect();
+        assert_eq!(indices, (0..23).collect::<Vec<u64>>());
+        let told = told.lock().unwrap().clone();
+        (
+            std::fs::read(dir.join(ENCOUNTERS_CSV)).unwrap(),
+            std::fs::read_to_string(dir.join(CHUNKS_FILE)).unwrap(),
+            told,
+        )
+    };
+    let (one_csv, one_chunks, one_told) = flown(1);
+    let (two_csv, two_chunks, two_told) = flown(2);
+    assert_eq!(one_csv, two_csv);
+    assert_eq!(one_chunks, two_chunks);
+    // ⌈23 / 3⌉ chunks, each starting where the last ended.
+    let ranges: Vec<(u64, u64)> = two_chunks
+        .lines()
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[0].parse().unwrap(), f[1].parse().unwrap())
+        })
+        .collect();
+    assert_eq!(ranges.len(), 8);
+    assert!(ranges.windows(2).all(|w| w[0].1 == w[1].0));
+    assert_eq!(ranges.last().unwrap().1, two_csv.len() as u64);
+    // Told first the rows already there (none), then after every chunk.
+    let expected: Vec<(u64, u64)> = std::iter::once(0)
+        .chain((1..=7).map(|k| 3 * k))
+        .chain(std::iter::once(23))
+        .map(|d| (d, 23))
+        .collect();
+    assert_eq!(one_told, expected);
+    assert_eq!(two_told, expected);
+}
