@@ -760,6 +760,22 @@ pub fn run(campaign: &Campaign, options: &RunOptions) -> Result<Vec<Row>, RunErr
     Ok(rows)
 }
 
+/// The CSV lines of `rows` (no header), for a chunk of `path`.
+fn chunk_text(rows: &[Row], path: &Path) -> Result<Vec<u8>, RunError> {
+    let mut text = Vec::new();
+    {
+        let mut c = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(&mut text);
+        for r in rows {
+            c.write_record(r.fields())
+                .map_err(|e| io(path)(std::io::Error::other(e)))?;
+        }
+        c.flush().map_err(io(path))?;
+    }
+    Ok(text)
+}
+
 /// Appends the rows of one chunk to encounters.csv and its byte range and
 /// checksum to the chunks file (`offset`: the csv's length so far).
 fn write_chunk(
@@ -769,17 +785,7 @@ fn write_chunk(
     chunks: &mut File,
     offset: &mut u64,
 ) -> Result<(), RunError> {
-    let mut text = Vec::new();
-    {
-        let mut c = csv::WriterBuilder::new()
-            .has_headers(false)
-            .from_writer(&mut text);
-        for r in done {
-            c.write_record(r.fields())
-                .map_err(|e| io(path)(std::io::Error::other(e)))?;
-        }
-        c.flush().map_err(io(path))?;
-    }
+    let text = chunk_text(done, path)?;
     w.write_all(&text).map_err(io(path))?;
     w.flush().map_err(io(path))?;
     let to = *offset + text.len() as u64;
@@ -801,17 +807,7 @@ pub fn write_results(dir: &Path, campaign: &Campaign, rows: &[Row]) -> Result<()
     let mut chunks = String::new();
     for part in rows.chunks(campaign.chunk.max(1)) {
         let from = body.len();
-        let mut text = Vec::new();
-        {
-            let mut c = csv::WriterBuilder::new()
-                .has_headers(false)
-                .from_writer(&mut text);
-            for r in part {
-                c.write_record(r.fields())
-                    .map_err(|e| io(&csv_path)(std::io::Error::other(e)))?;
-            }
-            c.flush().map_err(io(&csv_path))?;
-        }
+        let text = chunk_text(part, &csv_path)?;
         body.extend_from_slice(&text);
         chunks.push_str(&format!("{from},{},{:016x}\n", body.len(), checksum(&text)));
     }
