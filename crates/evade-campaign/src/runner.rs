@@ -576,7 +576,7 @@ pub fn run(campaign: &Campaign, options: &RunOptions) -> Result<Vec<Row>, RunErr
         }
     };
     let mut rows: Vec<Row> = Vec::new();
-    let mut writer: Option<(BufWriter<File>, PathBuf, File, u64)> = None;
+    let mut writer: Option<ChunkWriter> = None;
     if let Some(dir) = &options.out_dir {
         std::fs::create_dir_all(dir).map_err(io(dir))?;
         let toml_path = dir.join(CAMPAIGN_TOML);
@@ -683,7 +683,13 @@ pub fn run(campaign: &Campaign, options: &RunOptions) -> Result<Vec<Row>, RunErr
             let p = dir.join(RECORDED_CSV);
             evade_sim::files::write_text(&p, &recorded_csv(campaign, &recorded)).map_err(io(&p))?;
         }
-        writer = Some((BufWriter::new(file), csv_path, chunks, start));
+        writer = Some(ChunkWriter {
+            csv: BufWriter::new(file),
+            csv_path,
+            chunks,
+            chunks_path,
+            offset: start,
+        });
     }
     if let Some(p) = &options.progress {
         p(rows.len() as u64, last - first);
@@ -727,6 +733,9 @@ pub fn run(campaign: &Campaign, options: &RunOptions) -> Result<Vec<Row>, RunErr
                 break;
             };
             let (written, rows, writer) = &mut *guard;
+            if written.failed.is_some() {
+                break;
+            }
             written.pending.insert(i, row);
             loop {
                 let (next, end) = (written.next, (written.next + chunk).min(last));
@@ -736,8 +745,8 @@ pub fn run(campaign: &Campaign, options: &RunOptions) -> Result<Vec<Row>, RunErr
                 let done: Vec<Row> = (next..end)
                     .filter_map(|k| written.pending.remove(&k))
                     .collect();
-                if let Some((w, path, chunks, offset)) = writer.as_deref_mut() {
-                    if let Err(e) = write_chunk(&done, w, path, chunks, offset) {
+                if let Some(w) = writer.as_deref_mut() {
+                    if let Err(e) = w.write(&done) {
                         // The other threads stop after the encounter each
                         // is flying.
                         written.failed = Some(e);
@@ -776,23 +785,36 @@ fn chunk_text(rows: &[Row], path: &Path) -> Result<Vec<u8>, RunError> {
     Ok(text)
 }
 
-/// Appends the rows of one chunk to encounters.csv and its byte range and
-/// checksum to the chunks file (`offset`: the csv's length so far).
-fn write_chunk(
-    done: &[Row],
-    w: &mut BufWriter<File>,
-    path: &Path,
-    chunks: &mut File,
-    offset: &mut u64,
-) -> Result<(), RunError> {
-    let text = chunk_text(done, path)?;
-    w.write_all(&text).map_err(io(path))?;
-    w.flush().map_err(io(path))?;
-    let to = *offset + text.len() as u64;
-    writeln!(chunks, "{},{},{:016x}", *offset, to, checksum(&text)).map_err(io(path))?;
-    chunks.flush().map_err(io(path))?;
-    *offset = to;
-    Ok(())
+/// Where a run writes its chunks: encounters.csv (its length so far,
+/// `offset`) and the chunks file beside it.
+struct ChunkWriter {
+    csv: BufWriter<File>,
+    csv_path: PathBuf,
+    chunks: File,
+    chunks_path: PathBuf,
+    offset: u64,
+}
+
+impl ChunkWriter {
+    /// Appends the rows of one chunk to encounters.csv, then its byte range
+    /// and checksum to the chunks file; an error names the file that failed.
+    fn write(&mut self, done: &[Row]) -> Result<(), RunError> {
+        let text = chunk_text(done, &self.csv_path)?;
+        self.csv.write_all(&text).map_err(io(&self.csv_path))?;
+        self.csv.flush().map_err(io(&self.csv_path))?;
+        let to = self.offset + text.len() as u64;
+        writeln!(
+            self.chunks,
+            "{},{},{:016x}",
+            self.offset,
+            to,
+            checksum(&text)
+        )
+        .map_err(io(&self.chunks_path))?;
+        self.chunks.flush().map_err(io(&self.chunks_path))?;
+        self.offset = to;
+        Ok(())
+    }
 }
 
 /// Writes `rows` (every encounter of `campaign`, in index order) as a

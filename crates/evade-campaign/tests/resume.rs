@@ -220,3 +220,53 @@ fn shards_merge_into_the_whole_campaign() {
     assert!(merge_shards(&dirs[..2]).is_err());
     assert!(merge_shards(&[dirs[0].clone(), dirs[0].clone(), dirs[2].clone()]).is_err());
 }
+
+/// A chunk whose checksum cannot be written (the disk full:
+/// encounters.chunks is /dev/full, which takes the empty file the run
+/// starts with and refuses every line after it) ends the run with an error
+/// naming that file (it named encounters.csv), from whichever thread was
+/// writing; nothing is
+/// reported done after the failure, and the rows written without their
+/// checksum are flown again by a resume, which then completes the run.
+#[cfg(target_os = "linux")]
+#[test]
+fn regression_a_chunks_file_that_cannot_be_written_was_named_as_encounters_csv() {
+    use std::sync::{Arc, Mutex};
+    if !Path::new("/dev/full").exists() {
+        return;
+    }
+    let mut c = common::small(40);
+    c.chunk = 4;
+    let t = tempfile::tempdir().unwrap();
+    let dir = t.path().join("full");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::os::unix::fs::symlink("/dev/full", dir.join(CHUNKS_FILE)).unwrap();
+    let told = Arc::new(Mutex::new(Vec::new()));
+    let record = Arc::clone(&told);
+    let result = run(
+        &c,
+        &RunOptions {
+            progress: Some(Arc::new(move |done, _| record.lock().unwrap().push(done))),
+            ..opts(&dir, false)
+        },
+    );
+    match result {
+        Err(RunError::Io { path, .. }) => assert!(path.ends_with(CHUNKS_FILE), "{path:?}"),
+        other => panic!("expected the chunks file to fail, got {other:?}"),
+    }
+    assert_eq!(*told.lock().unwrap(), vec![0]);
+    // The first chunk's rows are in encounters.csv with no checksum.
+    let csv = std::fs::read_to_string(dir.join(ENCOUNTERS_CSV)).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 4);
+    // With a real file in its place, a resume flies them again and ends
+    // where an uninterrupted run does.
+    std::fs::remove_file(dir.join(CHUNKS_FILE)).unwrap();
+    std::fs::write(dir.join(CHUNKS_FILE), "").unwrap();
+    run(&c, &opts(&dir, true)).unwrap();
+    let whole = t.path().join("whole");
+    run(&c, &opts(&whole, false)).unwrap();
+    assert_eq!(
+        std::fs::read(dir.join(ENCOUNTERS_CSV)).unwrap(),
+        std::fs::read(whole.join(ENCOUNTERS_CSV)).unwrap()
+    );
+}
