@@ -32,7 +32,8 @@ pub struct CampaignArgs {
     /// Write the data only, no figures or campaign.html.
     #[arg(long)]
     pub no_figures: bool,
-    /// Worker threads (default: one per core). Results do not depend on it.
+    /// Worker threads (default: one per core), for the encounters and the
+    /// summaries' bootstrap. Results do not depend on it.
     #[arg(long, value_name = "K")]
     pub threads: Option<usize>,
     /// Continue the encounters.csv already in the output directory (it is
@@ -156,7 +157,15 @@ pub fn campaign(args: CampaignArgs) -> Result<()> {
         );
         return Ok(());
     }
-    report(&c, &rows, &args.out, args.no_figures, args.json, elapsed)
+    // The summaries' bootstrap and the figures on the threads asked for too
+    // (`run` has checked the count).
+    match args.threads {
+        Some(t) => rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()?
+            .install(|| report(&c, &rows, &args.out, args.no_figures, args.json, elapsed)),
+        None => report(&c, &rows, &args.out, args.no_figures, args.json, elapsed),
+    }
 }
 
 /// Options of `evade merge`.
