@@ -524,6 +524,22 @@ fn sample_rows(n: usize) -> Vec<usize> {
     k
 }
 
+/// The pool a campaign's work runs on: `threads` threads (1 to
+/// [`MAX_THREADS`]; refused otherwise), or one per core.
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, RunError> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        if t == 0 || t > MAX_THREADS {
+            return Err(RunError::Threads(format!(
+                "--threads {t}: use 1 to {MAX_THREADS} (this machine has {})",
+                std::thread::available_parallelism().map_or(1, |n| n.get())
+            )));
+        }
+        b = b.num_threads(t);
+    }
+    b.build().map_err(|e| RunError::Threads(e.to_string()))
+}
+
 /// Runs `campaign` (or its `options.shard`) and returns one row per
 /// encounter in index order. Results do not depend on the number of
 /// threads: every encounter is generated from its own seed and flown alone.
@@ -539,21 +555,7 @@ fn sample_rows(n: usize) -> Vec<usize> {
 /// identical; results for more encounters than asked are refused, never
 /// truncated. Without `resume`, existing results are refused unless `force`.
 pub fn run(campaign: &Campaign, options: &RunOptions) -> Result<Vec<Row>, RunError> {
-    if let Some(t) = options.threads {
-        if t == 0 || t > MAX_THREADS {
-            return Err(RunError::Threads(format!(
-                "--threads {t}: use 1 to {MAX_THREADS} (this machine has {})",
-                std::thread::available_parallelism().map_or(1, |n| n.get())
-            )));
-        }
-    }
-    let pool = {
-        let mut b = rayon::ThreadPoolBuilder::new();
-        if let Some(t) = options.threads {
-            b = b.num_threads(t);
-        }
-        b.build().map_err(|e| RunError::Threads(e.to_string()))?
-    };
+    let pool = thread_pool(options.threads)?;
     let methods = campaign.method_list();
     let flyer = Flyer::new(campaign);
     let recorded = recorded_encounters(campaign)?;

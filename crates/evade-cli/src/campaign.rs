@@ -157,15 +157,9 @@ pub fn campaign(args: CampaignArgs) -> Result<()> {
         );
         return Ok(());
     }
-    // The summaries' bootstrap and the figures on the threads asked for too
-    // (`run` has checked the count).
-    match args.threads {
-        Some(t) => rayon::ThreadPoolBuilder::new()
-            .num_threads(t)
-            .build()?
-            .install(|| report(&c, &rows, &args.out, args.no_figures, args.json, elapsed)),
-        None => report(&c, &rows, &args.out, args.no_figures, args.json, elapsed),
-    }
+    // The summaries' bootstrap and the figures on the threads asked for too.
+    evade_campaign::runner::thread_pool(args.threads)?
+        .install(|| report(&c, &rows, &args.out, args.no_figures, args.json, elapsed))
 }
 
 /// Options of `evade merge`.
@@ -186,12 +180,17 @@ pub struct MergeArgs {
     /// Replace the output directory if it holds other results.
     #[arg(long)]
     pub force: bool,
+    /// Threads for the summaries' bootstrap and the figures (default: one
+    /// per core). Results do not depend on it.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
 }
 
 /// Runs `evade merge`: verifies the shards and writes the campaign they
 /// make, as one unsharded run would have.
 pub fn merge(args: MergeArgs) -> Result<()> {
     let start = Instant::now();
+    let pool = evade_campaign::runner::thread_pool(args.threads)?;
     let (c, rows) = evade_campaign::merge_shards(&args.shards)?;
     if args
         .out
@@ -205,14 +204,16 @@ pub fn merge(args: MergeArgs) -> Result<()> {
         );
     }
     evade_campaign::write_results(&args.out, &c, &rows)?;
-    report(
-        &c,
-        &rows,
-        &args.out,
-        args.no_figures,
-        args.json,
-        start.elapsed().as_secs_f64(),
-    )
+    pool.install(|| {
+        report(
+            &c,
+            &rows,
+            &args.out,
+            args.no_figures,
+            args.json,
+            start.elapsed().as_secs_f64(),
+        )
+    })
 }
 
 /// The summaries, their files and figures, and the table or JSON.
