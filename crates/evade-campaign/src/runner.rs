@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
 use thiserror::Error;
 
@@ -714,7 +714,6 @@ pub fn run(campaign: &Campaign, options: &RunOptions) -> Result<Vec<Row>, RunErr
         failed: Option<RunError>,
     }
     let taken = AtomicU64::new(start);
-    let stop = AtomicBool::new(false);
     let state = Mutex::new((
         Written {
             pending: BTreeMap::new(),
@@ -725,7 +724,7 @@ pub fn run(campaign: &Campaign, options: &RunOptions) -> Result<Vec<Row>, RunErr
         writer.as_mut(),
     ));
     pool.broadcast(|_| {
-        while !stop.load(Ordering::Relaxed) {
+        'flying: loop {
             let i = taken.fetch_add(1, Ordering::Relaxed);
             if i >= last {
                 break;
@@ -735,6 +734,8 @@ pub fn run(campaign: &Campaign, options: &RunOptions) -> Result<Vec<Row>, RunErr
                 break;
             };
             let (written, rows, writer) = &mut *guard;
+            // After a failed write the others stop once the encounter each
+            // is flying is done.
             if written.failed.is_some() {
                 break;
             }
@@ -749,11 +750,8 @@ pub fn run(campaign: &Campaign, options: &RunOptions) -> Result<Vec<Row>, RunErr
                     .collect();
                 if let Some(w) = writer.as_deref_mut() {
                     if let Err(e) = w.write(&done) {
-                        // The other threads stop after the encounter each
-                        // is flying.
                         written.failed = Some(e);
-                        stop.store(true, Ordering::Relaxed);
-                        break;
+                        break 'flying;
                     }
                 }
                 rows.extend(done);

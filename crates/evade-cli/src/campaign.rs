@@ -32,8 +32,8 @@ pub struct CampaignArgs {
     /// Write the data only, no figures or campaign.html.
     #[arg(long)]
     pub no_figures: bool,
-    /// Worker threads (default: one per core), for the encounters and the
-    /// summaries' bootstrap. Results do not depend on it.
+    /// Worker threads (default: one per core), for the encounters, the
+    /// summaries' bootstrap and the figures. Results do not depend on it.
     #[arg(long, value_name = "K")]
     pub threads: Option<usize>,
     /// Continue the encounters.csv already in the output directory (it is
