@@ -857,6 +857,42 @@ pub fn crowd_avoidance(own: &Body, intruders: &[Perceived], params: &CrowdParams
     }
 }
 
+/// The pieces of one pair's cheap screen: r = p_A − p_B, v = v_A − v_B,
+/// r·v, |r|, |v|² and |r × v|² (MODEL \[3\], \[7\]).
+struct Pair {
+    d2: f64,
+    d: f64,
+    rv: f64,
+    v2: f64,
+    cross2: f64,
+}
+
+impl Pair {
+    #[inline(always)]
+    fn new(r: DVec3, v: DVec3, d2: f64) -> Self {
+        Self {
+            d2,
+            d: d2.sqrt(),
+            rv: r.dot(v),
+            v2: v.length_squared(),
+            cross2: r.cross(v).length_squared(),
+        }
+    }
+
+    /// The cheap screen before the law: a closing intruder can be a threat
+    /// to the sphere of radius `big_r` only when it is inside it, or urgent
+    /// enough (it would reach it within `horizon` closing at its present
+    /// range rate) and its straight-line miss distance |r × v|/|v| is below
+    /// `big_r`. Branch-free, so that the first pass can take it for every
+    /// intruder.
+    #[inline(always)]
+    fn candidate(&self, big_r: f64, horizon: f64) -> bool {
+        let r2 = big_r * big_r;
+        (self.d2 <= r2)
+            | (((self.d - big_r) * self.d < horizon * -self.rv) & (self.cross2 < r2 * self.v2))
+    }
+}
+
 /// [`crowd_avoidance`] with the law of `params` already checked
 /// (`crowd_robust_law`).
 fn crowd_avoidance_with(
@@ -884,10 +920,14 @@ fn crowd_avoidance_with(
     let mut acceleration = DVec3::ZERO;
     let mut best: Option<(f64, DVec3)> = None;
     // Two passes over each chunk of intruders: the separation term and,
-    // without a branch, which intruders are closing inside the zone (about
-    // half, in no order a predictor could follow); then the screen and the
-    // law over those alone. The two sums are independent, so each keeps
-    // the intruders' order and the result is the same as one pass.
+    // without a branch, which intruders can be threats at the wider
+    // clearance (closing inside the zone and passing the cheap screen
+    // `Pair::candidate`: one in fifteen in the Sphere, in no order a predictor could
+    // follow); then the law over those alone. The two sums are
+    // independent, so each keeps the intruders' order and the result is
+    // the same as one pass. An intruder that can be a threat at the
+    // clearance can be one at the wider clearance (every test of the
+    // screen is looser with a larger radius), so the first pass loses none.
     const CHUNK: usize = 64;
     let mut closing = [0u32; CHUNK];
     let zone2 = params.zone * params.zone;
@@ -914,48 +954,48 @@ fn crowd_avoidance_with(
                     }
                 }
             }
-            let rv = r.dot(own.velocity - p.velocity);
+            let pair = Pair::new(r, own.velocity - p.velocity, d2);
+            let wide = own.radius + p.radius + wide_clearance;
             closing[n] = k as u32;
-            n += ((rv < 0.0) & (d2 < zone2)) as usize;
+            n += ((pair.rv < 0.0) & (d2 < zone2) & pair.candidate(wide, params.time_horizon))
+                as usize;
         }
         for &k in &closing[..n] {
             let b = body(&chunk[k as usize]);
-            let r = own.position - b.position;
-            // Cheap screen before the law: only closing intruders in the zone,
-            // urgent enough, whose straight-line miss distance is below the
-            // protected radius (of clearance `clearance`), can be threats. Its
-            // pieces are shared by the two clearances.
-            let v = own.velocity - b.velocity;
-            let rv = r.dot(v);
-            let d2 = r.length_squared();
-            let (d, v2, cross2) = (d2.sqrt(), v.length_squared(), r.cross(v).length_squared());
-            let candidate = |clearance: f64| -> bool {
-                let big_r = own.radius + b.radius + clearance;
-                if d2 <= big_r * big_r {
-                    return true;
-                }
-                if !((d - big_r) * d < params.time_horizon * -rv) {
-                    return false;
-                }
-                cross2 < big_r * big_r * v2
-            };
-            if !near_threat && candidate(wide_clearance) {
+            let pair = Pair::new(
+                own.position - b.position,
+                own.velocity - b.velocity,
+                (own.position - b.position).length_squared(),
+            );
+            if !near_threat {
                 near_threat = screen(own, &b, wide_clearance).needs_action();
             }
-            if !candidate(params.clearance) {
+            let big_r = own.radius + b.radius + params.clearance;
+            if !pair.candidate(big_r, params.time_horizon) {
                 continue;
             }
-            let threat = screen(own, &b, params.clearance);
-            let c = match &robust {
-                None => law.command_screen(own.velocity, &threat),
-                Some((r, cap)) => r.command(own, &b, None, cap, Memory::default()).command,
+            // The robust law stops at the first plane that shows it waits
+            // (an active command is `command`'s, bit for bit), and the
+            // screen for the braking term is made only for an acting law.
+            let (c, threat) = match &robust {
+                None => {
+                    let threat = screen(own, &b, params.clearance);
+                    (law.command_screen(own.velocity, &threat), Some(threat))
+                }
+                Some((r, cap)) => {
+                    let c = r.command_or_wait(own, &b, None, cap, Memory::default());
+                    (c.command, None)
+                }
             };
             if !c.is_active() {
                 continue;
             }
             threatened = true;
             let brake_term = if params.radial_gain > 0.0 {
-                brake(&threat, params)
+                brake(
+                    &threat.unwrap_or_else(|| screen(own, &b, params.clearance)),
+                    params,
+                )
             } else {
                 DVec3::ZERO
             };
@@ -1776,6 +1816,139 @@ mod tests {
                     t, t_max, rt.length(), rt.cross(vt).length() / vt.length(), sphere
                 );
             }
+        }
+    }
+
+    /// The crowd law as one pass over the intruders, as it was written
+    /// before its screen moved into the branch-free first pass: the
+    /// reference `crowd_avoidance` must equal bit for bit.
+    fn crowd_avoidance_one_pass(
+        own: &Body,
+        intruders: &[Perceived],
+        params: &CrowdParams,
+    ) -> Avoidance {
+        let checked = crowd_robust_law(params).unwrap();
+        let cap = Capability {
+            max_acceleration: params.max_accel,
+            ..Capability::UNLIMITED
+        };
+        let wide_clearance = params.clearance + params.exit_margin;
+        let (mut near_threat, mut inside, mut threatened) = (false, false, false);
+        let (mut separation, mut acceleration) = (DVec3::ZERO, DVec3::ZERO);
+        let mut best: Option<(f64, DVec3)> = None;
+        for p in intruders {
+            let b = body(p);
+            let r = own.position - b.position;
+            let d = r.length();
+            let big_r = own.radius + b.radius + params.clearance;
+            if params.separation_gain > 0.0 && d < big_r {
+                inside = true;
+                let dir = if d > 1e-9 {
+                    r / d
+                } else if own.position.x < b.position.x {
+                    -DVec3::X
+                } else {
+                    DVec3::X
+                };
+                separation += dir * (params.separation_gain * (big_r - d));
+            }
+            let v = own.velocity - b.velocity;
+            let rv = r.dot(v);
+            let d2 = r.length_squared();
+            if !(rv < 0.0 && d2 < params.zone * params.zone) {
+                continue;
+            }
+            let candidate = |clearance: f64| {
+                let big_r = own.radius + b.radius + clearance;
+                d2 <= big_r * big_r
+                    || ((d - big_r) * d < params.time_horizon * -rv
+                        && r.cross(v).length_squared() < big_r * big_r * v.length_squared())
+            };
+            if !near_threat && candidate(wide_clearance) {
+                near_threat = screen(own, &b, wide_clearance).needs_action();
+            }
+            if !candidate(params.clearance) {
+                continue;
+            }
+            let threat = screen(own, &b, params.clearance);
+            let c = match params.profile {
+                crate::scenario::Profile::Paper => {
+                    checked.paper().command_screen(own.velocity, &threat)
+                }
+                crate::scenario::Profile::Robust => {
+                    checked
+                        .command(own, &b, None, &cap, Memory::default())
+                        .command
+                }
+            };
+            if !c.is_active() {
+                continue;
+            }
+            threatened = true;
+            let brake_term = if params.radial_gain > 0.0 {
+                brake(&threat, params)
+            } else {
+                DVec3::ZERO
+            };
+            match params.composition {
+                Composition::ThreatSum => acceleration += c.acceleration + brake_term,
+                Composition::GreatestThreat => {
+                    if best.is_none_or(|(xi, _)| c.threat_state > xi) {
+                        best = Some((c.threat_state, c.acceleration + brake_term));
+                    }
+                }
+            }
+        }
+        if let Some((_, a)) = best {
+            acceleration = a;
+        }
+        Avoidance {
+            threatened: threatened || inside,
+            near_threat: near_threat || inside,
+            acceleration: acceleration + separation,
+        }
+    }
+
+    proptest! {
+        /// The two-pass crowd law (the screen at the wider clearance taken
+        /// branch-free for every intruder, the law only over those that
+        /// pass it, the robust law stopped where it waits) is the one-pass
+        /// law bit for bit: crowds of up to 150 around the own vehicle
+        /// (more than two chunks), both rules and both profiles.
+        #[test]
+        fn the_two_pass_crowd_law_is_the_one_pass_law(
+            own_v in prop::array::uniform3(-2.0f64..2.0),
+            crowd in prop::collection::vec(
+                (prop::array::uniform3(-12.0f64..12.0), prop::array::uniform3(-2.0f64..2.0), 0.5f64..2.0),
+                0..150,
+            ),
+            greatest in any::<bool>(), paper in any::<bool>(),
+        ) {
+            let own = Body::new(DVec3::ZERO, DVec3::from_array(own_v), 1.5);
+            let intruders: Vec<Perceived> = crowd
+                .iter()
+                .enumerate()
+                .map(|(id, &(p, v, radius))| Perceived {
+                    id,
+                    position: DVec3::from_array(p),
+                    velocity: DVec3::from_array(v),
+                    radius,
+                    uncertainty: None,
+                })
+                .collect();
+            let mut params = CrowdParams::new(if greatest {
+                Composition::GreatestThreat
+            } else {
+                Composition::ThreatSum
+            });
+            if paper {
+                params.profile = crate::scenario::Profile::Paper;
+            }
+            let got = crowd_avoidance(&own, &intruders, &params);
+            let want = crowd_avoidance_one_pass(&own, &intruders, &params);
+            prop_assert_eq!(got.threatened, want.threatened);
+            prop_assert_eq!(got.near_threat, want.near_threat);
+            prop_assert_eq!(got.acceleration.to_array().map(f64::to_bits), want.acceleration.to_array().map(f64::to_bits));
         }
     }
 
