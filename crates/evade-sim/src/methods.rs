@@ -920,14 +920,21 @@ fn crowd_avoidance_with(
     let mut acceleration = DVec3::ZERO;
     let mut best: Option<(f64, DVec3)> = None;
     // Two passes over each chunk of intruders: the separation term and,
-    // without a branch, which intruders can be threats at the wider
-    // clearance (closing inside the zone and passing the cheap screen
-    // `Pair::candidate`: one in fifteen in the Sphere, in no order a predictor could
-    // follow); then the law over those alone. The two sums are
-    // independent, so each keeps the intruders' order and the result is
-    // the same as one pass. An intruder that can be a threat at the
-    // clearance can be one at the wider clearance (every test of the
-    // screen is looser with a larger radius), so the first pass loses none.
+    // without a branch, which intruders can be threats at the wider of the
+    // two clearances (closing inside the zone and passing the cheap screen
+    // `Pair::candidate`: one in fifteen in the Sphere, in no order a
+    // predictor could follow); then the law over those alone. The two
+    // sums are independent, so each keeps the intruders' order and the
+    // result is the same as one pass. Every test of the screen is looser
+    // with a larger radius, so an intruder the second pass would screen
+    // in at either clearance passes the first. (With a negative exit
+    // margin the wider is the clearance; a NaN one takes the clearance
+    // too, and screens nothing in at itself.)
+    let first_clearance = if wide_clearance >= params.clearance {
+        wide_clearance
+    } else {
+        params.clearance
+    };
     const CHUNK: usize = 64;
     let mut closing = [0u32; CHUNK];
     let zone2 = params.zone * params.zone;
@@ -955,7 +962,7 @@ fn crowd_avoidance_with(
                 }
             }
             let pair = Pair::new(r, own.velocity - p.velocity, d2);
-            let wide = own.radius + p.radius + wide_clearance;
+            let wide = own.radius + p.radius + first_clearance;
             closing[n] = k as u32;
             n += ((pair.rv < 0.0) & (d2 < zone2) & pair.candidate(wide, params.time_horizon))
                 as usize;
@@ -967,7 +974,9 @@ fn crowd_avoidance_with(
                 own.velocity - b.velocity,
                 (own.position - b.position).length_squared(),
             );
-            if !near_threat {
+            if !near_threat
+                && pair.candidate(own.radius + b.radius + wide_clearance, params.time_horizon)
+            {
                 near_threat = screen(own, &b, wide_clearance).needs_action();
             }
             let big_r = own.radius + b.radius + params.clearance;
@@ -1914,7 +1923,9 @@ mod tests {
         /// branch-free for every intruder, the law only over those that
         /// pass it, the robust law stopped where it waits) is the one-pass
         /// law bit for bit: crowds of up to 150 around the own vehicle
-        /// (more than two chunks), both rules and both profiles.
+        /// (more than two chunks), both rules and both profiles, and exit
+        /// margins negative (the wider clearance is then the clearance)
+        /// and NaN as well as the default.
         #[test]
         fn the_two_pass_crowd_law_is_the_one_pass_law(
             own_v in prop::array::uniform3(-2.0f64..2.0),
@@ -1923,6 +1934,11 @@ mod tests {
                 0..150,
             ),
             greatest in any::<bool>(), paper in any::<bool>(),
+            margins in prop_oneof![
+                Just((0.5, 0.5)),
+                (0.0f64..1.5, -1.0f64..1.5),
+                (0.0f64..1.0, Just(f64::NAN)),
+            ],
         ) {
             let own = Body::new(DVec3::ZERO, DVec3::from_array(own_v), 1.5);
             let intruders: Vec<Perceived> = crowd
@@ -1944,6 +1960,7 @@ mod tests {
             if paper {
                 params.profile = crate::scenario::Profile::Paper;
             }
+            (params.clearance, params.exit_margin) = margins;
             let got = crowd_avoidance(&own, &intruders, &params);
             let want = crowd_avoidance_one_pass(&own, &intruders, &params);
             prop_assert_eq!(got.threatened, want.threatened);
