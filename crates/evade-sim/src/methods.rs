@@ -969,11 +969,8 @@ fn crowd_avoidance_with(
         }
         for &k in &closing[..n] {
             let b = body(&chunk[k as usize]);
-            let pair = Pair::new(
-                own.position - b.position,
-                own.velocity - b.velocity,
-                (own.position - b.position).length_squared(),
-            );
+            let r = own.position - b.position;
+            let pair = Pair::new(r, own.velocity - b.velocity, r.length_squared());
             if !near_threat
                 && pair.candidate(own.radius + b.radius + wide_clearance, params.time_horizon)
             {
