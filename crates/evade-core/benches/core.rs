@@ -81,6 +81,45 @@ fn bench(c: &mut Criterion) {
             )
         })
     });
+    // Engaged on a pass whose reference plane the limits leave whole but
+    // which it does not open to the aim in the time left: `command`
+    // compares the twelve planes; `command_or_wait`, which the
+    // controllers evaluate, finds that none can replace the reference.
+    let multirotor = Capability {
+        max_acceleration: 5.0,
+        max_turn_rate: 1.5,
+        max_speed: 15.0,
+        max_climb_rate: 5.0,
+        max_descent_rate: 3.0,
+        ..Capability::UNLIMITED
+    };
+    let (pass_own, pass_intruder) = (
+        Body::new(DVec3::ZERO, DVec3::new(0.0, 10.0, 0.0), 10.0),
+        Body::new(DVec3::new(3.0, 45.0, 0.0), DVec3::new(0.0, -5.0, 0.0), 10.0),
+    );
+    let engaged = Memory { engaged: true };
+    let full = robust.command(&pass_own, &pass_intruder, None, &multirotor, engaged);
+    let first = robust.command_or_wait(&pass_own, &pass_intruder, None, &multirotor, engaged);
+    assert!(
+        full.command.is_active() && full.command == first.command,
+        "{full:?}"
+    );
+    for (name, or_wait) in [
+        ("robust_engaged_command", false),
+        ("robust_engaged_command_or_wait", true),
+    ] {
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                let (own, intruder) = (black_box(&pass_own), black_box(&pass_intruder));
+                let law = black_box(&robust);
+                if or_wait {
+                    law.command_or_wait(own, intruder, None, black_box(&multirotor), engaged)
+                } else {
+                    law.command(own, intruder, None, black_box(&multirotor), engaged)
+                }
+            })
+        });
+    }
     c.bench_function("law_command_relative", |b| {
         b.iter(|| {
             black_box(&law).command_relative(

@@ -146,6 +146,49 @@ pub(crate) fn evaluate_plane(shared: &Shared, turn: Option<(Real, Real)>) -> Can
     }
 }
 
+/// An upper bound on the score of every plane containing v (each plane's
+/// [`Candidate::score`], from [`evaluate_plane`] or [`evaluate_lanes`]).
+/// A plane reaches |y + s·D| ≤ |y| + D; its displacement D is at most
+/// ½·a·t_go² (the envelope's room only lowers it); its acceleration a is
+/// at most what it delivers across v, at most the vehicle's largest
+/// (`acceleration_along` never exceeds it, and delivery only removes
+/// components), and at most the command's own: rate·|v| for the relative
+/// actuation \[34\], rate·|v_A| for the gyroscopic one (the axis is a
+/// unit vector, so |ω × v| ≤ rate·|v| in every plane). The tie-break adds
+/// at most 1e-9 of the aim. The relative 1e-9 on top covers the rounding
+/// of every plane's own arithmetic many times over. NaN (no bound) where
+/// an input is not finite, so that no comparison with it holds.
+pub(crate) fn score_bound(shared: &Shared) -> Real {
+    let Shared {
+        velocities,
+        rate,
+        actuation,
+        capability,
+        y,
+        t_go,
+        aim,
+        ..
+    } = *shared;
+    let rate = rate.abs();
+    let commanded = match actuation {
+        Actuation::Relative => rate * velocities.rel_speed,
+        Actuation::Gyroscopic => rate * velocities.own_speed,
+        Actuation::SpeedPreserving { .. } => Real::INFINITY,
+    };
+    // `min` would pass over a NaN limit: keep it, so the bound is no bound.
+    let limit = capability.max_acceleration;
+    let a = if limit.is_nan() {
+        limit
+    } else {
+        commanded.min(limit)
+    };
+    let reach = norm(y) + 0.5 * a * t_go * t_go;
+    if !reach.is_finite() {
+        return Real::NAN;
+    }
+    reach * (1.0 + 1e-9) + 2e-9 * aim
+}
+
 /// The planes of `L` lanes: lane l's axis is the reference turned about v̂
 /// by the angle of sine `s[l]` and cosine `c[l]` (by the rotation formula
 /// of [`crate::math::rotate_about_by`]), or the reference itself where

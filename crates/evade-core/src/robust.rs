@@ -58,7 +58,9 @@
 
 #[cfg(test)]
 use crate::candidates::{displacement, time_for};
-use crate::candidates::{evaluate_lanes, evaluate_plane, needed_shift, Candidate, Shared, LANES};
+use crate::candidates::{
+    evaluate_lanes, evaluate_plane, needed_shift, score_bound, Candidate, Shared, LANES,
+};
 use crate::kinematics::{Body, Relative};
 use crate::law::{
     actuate, check, Actuation, Command, CommandStatus, IdleReason, Law, OptionError, Velocities,
@@ -561,7 +563,8 @@ impl RobustLaw {
     /// Each intruder comes with the caller's id for it, the tracker's
     /// uncertainty and the memory kept of it. An intruder the law refuses
     /// (not finite, bad radius) gets an inactive command and is passed
-    /// over. No allocation.
+    /// over. The command is [`RobustLaw::command_or_wait`]'s. No
+    /// allocation.
     pub fn select_priority<I>(
         &self,
         own: &Body,
@@ -575,7 +578,8 @@ impl RobustLaw {
         for (id, intruder, uncertainty, memory) in intruders {
             // An inactive command is passed over, so the waiting one need
             // not compare the planes past the first that shows the wait:
-            // an active command is the full evaluation's, bit for bit.
+            // an active command is the full evaluation's, bit for bit (its
+            // time needed at least the law's where engaged).
             let c = self.command_or_wait(own, &intruder, uncertainty.as_ref(), capability, memory);
             if c.command.is_active()
                 && best.is_none_or(|(_, b)| c.command.threat_state > b.command.threat_state)
@@ -735,7 +739,14 @@ impl RobustLaw {
     /// idle command with that plane's time needed, at least the law's (the
     /// least over the planes), so that its [`RobustLaw::slack`] is at most
     /// the law's. An active command is [`RobustLaw::command`]'s, bit for
-    /// bit. It is what [`RobustLaw::select_priority`] evaluates.
+    /// bit (the command, margin, aim, times to closest approach and to
+    /// collide, plane), but for its time needed where that decides nothing
+    /// (engaged, or an activation other than time): there the planes past
+    /// the reference are compared only where one of them could replace it
+    /// (a bound on every plane's miss: |y| + ½·a·t_go², a the most the
+    /// command or the vehicle gives), and the time needed is the
+    /// reference's where none can, at least the law's. It is what
+    /// [`RobustLaw::select_priority`] evaluates.
     pub fn command_or_wait(
         &self,
         own: &Body,
@@ -981,11 +992,18 @@ impl RobustLaw {
         // vehicle can open the miss in whichever plane its limits favour,
         // so the law need not start before the fastest of them requires.
         let mut time_needed = best.time_needed;
-        if limit_aware && !(best.reached >= aim) {
+        // Another plane must open the miss clearly further (1 % of the aim)
+        // to replace the reference.
+        let mut best_score = best.score + 0.01 * aim;
+        // With `WAITS`, where the time needed decides nothing (engaged, or
+        // another activation), the others need not be compared when none
+        // can score above the reference's bar: the command is the same,
+        // and the time needed the reference's, at least the least.
+        let decided = |best_score: Real| {
+            WAITS && (engaged || !time_activation) && best_score >= score_bound(&shared)
+        };
+        if limit_aware && !(best.reached >= aim) && !decided(best_score) {
             // The reference plane does not reach the aim: compare the others.
-            // Another plane must open the miss clearly further (1 % of the
-            // aim) to replace it.
-            let mut best_score = best.score + 0.01 * aim;
             // Each plane judged in its order; Some when it shows the wait.
             let mut judge = |k: u32, e: &Candidate| {
                 time_needed = time_needed.min(e.time_needed);
@@ -1161,7 +1179,69 @@ mod tests {
                 let expected = evaluate_plane(&shared, turn);
                 proptest::prop_assert_eq!(candidate_bits(&lanes[l]), candidate_bits(&expected), "lane {}", l);
             }
+            // No plane scores above the bound that lets an engaged law
+            // keep the reference without comparing the others.
+            let bound = score_bound(&shared);
+            let relative_or_gyroscopic = mode < 2;
+            proptest::prop_assert!(
+                !bound.is_nan() || !(limits[0].is_finite() || relative_or_gyroscopic),
+                "a finite rate and limits give a bound: {}", bound
+            );
+            for (l, plane) in lanes.iter().enumerate() {
+                proptest::prop_assert!(!(plane.score > bound), "lane {}: {} above {}", l, plane.score, bound);
+            }
         }
+    }
+
+    /// The plane that pushes the closest point straight outward with no
+    /// limit in the way reaches |y| + ½·a·t² and gets the whole tie-break
+    /// (its acceleration points right of the heading): the bound holds it,
+    /// by the tie-break's allowance. Own and relative velocity north at
+    /// 10 m/s, the miss 5 m east, n = −z: a = rate·|n × v| = 0.2·10 = 2
+    /// m/s² east; t_go = 3 s gives 5 + ½·2·9 = 14 m.
+    #[test]
+    fn the_outward_plane_scores_within_the_bound_by_the_tie_break() {
+        let v = DVec3::new(0.0, 10.0, 0.0);
+        let right = DVec3::new(v.y, -v.x, 0.0);
+        let aim = 30.0;
+        let shared = Shared {
+            reference: DVec3::new(0.0, 0.0, -1.0),
+            w: v / 10.0,
+            velocities: Velocities::new(v, v),
+            rate: 0.2,
+            actuation: Actuation::Relative,
+            capability: Capability {
+                max_acceleration: 5.0,
+                ..Capability::UNLIMITED
+            },
+            y: DVec3::new(5.0, 0.0, 0.0),
+            t_go: 3.0,
+            aim,
+            right,
+            right_len: norm(right) + Real::MIN_POSITIVE,
+        };
+        let plane = evaluate_plane(&shared, None);
+        assert_eq!(plane.reached, 14.0);
+        assert_eq!(plane.score, 14.0 + 1e-9 * aim);
+        let bound = score_bound(&shared);
+        assert_eq!(bound, 14.0 * (1.0 + 1e-9) + 2e-9 * aim);
+        assert!(plane.score <= bound);
+        // The command's own acceleration bounds it below the vehicle's:
+        // with rate 1 (10 m/s² asked) the vehicle's 5 m/s² is the bound.
+        let fast = Shared {
+            rate: 1.0,
+            ..shared
+        };
+        assert_eq!(
+            score_bound(&fast),
+            (5.0 + 0.5 * 5.0 * 9.0) * (1.0 + 1e-9) + 2e-9 * aim
+        );
+        // Not finite: no bound, and no comparison with it holds.
+        let lost = Shared {
+            y: DVec3::new(Real::NAN, 0.0, 0.0),
+            ..shared
+        };
+        assert!(score_bound(&lost).is_nan());
     }
 
     use crate::law::LawOptions;

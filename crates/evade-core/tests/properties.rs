@@ -211,6 +211,15 @@ mod robust_profile {
     use super::*;
     use evade_core::{Capability, Memory, RobustLaw, RobustOptions};
 
+    /// Every field of a robust command but its time needed, to the bit.
+    fn but_time_needed(c: &evade_core::RobustCommand) -> String {
+        let c = evade_core::RobustCommand {
+            time_needed: 0.0,
+            ..*c
+        };
+        format!("{c:?}")
+    }
+
     /// The robust law with time-based activation (`factor`, delay, zone
     /// radius), limits it meets in turns and climbs, and a covariance with
     /// cross terms.
@@ -314,9 +323,12 @@ mod robust_profile {
         }
 
         /// `command_or_wait` is the command bit for bit except where the
-        /// law waits; there it waits too, with a slack in (0, the law's]:
-        /// the time needed of the plane that showed the wait is at least
-        /// the least over the planes.
+        /// law waits and in the time needed of an engaged command; where
+        /// the law waits it waits too, with a slack in (0, the law's]: the
+        /// time needed of the plane that showed the wait is at least the
+        /// least over the planes; engaged, the time needed is the least
+        /// or, where no other plane could replace the reference, the
+        /// reference's.
         #[test]
         fn command_or_wait_is_the_command_or_waits_with_less_slack(
             (a, b) in threat_pair_at(1.02..12.0, 0.0..1.2),
@@ -332,8 +344,13 @@ mod robust_profile {
             let first = law.command_or_wait(&a, &b, cov.as_ref(), &cap, memory);
             match law.slack(&full) {
                 None => {
-                    prop_assert_eq!(format!("{first:?}"), format!("{full:?}"));
+                    prop_assert_eq!(but_time_needed(&first), but_time_needed(&full));
                     prop_assert!(law.slack(&first).is_none());
+                    if engaged {
+                        prop_assert!(first.time_needed >= full.time_needed, "{} below {}", first.time_needed, full.time_needed);
+                    } else {
+                        prop_assert_eq!(first.time_needed.to_bits(), full.time_needed.to_bits());
+                    }
                 }
                 Some(s) => {
                     prop_assert!(s > 0.0, "a waiting command has time in hand: {}", s);
@@ -378,7 +395,11 @@ mod robust_profile {
                 }
             }
             let got = law.select_priority(&own, &cap, list.iter().copied());
-            prop_assert_eq!(format!("{got:?}"), format!("{expected:?}"));
+            let without_time = |c: &Option<(usize, evade_core::RobustCommand)>| c.as_ref().map(|(id, c)| (*id, but_time_needed(c)));
+            prop_assert_eq!(without_time(&got), without_time(&expected));
+            if let (Some((_, g)), Some((_, e))) = (&got, &expected) {
+                prop_assert!(g.time_needed >= e.time_needed, "{} below {}", g.time_needed, e.time_needed);
+            }
         }
 
         /// Two vehicles running the robust law against each other push the
