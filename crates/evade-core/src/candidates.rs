@@ -189,6 +189,23 @@ pub(crate) fn score_bound(shared: &Shared) -> Real {
     reach * (1.0 + 1e-9) + 2e-9 * aim
 }
 
+/// A lower bound on the time needed of every plane containing v (each
+/// plane's [`Candidate::time_needed`]): a plane must displace the closest
+/// point by at least aim − |y| (|y + s·D| ≤ |y| + D), with at most the
+/// vehicle's largest acceleration across v, and the time for it is at
+/// least that of unbounded room, √(2·(aim − |y|)/a_max) (past the room, the
+/// time need/room + room/(2a) is at least it, by the AM–GM inequality).
+/// Less a relative 1e-9 for the rounding of the planes' arithmetic; NaN
+/// where an input is not finite.
+pub(crate) fn time_bound(shared: &Shared) -> Real {
+    let need = (shared.aim - norm(shared.y)).max(0.0);
+    let t = sqrt(2.0 * need / shared.capability.max_acceleration);
+    if !t.is_finite() || need.is_nan() {
+        return Real::NAN;
+    }
+    t * (1.0 - 1e-9)
+}
+
 /// The planes of `L` lanes: lane l's axis is the reference turned about v̂
 /// by the angle of sine `s[l]` and cosine `c[l]` (by the rotation formula
 /// of [`crate::math::rotate_about_by`]), or the reference itself where

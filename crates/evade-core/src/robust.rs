@@ -59,7 +59,7 @@
 #[cfg(test)]
 use crate::candidates::{displacement, time_for};
 use crate::candidates::{
-    evaluate_lanes, evaluate_plane, needed_shift, score_bound, Candidate, Shared, LANES,
+    evaluate_lanes, evaluate_plane, needed_shift, score_bound, time_bound, Candidate, Shared, LANES,
 };
 use crate::kinematics::{Body, Relative};
 use crate::law::{
@@ -995,14 +995,20 @@ impl RobustLaw {
         // Another plane must open the miss clearly further (1 % of the aim)
         // to replace the reference.
         let mut best_score = best.score + 0.01 * aim;
-        // With `WAITS`, where the time needed decides nothing (engaged, or
-        // another activation), the others need not be compared when none
-        // can score above the reference's bar: the command is the same,
-        // and the time needed the reference's, at least the least.
-        let decided = |best_score: Real| {
-            WAITS && (engaged || !time_activation) && best_score >= score_bound(&shared)
+        // With `WAITS`, the others need not be compared where none can
+        // score above the reference's bar nor show the wait (every plane's
+        // time needed is too long for it, or the time decides nothing:
+        // engaged, or another activation): the command is the same, and the
+        // time needed the reference's, at least the least.
+        let settled = |best_score: Real| {
+            WAITS
+                && best_score >= score_bound(&shared)
+                && (engaged
+                    || !time_activation
+                    || wait_factor
+                        .is_some_and(|f| f * (time_bound(&shared) + o.delay_s) >= t_collide))
         };
-        if limit_aware && !(best.reached >= aim) && !decided(best_score) {
+        if limit_aware && !(best.reached >= aim) && !settled(best_score) {
             // The reference plane does not reach the aim: compare the others.
             // Each plane judged in its order; Some when it shows the wait.
             let mut judge = |k: u32, e: &Candidate| {
@@ -1187,20 +1193,25 @@ mod tests {
                 !bound.is_nan() || !(limits[0].is_finite() || relative_or_gyroscopic),
                 "a finite rate and limits give a bound: {}", bound
             );
+            // Nor does any need less time than the bound that lets a law
+            // that does not wait on the reference act without them.
+            let least = time_bound(&shared);
+            proptest::prop_assert!(!least.is_nan() || !(limits[0] > 0.0), "a finite miss and a largest acceleration give a bound: {}", least);
             for (l, plane) in lanes.iter().enumerate() {
                 proptest::prop_assert!(!(plane.score > bound), "lane {}: {} above {}", l, plane.score, bound);
+                proptest::prop_assert!(!(plane.time_needed < least), "lane {}: {} below {}", l, plane.time_needed, least);
             }
         }
     }
 
     /// The plane that pushes the closest point straight outward with no
-    /// limit in the way reaches |y| + ½·a·t² and gets the whole tie-break
-    /// (its acceleration points right of the heading): the bound holds it,
-    /// by the tie-break's allowance. Own and relative velocity north at
+    /// limit in the way reaches |y| + ½·a·t², gets the whole tie-break
+    /// (its acceleration points right of the heading) and needs the least
+    /// time there is: the bounds hold it, by their allowances. Own and relative velocity north at
     /// 10 m/s, the miss 5 m east, n = −z: a = rate·|n × v| = 0.2·10 = 2
     /// m/s² east; t_go = 3 s gives 5 + ½·2·9 = 14 m.
     #[test]
-    fn the_outward_plane_scores_within_the_bound_by_the_tie_break() {
+    fn the_outward_plane_is_within_the_bounds_by_their_allowances() {
         let v = DVec3::new(0.0, 10.0, 0.0);
         let right = DVec3::new(v.y, -v.x, 0.0);
         let aim = 30.0;
@@ -1221,6 +1232,11 @@ mod tests {
             right_len: norm(right) + Real::MIN_POSITIVE,
         };
         let plane = evaluate_plane(&shared, None);
+        // Its time needed is the least there can be: the whole largest
+        // acceleration outward, no bound on the room, 25 m to open.
+        assert_eq!(plane.time_needed, sqrt(2.0 * 25.0 / 5.0));
+        assert_eq!(time_bound(&shared), sqrt(10.0) * (1.0 - 1e-9));
+        assert!(plane.time_needed >= time_bound(&shared));
         assert_eq!(plane.reached, 14.0);
         assert_eq!(plane.score, 14.0 + 1e-9 * aim);
         let bound = score_bound(&shared);

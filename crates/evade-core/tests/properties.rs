@@ -211,6 +211,48 @@ mod robust_profile {
     use super::*;
     use evade_core::{Capability, Memory, RobustLaw, RobustOptions};
 
+    /// `command_or_wait` against the full `command` (the two properties
+    /// above).
+    fn or_wait_against_the_command(
+        law: &RobustLaw,
+        a: &Body,
+        b: &Body,
+        cov: Option<&evade_core::Covariance>,
+        cap: &Capability,
+        memory: Memory,
+    ) -> Result<(), TestCaseError> {
+        let full = law.command(a, b, cov, cap, memory);
+        let first = law.command_or_wait(a, b, cov, cap, memory);
+        match law.slack(&full) {
+            None => {
+                prop_assert_eq!(but_time_needed(&first), but_time_needed(&full));
+                prop_assert!(law.slack(&first).is_none());
+                if first.command.is_active() {
+                    prop_assert!(
+                        first.time_needed >= full.time_needed,
+                        "{} below {}",
+                        first.time_needed,
+                        full.time_needed
+                    );
+                } else {
+                    prop_assert_eq!(first.time_needed.to_bits(), full.time_needed.to_bits());
+                }
+            }
+            Some(s) => {
+                prop_assert!(s > 0.0, "a waiting command has time in hand: {}", s);
+                prop_assert_eq!(first.command.status, full.command.status);
+                let s_first = law.slack(&first);
+                prop_assert!(
+                    s_first.is_some_and(|f| f > 0.0 && f <= s),
+                    "{:?} against {}",
+                    s_first,
+                    s
+                );
+            }
+        }
+        Ok(())
+    }
+
     /// Every field of a robust command but its time needed, to the bit.
     fn but_time_needed(c: &evade_core::RobustCommand) -> String {
         let c = evade_core::RobustCommand {
@@ -323,12 +365,12 @@ mod robust_profile {
         }
 
         /// `command_or_wait` is the command bit for bit except where the
-        /// law waits and in the time needed of an engaged command; where
+        /// law waits and in the time needed of an active command; where
         /// the law waits it waits too, with a slack in (0, the law's]: the
         /// time needed of the plane that showed the wait is at least the
-        /// least over the planes; engaged, the time needed is the least
-        /// or, where no other plane could replace the reference, the
-        /// reference's.
+        /// least over the planes; active, the time needed is the least or,
+        /// where no other plane could replace the reference nor show a
+        /// wait, the reference's.
         #[test]
         fn command_or_wait_is_the_command_or_waits_with_less_slack(
             (a, b) in threat_pair_at(1.02..12.0, 0.0..1.2),
@@ -339,26 +381,49 @@ mod robust_profile {
         ) {
             let (law, cap, cov) = time_activated(factor, delay, 300.0);
             let cov = with_cov.then_some(cov);
-            let memory = Memory { engaged };
-            let full = law.command(&a, &b, cov.as_ref(), &cap, memory);
-            let first = law.command_or_wait(&a, &b, cov.as_ref(), &cap, memory);
-            match law.slack(&full) {
-                None => {
-                    prop_assert_eq!(but_time_needed(&first), but_time_needed(&full));
-                    prop_assert!(law.slack(&first).is_none());
-                    if engaged {
-                        prop_assert!(first.time_needed >= full.time_needed, "{} below {}", first.time_needed, full.time_needed);
-                    } else {
-                        prop_assert_eq!(first.time_needed.to_bits(), full.time_needed.to_bits());
-                    }
-                }
-                Some(s) => {
-                    prop_assert!(s > 0.0, "a waiting command has time in hand: {}", s);
-                    prop_assert_eq!(first.command.status, full.command.status);
-                    let s_first = law.slack(&first);
-                    prop_assert!(s_first.is_some_and(|f| f > 0.0 && f <= s), "{:?} against {}", s_first, s);
-                }
-            }
+            or_wait_against_the_command(&law, &a, &b, cov.as_ref(), &cap, Memory { engaged })?;
+        }
+
+        /// The same, for a multirotor whose law starts or is about to: a
+        /// pass drawn at any time before closest approach (where the law
+        /// waits, starts, or acts), the own vehicle inside its envelope or
+        /// on one of its boundaries (climbing or descending at the limit,
+        /// at the largest speed), where the planes past the reference are
+        /// what shows the wait or not.
+        #[test]
+        fn command_or_wait_is_the_command_about_the_activation(
+            heading in 0.0..std::f64::consts::TAU,
+            own_speed in 3.0..15.0f64,
+            climb in prop_oneof![1 => Just(5.0), 1 => Just(-3.0), 3 => -3.0..5.0f64],
+            at_largest_speed in any::<bool>(),
+            intruder in vec3(12.0),
+            miss in 0.0..40.0f64,
+            side in vec3(1.0),
+            t_cpa in 0.2..12.0f64,
+            engaged in any::<bool>(),
+            with_cov in any::<bool>(),
+        ) {
+            let (law, cap, cov) = time_activated(1.5, 0.1, 300.0);
+            let level = DVec3::new(libm::sin(heading), libm::cos(heading), 0.0);
+            let horizontal = if at_largest_speed {
+                (15.0f64 * 15.0 - climb * climb).max(0.0).sqrt()
+            } else {
+                own_speed
+            };
+            let own_velocity = level * horizontal + DVec3::Z * climb;
+            let v = own_velocity - intruder;
+            let w = v.try_normalize();
+            let across = w.and_then(|w| (side - w * side.dot(w)).try_normalize());
+            prop_assume!(w.is_some() && across.is_some());
+            // r = p_A − p_B: the miss vector now, less t_cpa of v.
+            let r = across.unwrap() * miss - v * t_cpa;
+            // R = 10 + 10 + 5 m, a miss of up to 1.6 R.
+            let (own, other) = (
+                Body::new(r, own_velocity, 10.0),
+                Body::new(DVec3::ZERO, intruder, 10.0),
+            );
+            let cov = with_cov.then_some(cov);
+            or_wait_against_the_command(&law, &own, &other, cov.as_ref(), &cap, Memory { engaged })?;
         }
 
         /// `select_priority` (which stops a waiting command at the first
