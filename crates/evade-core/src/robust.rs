@@ -435,7 +435,9 @@ pub struct RobustCommand {
     /// when not closing; t_cpa when the line misses it).
     pub time_to_collide: Real,
     /// Time the vehicle needs to open the miss to the aim radius under its
-    /// limits, s (+∞ when it cannot; 0 when it need not).
+    /// limits, s (+∞ when it cannot; 0 when it need not): the least over
+    /// the planes ([`RobustLaw::command_or_wait`] may stop at a plane whose
+    /// time is longer, see there).
     pub time_needed: Real,
     /// The plane turned in: 0 the reference plane (the paper's; with a
     /// margin, the one pushing along ŷ + m·ĉ), k its rotation about v by
@@ -579,7 +581,7 @@ impl RobustLaw {
             // An inactive command is passed over, so the waiting one need
             // not compare the planes past the first that shows the wait:
             // an active command is the full evaluation's, bit for bit (its
-            // time needed at least the law's where engaged).
+            // time needed at least the law's).
             let c = self.command_or_wait(own, &intruder, uncertainty.as_ref(), capability, memory);
             if c.command.is_active()
                 && best.is_none_or(|(_, b)| c.command.threat_state > b.command.threat_state)
@@ -740,13 +742,15 @@ impl RobustLaw {
     /// least over the planes), so that its [`RobustLaw::slack`] is at most
     /// the law's. An active command is [`RobustLaw::command`]'s, bit for
     /// bit (the command, margin, aim, times to closest approach and to
-    /// collide, plane), but for its time needed where that decides nothing
-    /// (engaged, or an activation other than time): there the planes past
-    /// the reference are compared only where one of them could replace it
-    /// (a bound on every plane's miss: |y| + ½·a·t_go², a the most the
-    /// command or the vehicle gives), and the time needed is the
-    /// reference's where none can, at least the law's. It is what
-    /// [`RobustLaw::select_priority`] evaluates.
+    /// collide, plane), but for its time needed: the planes past the
+    /// reference are compared only where one of them could replace it (a
+    /// bound on every plane's miss, |y| + ½·a·t_go², a the most the command
+    /// or the vehicle gives) or show the wait (engaged, or with an
+    /// activation other than time, none can; otherwise a bound on every
+    /// plane's time needed, √(2·(aim − |y|)/a_max), shows whether one can),
+    /// and where none can do either the time needed is the reference's, at
+    /// least the law's. It is what [`RobustLaw::select_priority`]
+    /// evaluates.
     pub fn command_or_wait(
         &self,
         own: &Body,
@@ -1185,8 +1189,8 @@ mod tests {
                 let expected = evaluate_plane(&shared, turn);
                 proptest::prop_assert_eq!(candidate_bits(&lanes[l]), candidate_bits(&expected), "lane {}", l);
             }
-            // No plane scores above the bound that lets an engaged law
-            // keep the reference without comparing the others.
+            // No plane scores above the bound that lets the law keep the
+            // reference without comparing the others.
             let bound = score_bound(&shared);
             let relative_or_gyroscopic = mode < 2;
             proptest::prop_assert!(
@@ -1194,7 +1198,7 @@ mod tests {
                 "a finite rate and limits give a bound: {}", bound
             );
             // Nor does any need less time than the bound that lets a law
-            // that does not wait on the reference act without them.
+            // that the reference does not show waiting act without them.
             let least = time_bound(&shared);
             proptest::prop_assert!(!least.is_nan() || !(limits[0] > 0.0), "a finite miss and a largest acceleration give a bound: {}", least);
             for (l, plane) in lanes.iter().enumerate() {
@@ -1207,9 +1211,11 @@ mod tests {
     /// The plane that pushes the closest point straight outward with no
     /// limit in the way reaches |y| + ½·a·t², gets the whole tie-break
     /// (its acceleration points right of the heading) and needs the least
-    /// time there is: the bounds hold it, by their allowances. Own and relative velocity north at
-    /// 10 m/s, the miss 5 m east, n = −z: a = rate·|n × v| = 0.2·10 = 2
-    /// m/s² east; t_go = 3 s gives 5 + ½·2·9 = 14 m.
+    /// time there is: the bounds hold it, by their allowances. Own and
+    /// relative velocity north at 10 m/s, the miss 5 m east, n = −z: a =
+    /// rate·|n × v| = 0.2·10 = 2 m/s² east; t_go = 3 s gives 5 + ½·2·9 =
+    /// 14 m; with the largest acceleration, 5 m/s², the 25 m to the aim of
+    /// 30 m take √(2·25/5) s.
     #[test]
     fn the_outward_plane_is_within_the_bounds_by_their_allowances() {
         let v = DVec3::new(0.0, 10.0, 0.0);
