@@ -157,14 +157,14 @@ pub(crate) fn evaluate_plane(shared: &Shared, turn: Option<(Real, Real)>) -> Can
 /// unit vector, so |ω × v| ≤ rate·|v| in every plane). The tie-break adds
 /// at most 1e-9 of the aim. The relative 1e-9 on top covers the rounding
 /// of every plane's own arithmetic many times over. NaN (no bound) where
-/// an input is not finite, so that no comparison with it holds.
-pub(crate) fn score_bound(shared: &Shared) -> Real {
+/// an input is not finite, so that no comparison with it holds. `y_len`
+/// is |y|, as the caller has it.
+pub(crate) fn score_bound(shared: &Shared, y_len: Real) -> Real {
     let Shared {
         velocities,
         rate,
         actuation,
         capability,
-        y,
         t_go,
         aim,
         ..
@@ -182,7 +182,7 @@ pub(crate) fn score_bound(shared: &Shared) -> Real {
     } else {
         commanded.min(limit)
     };
-    let reach = norm(y) + 0.5 * a * t_go * t_go;
+    let reach = y_len + 0.5 * a * t_go * t_go;
     if !reach.is_finite() {
         return Real::NAN;
     }
@@ -196,9 +196,9 @@ pub(crate) fn score_bound(shared: &Shared) -> Real {
 /// least that of unbounded room, √(2·(aim − |y|)/a_max) (past the room, the
 /// time need/room + room/(2a) is at least it, by the AM–GM inequality).
 /// Less a relative 1e-9 for the rounding of the planes' arithmetic; NaN
-/// where an input is not finite.
-pub(crate) fn time_bound(shared: &Shared) -> Real {
-    let need = (shared.aim - norm(shared.y)).max(0.0);
+/// where an input is not finite. `y_len` is |y|, as the caller has it.
+pub(crate) fn time_bound(shared: &Shared, y_len: Real) -> Real {
+    let need = (shared.aim - y_len).max(0.0);
     let t = sqrt(2.0 * need / shared.capability.max_acceleration);
     if !t.is_finite() || need.is_nan() {
         return Real::NAN;

@@ -1006,11 +1006,11 @@ impl RobustLaw {
         // time needed the reference's, at least the least.
         let settled = |best_score: Real| {
             WAITS
-                && best_score >= score_bound(&shared)
+                && best_score >= score_bound(&shared, y_len)
                 && (engaged
                     || !time_activation
                     || wait_factor
-                        .is_some_and(|f| f * (time_bound(&shared) + o.delay_s) >= t_collide))
+                        .is_some_and(|f| f * (time_bound(&shared, y_len) + o.delay_s) >= t_collide))
         };
         if limit_aware && !(best.reached >= aim) && !settled(best_score) {
             // The reference plane does not reach the aim: compare the others.
@@ -1191,7 +1191,7 @@ mod tests {
             }
             // No plane scores above the bound that lets the law keep the
             // reference without comparing the others.
-            let bound = score_bound(&shared);
+            let bound = score_bound(&shared, norm(shared.y));
             let relative_or_gyroscopic = mode < 2;
             proptest::prop_assert!(
                 !bound.is_nan() || !(limits[0].is_finite() || relative_or_gyroscopic),
@@ -1199,7 +1199,7 @@ mod tests {
             );
             // Nor does any need less time than the bound that lets a law
             // that the reference does not show waiting act without them.
-            let least = time_bound(&shared);
+            let least = time_bound(&shared, norm(shared.y));
             proptest::prop_assert!(!least.is_nan() || !(limits[0] > 0.0), "a finite miss and a largest acceleration give a bound: {}", least);
             for (l, plane) in lanes.iter().enumerate() {
                 proptest::prop_assert!(!(plane.score > bound), "lane {}: {} above {}", l, plane.score, bound);
@@ -1241,11 +1241,14 @@ mod tests {
         // Its time needed is the least there can be: the whole largest
         // acceleration outward, no bound on the room, 25 m to open.
         assert_eq!(plane.time_needed, sqrt(2.0 * 25.0 / 5.0));
-        assert_eq!(time_bound(&shared), sqrt(10.0) * (1.0 - 1e-9));
-        assert!(plane.time_needed >= time_bound(&shared));
+        assert_eq!(
+            time_bound(&shared, norm(shared.y)),
+            sqrt(10.0) * (1.0 - 1e-9)
+        );
+        assert!(plane.time_needed >= time_bound(&shared, norm(shared.y)));
         assert_eq!(plane.reached, 14.0);
         assert_eq!(plane.score, 14.0 + 1e-9 * aim);
-        let bound = score_bound(&shared);
+        let bound = score_bound(&shared, norm(shared.y));
         assert_eq!(bound, 14.0 * (1.0 + 1e-9) + 2e-9 * aim);
         assert!(plane.score <= bound);
         // The command's own acceleration bounds it below the vehicle's:
@@ -1255,7 +1258,7 @@ mod tests {
             ..shared
         };
         assert_eq!(
-            score_bound(&fast),
+            score_bound(&fast, norm(fast.y)),
             (5.0 + 0.5 * 5.0 * 9.0) * (1.0 + 1e-9) + 2e-9 * aim
         );
         // Not finite: no bound, and no comparison with it holds.
@@ -1263,7 +1266,7 @@ mod tests {
             y: DVec3::new(Real::NAN, 0.0, 0.0),
             ..shared
         };
-        assert!(score_bound(&lost).is_nan());
+        assert!(score_bound(&lost, norm(lost.y)).is_nan());
     }
 
     use crate::law::LawOptions;
