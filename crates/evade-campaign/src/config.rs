@@ -290,13 +290,14 @@ pub struct SimSettings {
     pub adaptive_tolerance: f64,
     /// Longest adaptive step, s (≥ dt; whole steps of dt).
     pub adaptive_max_step: f64,
-    /// Along straight lines (no vehicle accelerating), an adaptive step
-    /// does not watch inside an idle method that judges at its start and
-    /// at its end that it stays idle for at least the whole step
-    /// (`evade_sim::Controller::idle_slack`: the robust law waiting for
-    /// its activation, half the time it has in hand, not trusted with a
-    /// covariance margin or on the envelope's boundary; MODEL §8.1).
-    /// Default true; false watches every half step.
+    /// An adaptive step does not watch inside an idle method that judges
+    /// at its start that it stays idle for at least the whole step and at
+    /// its end for at least half of it (`evade_sim::Controller::idle_slack`
+    /// along straight lines, `idle_slack_accelerating` where a vehicle
+    /// accelerates: the robust law waiting for its activation, half the
+    /// time it has in hand, not trusted with a covariance margin or on the
+    /// envelope's boundary; MODEL §8.1). Default true; false watches every
+    /// half step.
     pub adaptive_watch_within_slack: bool,
 }
 

@@ -70,8 +70,9 @@ fn adaptive_steps_keep_the_fixed_step_outcomes_of_a_law_held_at_20_hz() {
 }
 
 /// `adaptive_watch_within_slack` (on by default) does not watch inside a
-/// long step a robust law that judges at both ends that it waits for at
-/// least the whole step, and along straight lines sizes the step by that
+/// long step a robust law that judges at its start that it waits for at
+/// least the whole step and at its end for at least half of it, and along
+/// straight lines sizes the step by that
 /// slack and takes the law's stage decisions inside as its first
 /// (MODEL §8.1). With ideal sensing (the only one it trusts: see
 /// `RobustController::idle_slack`) the steps are therefore not those of

@@ -179,9 +179,21 @@ pub trait Controller: Send + Sync {
     /// 0 when it may act at any moment (the default), +∞ when it never
     /// acts. Adaptive steps along straight lines do not watch inside a
     /// step an idle controller for which this is at least the step's
-    /// length at both its ends
+    /// length at its start and at least half of it at its end (what a
+    /// slack that is half the time in hand falls to over the step)
     /// ([`crate::engine::Adaptive::watch_within_slack`]).
     fn idle_slack(&self, _view: &View<'_>) -> f64 {
+        0.0
+    }
+
+    /// [`Controller::idle_slack`] for a step in which a vehicle accelerates
+    /// (the lines are not straight): a judgement that rests on no
+    /// straight-line argument (an intruder whose line misses what the
+    /// controller could act on is not left out for it). Adaptive steps do
+    /// not watch inside such a step an idle controller for which this is at
+    /// least the step's length at its start and half of it at its end.
+    /// Default: 0 (no judgement).
+    fn idle_slack_accelerating(&self, _view: &View<'_>) -> f64 {
         0.0
     }
 

@@ -179,10 +179,13 @@ pub struct EngineConfig {
 /// - an idle controller stays idle at every half step inside (where fixed
 ///   steps would evaluate it), on the cubic through the step's ends: an
 ///   activation is latched when committed, so a brief one between the
-///   stages would be lost — unless, with `watch_within_slack`, no vehicle
-///   accelerates in the step and the controller judges at both ends that
-///   it stays idle for at least the whole step ([`Controller::idle_slack`]);
-///   then the step is also no longer than the least such slack at its
+///   stages would be lost — unless, with `watch_within_slack`, the
+///   controller judges at the step's start that it stays idle for at least
+///   the whole step and at its end for at least half of it, what the
+///   start's judgement falls to along straight lines
+///   ([`Controller::idle_slack`]; where a vehicle accelerates in the step,
+///   [`Controller::idle_slack_accelerating`]). Along straight lines the
+///   step is then also no longer than the least such slack at its
 ///   start (when that is at least 2·dt), and those controllers' decisions
 ///   at its stages are taken as the first stage's, not asked (their end is
 ///   decided; a judgement that does not cover the step, or an acceleration
@@ -210,11 +213,11 @@ pub struct Adaptive {
     pub tolerance: f64,
     /// Longest step, in steps of `dt` (≥ 1).
     pub max_steps: u64,
-    /// Do not watch an idle controller inside a step along straight lines
-    /// (no vehicle accelerating at a stage or at the end) when its
-    /// [`Controller::idle_slack`] at the step's start and at its end are
-    /// both at least the step's length (true); watch it at every half step
-    /// (false).
+    /// Do not watch an idle controller inside a step when its
+    /// [`Controller::idle_slack`] (where a vehicle accelerates at a stage
+    /// or at the end, [`Controller::idle_slack_accelerating`]) is at least
+    /// the step's length at its start and at least half of it at its end
+    /// (true); watch it at every half step (false).
     pub watch_within_slack: bool,
 }
 
@@ -1400,22 +1403,14 @@ impl<C: Controller> Engine<C> {
         // it is looked for at every half step inside, where fixed steps
         // would evaluate it, on the cubic through the ends.
         if (0..n).any(|i| self.watchable(i)) {
-            // Along straight lines, a vehicle whose controller judges at
-            // both ends that it stays idle for at least the whole step is
-            // not watched inside.
+            // A vehicle whose controller judges that it stays idle over the
+            // whole step (`slack_covers`) is not watched inside.
             let mut watched = std::mem::take(&mut self.watched);
             watched.clear();
-            let within_slack =
-                straight && self.config.adaptive.is_some_and(|a| a.watch_within_slack);
+            let within_slack = self.config.adaptive.is_some_and(|a| a.watch_within_slack);
             for i in 0..n {
-                let w = self.watchable(i)
-                    && !(within_slack
-                        && {
-                            let end = self.idle_slack(i, t_end, true);
-                            self.ends_slack[i] = end;
-                            end >= h
-                        }
-                        && self.start_slack_of(i, t) >= h);
+                let w =
+                    self.watchable(i) && !(within_slack && self.slack_covers(i, t, h, straight));
                 watched.push(w);
             }
             if presumed && watched.contains(&true) {
@@ -1507,6 +1502,25 @@ impl<C: Controller> Engine<C> {
     /// (`on_stage`) or the step-start states.
     fn idle_slack(&mut self, i: usize, t: f64, on_stage: bool) -> f64 {
         self.viewed(i, t, on_stage, |c, view| c.idle_slack(view))
+    }
+
+    /// Vehicle `i`'s controller judges that it stays idle over the step of
+    /// `h` from `t` (the end's states on the stage): its slack at the start
+    /// covers the step, and its slack at the end is still at least what
+    /// the start's falls to at the rate of straight lines, h/2 (the robust
+    /// law's slack is half the time it has in hand, which falls at 1 s/s
+    /// there: [`Controller::idle_slack`]). Along `straight` lines by
+    /// [`Controller::idle_slack`] (the end's slack kept for the next
+    /// step's start), by [`Controller::idle_slack_accelerating`] otherwise.
+    fn slack_covers(&mut self, i: usize, t: f64, h: f64, straight: bool) -> bool {
+        let t_end = t + h;
+        if straight {
+            let end = self.idle_slack(i, t_end, true);
+            self.ends_slack[i] = end;
+            return end >= 0.5 * h && self.start_slack_of(i, t) >= h;
+        }
+        let slack = |c: &C, view: &View<'_>| c.idle_slack_accelerating(view);
+        self.viewed(i, t_end, true, slack) >= 0.5 * h && self.viewed(i, t, false, slack) >= h
     }
 
     /// Vehicle `i`, idle at the step's start, decides idle at `t` on the
@@ -2716,6 +2730,110 @@ mod tests {
         assert_eq!(steps_after(8, 0.0, 1.0, 12), 12);
         // Long steps off (at most one dt): one.
         assert_eq!(steps_after(1, 0.0, 1.0, 1), 1);
+    }
+
+    /// Idle, judging itself idle for `slack(t)` s along straight lines and
+    /// for `accelerating` s otherwise, or (`push` > 0) pushed along x at
+    /// `push`; counts the watch's questions.
+    struct Judged {
+        slack: fn(f64) -> f64,
+        accelerating: f64,
+        push: f64,
+        asked: std::sync::Arc<std::sync::atomic::AtomicU64>,
+    }
+
+    impl Controller for Judged {
+        fn decide(&self, _: &View<'_>) -> Decision {
+            if self.push > 0.0 {
+                return Decision {
+                    demand: Demand::Acceleration(DVec3::new(self.push, 0.0, 0.0)),
+                    active: true,
+                    ..Decision::IDLE
+                };
+            }
+            Decision::IDLE
+        }
+        fn certainly_idle(&self, _: &View<'_>) -> bool {
+            self.asked
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            true
+        }
+        fn idle_slack(&self, view: &View<'_>) -> f64 {
+            (self.slack)(view.t)
+        }
+        fn idle_slack_accelerating(&self, _: &View<'_>) -> f64 {
+            self.accelerating
+        }
+    }
+
+    /// The watch's questions to an idle vehicle over 2 s of steps of
+    /// 4·dt = 0.25 s (every instant exact), with a second vehicle pushed at
+    /// `push` (0: idle too, judging itself idle for ever).
+    fn judged(slack: fn(f64) -> f64, accelerating: f64, push: f64) -> u64 {
+        let asked = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
+        let config = EngineConfig {
+            dt: 0.0625,
+            adaptive: Some(Adaptive {
+                tolerance: 1.0,
+                max_steps: 4,
+                watch_within_slack: true,
+            }),
+            ..EngineConfig::default()
+        };
+        let watched = Judged {
+            slack,
+            accelerating,
+            push: 0.0,
+            asked: asked.clone(),
+        };
+        let other = Judged {
+            slack: |_| f64::INFINITY,
+            accelerating: f64::INFINITY,
+            push,
+            asked: std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0)),
+        };
+        let a = VehicleSetup::new("a", 0.5, DVec3::ZERO, DVec3::X, watched);
+        let b = VehicleSetup::new("b", 0.5, DVec3::new(0.0, 50.0, 0.0), DVec3::X, other);
+        let mut e = Engine::new(config, vec![a, b]);
+        e.run_until(2.0, &mut ());
+        asked.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// A slack that falls as the robust law's does along straight lines
+    /// (half the time in hand, which falls at 1 s/s: 0.5 s/s) covers the
+    /// steps it sizes: the end's is what the start's falls to. One that
+    /// falls twice as fast is watched.
+    #[test]
+    fn the_watch_trusts_a_slack_that_falls_as_straight_lines_make_it() {
+        // 1 − t/2: every step of 0.25 s up to t = 1.5 starts with at least
+        // 0.25 and ends with at least 0.125; at 1.75 the slack (0.125) sizes
+        // a step of 2·dt, which ends with 0.0625; the last step (from 1.875,
+        // two steps of dt left, a slack of 0.0625 < 2·dt) is watched at its
+        // 3 half steps inside. Requiring the whole step's slack at the end
+        // would watch the steps from 1.5 and 1.75 as well (7 + 3 more).
+        assert_eq!(judged(|t| 1.0 - 0.5 * t, 0.0, 0.0), 3);
+        // 1 − t: the step from 0.75 starts with 0.25 but ends with 0 (less
+        // than half the step): watched, and so is every later one: 5 steps
+        // of 7 half steps.
+        assert_eq!(judged(|t| (1.0 - t).max(0.0), 0.0, 0.0), 5 * 7);
+    }
+
+    /// Where a vehicle accelerates in the step, the watch is skipped by the
+    /// judgement that takes no straight-line argument
+    /// (`Controller::idle_slack_accelerating`), not by `idle_slack`.
+    #[test]
+    fn an_accelerating_step_is_covered_by_the_accelerating_judgement_alone() {
+        let never = |_: f64| f64::INFINITY;
+        // Both idle: straight lines, covered by `idle_slack`.
+        assert_eq!(judged(never, 0.0, 0.0), 0);
+        // The other pushed at 1 m/s² (RK4 flies it exactly: steps of 4·dt):
+        // eight steps of 7 half steps, whatever `idle_slack` says …
+        assert_eq!(judged(never, 0.0, 1.0), 8 * 7);
+        // … unless the accelerating judgement covers them.
+        assert_eq!(judged(never, f64::INFINITY, 1.0), 0);
+        assert_eq!(judged(never, 0.25, 1.0), 0);
+        // Its end must hold half the step, and its start all of it.
+        assert_eq!(judged(never, 0.2, 1.0), 8 * 7);
     }
 
     #[test]

@@ -408,16 +408,28 @@ impl RobustController {
     /// `None` when it acts on one or may soon. With `first_wait`, each
     /// slack is that of the first plane that shows the wait
     /// ([`RobustLaw::command_or_wait`]: at most the law's, at the cost of
-    /// one plane); otherwise the full command's.
-    fn waiting_for(&self, view: &View<'_>, own: &Body, first_wait: bool) -> Option<f64> {
+    /// one plane); otherwise the full command's. Not `straight` (a
+    /// vehicle accelerates), every intruder must show the wait: none is
+    /// left out because its straight line cannot threaten.
+    fn waiting_for(
+        &self,
+        view: &View<'_>,
+        own: &Body,
+        first_wait: bool,
+        straight: bool,
+    ) -> Option<f64> {
         let o = self.law.options();
         let Activation::Time { .. } = o.activation else {
             return None;
         };
         let cap = capability(view.limits);
         let mut least = f64::INFINITY;
-        for p in self.screened(view, *own) {
-            if self.never_acted_on(view, own, p) {
+        let intruders = view
+            .intruders
+            .iter()
+            .filter(|p| !straight || self.screens_in(view.radius, own, p));
+        for p in intruders {
+            if straight && self.never_acted_on(view, own, p) {
                 continue;
             }
             let cov = covariance(p);
@@ -489,13 +501,50 @@ impl RobustController {
         view: &'a View<'_>,
         own: Body,
     ) -> impl Iterator<Item = &'a Perceived> {
-        view.intruders.iter().filter(move |p| {
-            may_threaten(
-                own.position - p.position,
-                own.velocity - p.velocity,
-                self.reach(view.radius, p),
-            )
-        })
+        view.intruders
+            .iter()
+            .filter(move |p| self.screens_in(view.radius, &own, p))
+    }
+
+    /// `p` may threaten `own` (of radius `own_radius`) on straight lines
+    /// within the largest sphere the law could aim at ([`Self::screened`]).
+    fn screens_in(&self, own_radius: f64, own: &Body, p: &Perceived) -> bool {
+        may_threaten(
+            own.position - p.position,
+            own.velocity - p.velocity,
+            self.reach(own_radius, p),
+        )
+    }
+
+    /// [`Controller::idle_slack`] along `straight` lines, or
+    /// [`Controller::idle_slack_accelerating`].
+    fn slack_judgement(&self, view: &View<'_>, straight: bool) -> f64 {
+        if self.law.options().law.gain == 0.0 || view.intruders.is_empty() {
+            return f64::INFINITY;
+        }
+        if self.engaged.is_some() {
+            return 0.0;
+        }
+        // No judgement where the slack can fall fast along straight lines:
+        // on a boundary of the envelope the time a plane needs jumps as the
+        // geometry turns (`Capability::on_boundary`), and a margin from the
+        // tracker's covariance grows between measurements (the prediction)
+        // by tenths of a metre in a sensor period, and falls at each.
+        if capability(view.limits).on_boundary(view.velocity) {
+            return 0.0;
+        }
+        let own = Body::new(view.position, view.velocity, view.radius);
+        let tracked = |p: &Perceived| p.uncertainty.is_some();
+        if self.law.options().margin.sigmas > 0.0
+            && (if straight {
+                self.screened(view, own).any(tracked)
+            } else {
+                view.intruders.iter().any(tracked)
+            })
+        {
+            return 0.0;
+        }
+        self.waiting_for(view, &own, true, straight).unwrap_or(0.0)
     }
 
     fn memory_of(&self, id: usize) -> Memory {
@@ -543,27 +592,15 @@ impl Controller for RobustController {
     }
 
     fn idle_slack(&self, view: &View<'_>) -> f64 {
-        if self.law.options().law.gain == 0.0 || view.intruders.is_empty() {
-            return f64::INFINITY;
-        }
-        if self.engaged.is_some() {
-            return 0.0;
-        }
-        // No judgement where the slack can fall fast along straight lines:
-        // on a boundary of the envelope the time a plane needs jumps as the
-        // geometry turns (`Capability::on_boundary`), and a margin from the
-        // tracker's covariance grows between measurements (the prediction)
-        // by tenths of a metre in a sensor period, and falls at each.
-        if capability(view.limits).on_boundary(view.velocity) {
-            return 0.0;
-        }
-        let own = Body::new(view.position, view.velocity, view.radius);
-        if self.law.options().margin.sigmas > 0.0
-            && self.screened(view, own).any(|p| p.uncertainty.is_some())
-        {
-            return 0.0;
-        }
-        self.waiting_for(view, &own, true).unwrap_or(0.0)
+        self.slack_judgement(view, true)
+    }
+
+    fn idle_slack_accelerating(&self, view: &View<'_>) -> f64 {
+        // Half the time in hand of a law that waits on every intruder it
+        // perceives: the ends of the step see where the accelerations take
+        // the geometry, as they do along straight lines; the screens that
+        // leave out an intruder on its straight line do not hold.
+        self.slack_judgement(view, false)
     }
 
     fn decide(&self, view: &View<'_>) -> Decision {
@@ -612,7 +649,7 @@ impl Controller for RobustController {
         if !self.coast_while_waiting || self.law.options().law.gain == 0.0 {
             return Quiet::No;
         }
-        match self.waiting_for(view, &own, false) {
+        match self.waiting_for(view, &own, false, true) {
             Some(s) => Quiet::For(s),
             None => Quiet::No,
         }
@@ -1706,6 +1743,14 @@ impl Controller for Method {
         }
     }
 
+    fn idle_slack_accelerating(&self, view: &View<'_>) -> f64 {
+        match self {
+            Method::None => f64::INFINITY,
+            Method::Robust(c) => c.idle_slack_accelerating(view),
+            _ => 0.0,
+        }
+    }
+
     fn quiet(&self, view: &View<'_>) -> Quiet {
         match self {
             Method::None => Quiet::UntilPerceptionChanges,
@@ -2325,5 +2370,61 @@ mod tests {
         assert_eq!(c.idle_slack(&alone), f64::INFINITY);
         c.engaged = Some((1, Memory { engaged: true }));
         assert_eq!(c.idle_slack(&w), 0.0);
+    }
+
+    /// Where a vehicle accelerates, the judgement is the law's wait on
+    /// every intruder: one that a straight line leaves out (behind, or
+    /// missing every sphere the law could aim at) could turn into a threat,
+    /// so it gives no slack instead of none to wait for.
+    #[test]
+    fn the_accelerating_judgement_leaves_no_intruder_out_for_its_straight_line() {
+        let (law, obstacle, limits) = waiting_setup();
+        let v = DVec3::new(0.0, 5.0, 0.0);
+        let c = RobustController::new(law);
+        let waiting = [obstacle];
+        let w = View {
+            limits: Some(&limits),
+            ..view(DVec3::ZERO, v, v, &waiting)
+        };
+        // Waiting on the obstacle ahead: the same judgement both ways.
+        let s = c.idle_slack(&w);
+        assert!(s > 0.0 && s.is_finite(), "{s}");
+        assert_eq!(c.idle_slack_accelerating(&w), s);
+        // Behind the vehicle (receding), and abeam 60 m off its line
+        // (beyond R·(1 + margin cap)·(1 + hysteresis)): along straight lines
+        // the law never acts on them; accelerating, no judgement.
+        for position in [DVec3::new(0.0, -90.0, 0.0), DVec3::new(60.0, 90.0, 0.0)] {
+            let other = [Perceived {
+                position,
+                ..obstacle
+            }];
+            let w = View {
+                intruders: &other,
+                ..w
+            };
+            assert_eq!(c.idle_slack(&w), f64::INFINITY, "{position}");
+            assert_eq!(c.idle_slack_accelerating(&w), 0.0, "{position}");
+            // With the waiting one too: its slack along straight lines.
+            let both = [
+                obstacle,
+                Perceived {
+                    id: 2,
+                    position,
+                    ..obstacle
+                },
+            ];
+            let w = View {
+                intruders: &both,
+                ..w
+            };
+            assert_eq!(c.idle_slack(&w), s, "{position}");
+            assert_eq!(c.idle_slack_accelerating(&w), 0.0, "{position}");
+        }
+        // Nothing perceived: never acts, accelerating or not.
+        let alone = View {
+            intruders: &[],
+            ..w
+        };
+        assert_eq!(c.idle_slack_accelerating(&alone), f64::INFINITY);
     }
 }
