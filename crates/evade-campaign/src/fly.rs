@@ -276,6 +276,8 @@ impl Flyer {
                 sensor: None,
                 tracking_time: c.simulation.tracking_time,
                 noise_seed: sensor_seed(c.seed, index, vehicle),
+                // The outcome reads the own vehicle's deflection alone.
+                record_heading: vehicle == 0,
             };
         let own_controller = self.controller(method);
         let intruder_controller = if method == Method::CtsCoop {

@@ -109,6 +109,12 @@ pub struct VehicleSetup<C> {
     /// `Rng::stream(noise_seed, k)`, so the noise depends on the vehicle and
     /// the instant only (common random numbers across methods).
     pub noise_seed: u64,
+    /// Follow its heading against the initial one at every step
+    /// ([`VehicleRecord::min_heading_cos`], a root and a division a step,
+    /// also along every dt of a coast that turns it); false leaves that
+    /// NaN (a run that reads no deflection of this vehicle's). The final
+    /// [`Engine::deflection_deg`] is there either way.
+    pub record_heading: bool,
 }
 
 impl<C> VehicleSetup<C> {
@@ -128,6 +134,7 @@ impl<C> VehicleSetup<C> {
             sensor: None,
             tracking_time: 0.5,
             noise_seed: 0,
+            record_heading: true,
         }
     }
 }
@@ -335,7 +342,8 @@ pub struct VehicleRecord {
     pub max_envelope_correction: f64,
     /// Its method acted at some evaluation (an alert).
     pub alerted: bool,
-    /// Smallest cosine between its velocity and the initial one.
+    /// Smallest cosine between its velocity and the initial one (NaN where
+    /// [`VehicleSetup::record_heading`] is false).
     pub min_heading_cos: f64,
 }
 
@@ -382,6 +390,8 @@ struct Vehicle<C> {
     record: VehicleRecord,
     /// |record.initial_velocity|, for the heading each step.
     initial_speed: f64,
+    /// [`VehicleSetup::record_heading`].
+    record_heading: bool,
 }
 
 const UNSATURATED: Saturated = Saturated {
@@ -652,9 +662,10 @@ impl<C: Controller> Engine<C> {
                         geometry_limited_steps: 0,
                         max_envelope_correction: 0.0,
                         alerted: false,
-                        min_heading_cos: 1.0,
+                        min_heading_cos: if v.record_heading { 1.0 } else { f64::NAN },
                     },
                     initial_speed: v.velocity.length(),
+                    record_heading: v.record_heading,
                 }
             })
             .collect();
@@ -1664,6 +1675,9 @@ impl<C: Controller> Engine<C> {
     /// Vehicle `i`'s heading now against its initial one, into its record.
     fn record_heading(&mut self, i: usize) {
         let v = &mut self.vehicles[i];
+        if !v.record_heading {
+            return;
+        }
         let v0 = v.record.initial_velocity;
         let v1 = self.states[i].velocity;
         let (l0, l1) = (v.initial_speed, v1.length());
@@ -2917,6 +2931,52 @@ mod tests {
         assert!(s0.min_separation < 30.0, "{}", s0.min_separation);
         assert!((s0.min_separation - s1.min_separation).abs() < 1e-9);
         assert!((s0.t_min_separation - s1.t_min_separation).abs() < 1e-9);
+    }
+
+    /// A vehicle whose heading is not followed leaves its record's least
+    /// heading cosine NaN and changes nothing else: the other's record and
+    /// every state are those of the run that follows both.
+    #[test]
+    fn a_heading_not_followed_leaves_its_cosine_nan_and_nothing_else() {
+        let fly = |follow_b: bool| {
+            let config = EngineConfig {
+                dt: 0.01,
+                ..EngineConfig::default()
+            };
+            let turned = DVec3::new(0.0, 1.0, 0.0);
+            let a = VehicleSetup::new("a", 0.5, DVec3::ZERO, turned, Push { a: 1.0, until: 9.0 });
+            let b = VehicleSetup {
+                record_heading: follow_b,
+                ..VehicleSetup::new(
+                    "b",
+                    0.5,
+                    DVec3::new(0.0, 50.0, 0.0),
+                    turned,
+                    Push {
+                        a: 2.0,
+                        until: 60.0,
+                    },
+                )
+            };
+            let mut e = Engine::new(config, vec![a, b]);
+            e.run_until(3.0, &mut ());
+            e
+        };
+        let (both, one) = (fly(true), fly(false));
+        // Pushed across its initial heading, b turned: followed, its cosine
+        // fell below 1; not followed, NaN, and so is its largest deflection.
+        assert!(both.vehicle_record(1).min_heading_cos < 0.99);
+        assert!(one.vehicle_record(1).min_heading_cos.is_nan());
+        assert!(one.vehicle_record(1).max_deflection_deg().is_nan());
+        assert_eq!(one.deflection_deg(1), both.deflection_deg(1));
+        assert_eq!(
+            format!("{:?}", one.vehicle_record(0)),
+            format!("{:?}", both.vehicle_record(0))
+        );
+        assert_eq!(
+            format!("{:?}", one.bodies()),
+            format!("{:?}", both.bodies())
+        );
     }
 
     /// Pushed along x at `a` (0: idle); counts its decisions.

@@ -97,6 +97,7 @@ pub fn vehicles_of(scenario: &Scenario) -> Result<Vec<VehicleSetup<Method>>, Sce
                 sensor: v.sensor,
                 tracking_time: v.tracking_time,
                 noise_seed: noise_seed(scenario.sim.seed, i),
+                record_heading: true,
             })
         })
         .collect()
