@@ -433,6 +433,8 @@ fn vehicle(
             ..VehicleLimits::UNLIMITED
         }),
         tracking_time,
+        // The swarm's metrics read no agent's heading record.
+        record_heading: false,
         ..VehicleSetup::new("agent", a.radius, a.start, DVec3::ZERO, controller)
     }
 }
