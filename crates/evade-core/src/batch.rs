@@ -34,6 +34,7 @@ use crate::lanes::{relative_lane, LaneRelative};
 use crate::law::{Command, CommandStatus, IdleReason, Law};
 use crate::math::{is_finite, DVec3, Real, MIN_RELATIVE_SPEED};
 use crate::threat::InvalidInput;
+use crate::wide::{widths, Width};
 
 /// N relative states of one own vehicle A against N intruders B_k, as a
 /// structure of arrays (one slice per component, all of the same length):
@@ -91,6 +92,25 @@ fn same_length(field: &'static str, slice_len: usize, expected: usize) -> Result
 }
 
 impl<'a> RelativeBatch<'a> {
+    /// The columns r_x, r_y, r_z, v_x, v_y, v_z and the hit radius, each
+    /// re-sliced to the batch's length, so that a loop over `0..len` needs
+    /// no bounds check.
+    #[inline(always)]
+    fn columns(&self) -> [&'a [Real]; 7] {
+        let n = self.len();
+        let [rx, ry, rz] = self.own_in_intruder;
+        let [vx, vy, vz] = self.own_velocity_in_intruder;
+        [
+            &rx[..n],
+            &ry[..n],
+            &rz[..n],
+            &vx[..n],
+            &vy[..n],
+            &vz[..n],
+            &self.hit_radius[..n],
+        ]
+    }
+
     /// The batch of `own_in_intruder` = [x, y, z] slices,
     /// `own_velocity_in_intruder` = [x, y, z] slices and `hit_radius`; every
     /// slice must have the length of `own_in_intruder[0]` (the error names
@@ -515,6 +535,123 @@ fn lean_lane(law: &Law, r: DVec3, v: DVec3, hit_radius: Real) -> LeanCommand {
 /// Lanes screened at once by [`Law::lean_commands`] (on the stack).
 const CHUNK: usize = 32;
 
+widths! {
+/// The loop of [`Law::threat_states`] (lengths checked by the caller).
+fn threat_states_into(
+    clearance: Real,
+    batch: &RelativeBatch<'_>,
+    out: &mut [Real],
+) {
+    let n = batch.len();
+    let [rx, ry, rz, vx, vy, vz, hit] = batch.columns();
+    let out = &mut out[..n];
+    for k in 0..n {
+        out[k] = threat_state_lane(
+            DVec3::new(rx[k], ry[k], rz[k]),
+            DVec3::new(vx[k], vy[k], vz[k]),
+            hit[k],
+            clearance,
+        );
+    }
+}
+}
+
+widths! {
+/// The loops of [`Law::lean_commands`] (lengths checked by the caller).
+fn lean_commands_into(
+    law: &Law,
+    batch: &RelativeBatch<'_>,
+    own_velocity: DVec3,
+    out: &mut [LeanCommand],
+) {
+    let n = batch.len();
+    let [rx, ry, rz, vx, vy, vz, hit] = batch.columns();
+    let out = &mut out[..n];
+    let relative = law.options().actuation == crate::law::Actuation::Relative;
+    if relative && is_finite(own_velocity) && n < CHUNK / 4 {
+        // Too few lanes to pay for the chunk's arrays.
+        for k in 0..n {
+            out[k] = lean_lane(
+                law,
+                DVec3::new(rx[k], ry[k], rz[k]),
+                DVec3::new(vx[k], vy[k], vz[k]),
+                hit[k],
+            );
+        }
+    } else if relative && is_finite(own_velocity) {
+        // Screen a chunk without a branch per lane, then finish the few
+        // lanes the law acts on.
+        // One array per field, so that the screening loop vectorises.
+        let mut distance = [0.0; CHUNK];
+        let mut speed = [0.0; CHUNK];
+        let mut tangential_speed = [0.0; CHUNK];
+        let mut miss_distance = [0.0; CHUNK];
+        let mut protected_radius = [0.0; CHUNK];
+        let mut threat_state = [0.0; CHUNK];
+        let mut status = [0u8; CHUNK];
+        let mut threat = [false; CHUNK];
+        let mut inside = [false; CHUNK];
+        let mut base = 0;
+        while base < n {
+            let m = CHUNK.min(n - base);
+            for j in 0..m {
+                let k = base + j;
+                let s = lean_screen(
+                    law,
+                    DVec3::new(rx[k], ry[k], rz[k]),
+                    DVec3::new(vx[k], vy[k], vz[k]),
+                    hit[k],
+                );
+                distance[j] = s.distance;
+                speed[j] = s.speed;
+                tangential_speed[j] = s.tangential_speed;
+                miss_distance[j] = s.miss_distance;
+                protected_radius[j] = s.protected_radius;
+                threat_state[j] = s.threat_state;
+                status[j] = s.status;
+                threat[j] = s.threat;
+                inside[j] = s.inside;
+            }
+            for j in 0..m {
+                let k = base + j;
+                let s = LaneScreen {
+                    distance: distance[j],
+                    speed: speed[j],
+                    tangential_speed: tangential_speed[j],
+                    miss_distance: miss_distance[j],
+                    protected_radius: protected_radius[j],
+                    threat_state: threat_state[j],
+                    status: status[j],
+                    threat: threat[j],
+                    inside: inside[j],
+                };
+                out[k] = if s.status == LeanStatus::Evading as u8 {
+                    lean_act(
+                        law,
+                        DVec3::new(rx[k], ry[k], rz[k]),
+                        DVec3::new(vx[k], vy[k], vz[k]),
+                        &s,
+                    )
+                } else {
+                    lean_idle(&s)
+                };
+            }
+            base += m;
+        }
+    } else {
+        for k in 0..n {
+            let c = law.command_relative(
+                DVec3::new(rx[k], ry[k], rz[k]),
+                DVec3::new(vx[k], vy[k], vz[k]),
+                own_velocity,
+                hit[k],
+            );
+            out[k] = LeanCommand::of(&c).unwrap_or(LeanCommand::IDLE);
+        }
+    }
+}
+}
+
 impl Law {
     /// The threat state ξ \[29\] of every intruder of `batch` into `out`
     /// (length N), with the law's clearance: `out[k]` has the bits of
@@ -526,30 +663,9 @@ impl Law {
         batch: &RelativeBatch<'_>,
         out: &mut [Real],
     ) -> Result<(), BatchError> {
-        let n = batch.len();
-        same_length("out", out.len(), n)?;
-        let clearance = self.options().clearance;
-        let [rx, ry, rz] = batch.own_in_intruder;
-        let [vx, vy, vz] = batch.own_velocity_in_intruder;
-        let hit = batch.hit_radius;
-        // Re-slicing to one length lets the bounds checks go.
-        let (rx, ry, rz, vx, vy, vz, out) = (
-            &rx[..n],
-            &ry[..n],
-            &rz[..n],
-            &vx[..n],
-            &vy[..n],
-            &vz[..n],
-            &mut out[..n],
-        );
-        for k in 0..n {
-            out[k] = threat_state_lane(
-                DVec3::new(rx[k], ry[k], rz[k]),
-                DVec3::new(vx[k], vy[k], vz[k]),
-                hit[k],
-                clearance,
-            );
-        }
+        same_length("out", out.len(), batch.len())?;
+        let width = Width::for_lanes(batch.len());
+        threat_states_into(width, self.options().clearance, batch, out);
         Ok(())
     }
 
@@ -565,102 +681,9 @@ impl Law {
         own_velocity: DVec3,
         out: &mut [LeanCommand],
     ) -> Result<(), BatchError> {
-        let n = batch.len();
-        same_length("out", out.len(), n)?;
-        let [rx, ry, rz] = batch.own_in_intruder;
-        let [vx, vy, vz] = batch.own_velocity_in_intruder;
-        let hit = batch.hit_radius;
-        let (rx, ry, rz, vx, vy, vz, out) = (
-            &rx[..n],
-            &ry[..n],
-            &rz[..n],
-            &vx[..n],
-            &vy[..n],
-            &vz[..n],
-            &mut out[..n],
-        );
-        let relative = self.options().actuation == crate::law::Actuation::Relative;
-        if relative && is_finite(own_velocity) && n < CHUNK / 4 {
-            // Too few lanes to pay for the chunk's arrays.
-            for k in 0..n {
-                out[k] = lean_lane(
-                    self,
-                    DVec3::new(rx[k], ry[k], rz[k]),
-                    DVec3::new(vx[k], vy[k], vz[k]),
-                    hit[k],
-                );
-            }
-        } else if relative && is_finite(own_velocity) {
-            // Screen a chunk without a branch per lane, then finish the few
-            // lanes the law acts on.
-            // One array per field, so that the screening loop vectorises.
-            let mut distance = [0.0; CHUNK];
-            let mut speed = [0.0; CHUNK];
-            let mut tangential_speed = [0.0; CHUNK];
-            let mut miss_distance = [0.0; CHUNK];
-            let mut protected_radius = [0.0; CHUNK];
-            let mut threat_state = [0.0; CHUNK];
-            let mut status = [0u8; CHUNK];
-            let mut threat = [false; CHUNK];
-            let mut inside = [false; CHUNK];
-            let mut base = 0;
-            while base < n {
-                let m = CHUNK.min(n - base);
-                for j in 0..m {
-                    let k = base + j;
-                    let s = lean_screen(
-                        self,
-                        DVec3::new(rx[k], ry[k], rz[k]),
-                        DVec3::new(vx[k], vy[k], vz[k]),
-                        hit[k],
-                    );
-                    distance[j] = s.distance;
-                    speed[j] = s.speed;
-                    tangential_speed[j] = s.tangential_speed;
-                    miss_distance[j] = s.miss_distance;
-                    protected_radius[j] = s.protected_radius;
-                    threat_state[j] = s.threat_state;
-                    status[j] = s.status;
-                    threat[j] = s.threat;
-                    inside[j] = s.inside;
-                }
-                for j in 0..m {
-                    let k = base + j;
-                    let s = LaneScreen {
-                        distance: distance[j],
-                        speed: speed[j],
-                        tangential_speed: tangential_speed[j],
-                        miss_distance: miss_distance[j],
-                        protected_radius: protected_radius[j],
-                        threat_state: threat_state[j],
-                        status: status[j],
-                        threat: threat[j],
-                        inside: inside[j],
-                    };
-                    out[k] = if s.status == LeanStatus::Evading as u8 {
-                        lean_act(
-                            self,
-                            DVec3::new(rx[k], ry[k], rz[k]),
-                            DVec3::new(vx[k], vy[k], vz[k]),
-                            &s,
-                        )
-                    } else {
-                        lean_idle(&s)
-                    };
-                }
-                base += m;
-            }
-        } else {
-            for k in 0..n {
-                let c = self.command_relative(
-                    DVec3::new(rx[k], ry[k], rz[k]),
-                    DVec3::new(vx[k], vy[k], vz[k]),
-                    own_velocity,
-                    hit[k],
-                );
-                out[k] = LeanCommand::of(&c).unwrap_or(LeanCommand::IDLE);
-            }
-        }
+        same_length("out", out.len(), batch.len())?;
+        let width = Width::for_lanes(batch.len());
+        lean_commands_into(width, self, batch, own_velocity, out);
         Ok(())
     }
 
@@ -701,18 +724,8 @@ impl Law {
         same_length("out", out.len(), n)?;
         let own_finite = is_finite(own_velocity);
         let clearance = self.options().clearance;
-        let [rx, ry, rz] = batch.own_in_intruder;
-        let [vx, vy, vz] = batch.own_velocity_in_intruder;
-        let hit = batch.hit_radius;
-        let (rx, ry, rz, vx, vy, vz, out) = (
-            &rx[..n],
-            &ry[..n],
-            &rz[..n],
-            &vx[..n],
-            &vy[..n],
-            &vz[..n],
-            &mut out[..n],
-        );
+        let [rx, ry, rz, vx, vy, vz, hit] = batch.columns();
+        let out = &mut out[..n];
         for k in 0..n {
             let threat = crate::threat::screen_pair(
                 DVec3::new(rx[k], ry[k], rz[k]),
@@ -756,6 +769,7 @@ mod tests {
     use super::*;
     use crate::law::{Actuation, LawOptions};
     use crate::threat::screen_pair;
+    use crate::wide::WIDE_FROM;
     use proptest::prelude::*;
 
     /// Every number of a command as raw bits, with its status and flag.
@@ -874,6 +888,23 @@ mod tests {
                 let one = law.lean_command(r, v, own_velocity, h);
                 prop_assert_eq!(bits(&one.command()), bits(&scalar), "isolated lane {}", k);
             }
+            // Each compiled width the CPU has, not only the one dispatched.
+            for width in Width::available() {
+                let mut xi = std::vec![1.0; lanes.len()];
+                threat_states_into(width, clearance, &batch, &mut xi);
+                let mut lean = std::vec![LeanCommand::IDLE; lanes.len()];
+                lean_commands_into(width, &law, &batch, own_velocity, &mut lean);
+                for (k, &(r, v, h)) in lanes.iter().enumerate() {
+                    let screen = screen_pair(r, v, h, clearance);
+                    prop_assert_eq!(
+                        xi[k].to_bits(), screen.threat_state.to_bits(), "{:?} lane {}", width, k
+                    );
+                    let scalar = law.command_relative(r, v, own_velocity, h);
+                    prop_assert_eq!(
+                        bits(&lean[k].command()), bits(&scalar), "{:?} lean lane {}", width, k
+                    );
+                }
+            }
         }
 
         #[test]
@@ -893,6 +924,18 @@ mod tests {
             for (k, b) in intruders.iter().enumerate() {
                 prop_assert_eq!(bits(&out[k]), bits(&law.command(&own, b)), "intruder {}", k);
             }
+        }
+    }
+
+    #[test]
+    fn batches_of_a_vector_or_more_run_at_the_widest_width() {
+        assert_eq!(Width::for_lanes(WIDE_FROM - 1), Width::Baseline);
+        assert_eq!(Width::for_lanes(WIDE_FROM), Width::widest());
+        assert!(Width::available().contains(&Width::widest()));
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            assert!(Width::available().contains(&Width::Avx2));
+            assert_ne!(Width::widest(), Width::Baseline);
         }
     }
 

@@ -1,7 +1,11 @@
 #![doc = include_str!("../README.md")]
 #![no_std]
 #![warn(missing_docs)]
-#![forbid(unsafe_code)]
+// Without std the core has no unsafe code at all; with it, the one
+// exception is the batch's call of a loop compiled for the vector
+// instructions the CPU was found to have (`wide::widths!`).
+#![cfg_attr(not(feature = "std"), forbid(unsafe_code))]
+#![cfg_attr(feature = "std", deny(unsafe_code))]
 
 #[cfg(feature = "std")]
 extern crate std;
@@ -18,6 +22,7 @@ pub mod plane;
 pub mod priority;
 pub mod robust;
 pub mod threat;
+mod wide;
 
 pub use batch::{BatchError, LeanCommand, LeanStatus, RelativeBatch};
 pub use cpa::{closest_approach, horizontal_closest_approach, ClosestApproach};
