@@ -102,6 +102,22 @@ fn bootstrap(cr: &mut Criterion) {
             ))
         })
     });
+    // As a campaign's violations are: the reference (`none`) has the event
+    // in 43 % of the encounters and is one of the methods.
+    let reference: Vec<bool> = (0..n).map(|_| next() % 100 < 43).collect();
+    let mut events = events;
+    events.insert(0, reference.clone());
+    g.bench_function("risk_ratios_20000_as_violations", |b| {
+        b.iter(|| {
+            black_box(evade_campaign::stats::risk_ratios(
+                black_box(&events),
+                &reference,
+                &weights,
+                evade_campaign::report::BOOTSTRAP_REPLICATES,
+                7,
+            ))
+        })
+    });
     g.finish();
 }
 

@@ -129,36 +129,46 @@ pub fn risk_ratios(
             }
         })
         .collect();
-    // What a draw of each encounter adds, in one place: its weight, whether
-    // the reference has the event, and the methods that have it, in the
-    // order of the methods (most encounters have none). A resampled
-    // encounter adds its weight to those sums only, in the order the draws
-    // come, as a pass over every method would.
+    // A method whose events are the reference's (the reference itself,
+    // when it is among the methods) has the reference's sum in every
+    // replicate: the same weights added in the same order.
+    let as_reference: Vec<bool> = events.iter().map(|e| e.as_slice() == reference).collect();
+    // What a draw of each encounter adds to the other methods, in one
+    // place: its weight and the methods that have the event, in the order
+    // of the methods (most encounters have none). A resampled encounter
+    // adds its weight to those sums only, in the order the draws come, as
+    // a pass over every method would.
     struct Draw {
         weight: f64,
         start: usize,
         count: u32,
-        reference: bool,
     }
     let mut with_event: Vec<usize> = Vec::new();
     let draws: Vec<Draw> = (0..n)
         .map(|i| {
             let start = with_event.len();
-            with_event.extend((0..m).filter(|&k| events[k][i]));
+            with_event.extend((0..m).filter(|&k| events[k][i] && !as_reference[k]));
             Draw {
                 weight: weights[i],
                 start,
                 count: (with_event.len() - start) as u32,
-                reference: reference[i],
             }
         })
+        .collect();
+    // What a draw adds to the reference's sum: its weight, or +0 without
+    // the event, added without a branch (the reference has the event in a
+    // large share of the encounters, so a branch would be mispredicted
+    // often). The same bits as skipping it: the sum starts at +0 and,
+    // rounded to nearest, never becomes −0, and s + 0 = s for every other s.
+    let reference_adds: Vec<f64> = (0..n)
+        .map(|i| if reference[i] { weights[i] } else { 0.0 })
         .collect();
     // Each replicate draws n indices, one SplitMix64 step each: replicate
     // b starts b·n steps into the stream, so the replicates are resampled
     // apart (in parallel) and kept in their order.
-    // Most draws add nothing (no event in the reference or any method):
-    // a byte an encounter tells them apart without reading their `Draw`.
-    let adds: Vec<bool> = draws.iter().map(|d| d.reference || d.count > 0).collect();
+    // Most draws add nothing to the other methods: a byte an encounter
+    // tells them apart without reading their `Draw`.
+    let adds: Vec<bool> = draws.iter().map(|d| d.count > 0).collect();
     let narrow = n <= u32::MAX as usize;
     let (scale, last) = (n as f64, n.saturating_sub(1) as u32);
     let resample = |b: usize| -> Option<Vec<f64>> {
@@ -174,18 +184,20 @@ pub fn risk_ratios(
             } else {
                 rng.below(n)
             };
+            r += reference_adds[i];
             if !adds[i] {
                 continue;
             }
             let d = &draws[i];
-            if d.reference {
-                r += d.weight;
-            }
             for &k in &with_event[d.start..d.start + d.count as usize] {
                 sums[k] += d.weight;
             }
         }
-        (r > 0.0).then(|| sums.iter().map(|s| s / r).collect())
+        (r > 0.0).then(|| {
+            (0..m)
+                .map(|k| if as_reference[k] { r / r } else { sums[k] / r })
+                .collect()
+        })
     };
     let kept: Vec<Vec<f64>> = if n > 0 {
         (0..replicates)
@@ -335,7 +347,8 @@ mod tests {
     /// the methods with an event only, give the intervals of one pass over
     /// the stream bit for bit: 40 encounters with rare reference events
     /// (so that some replicates have none and are left out), unequal
-    /// weights, five methods, one of them with no event.
+    /// weights, six methods: one with no event, and the reference itself
+    /// (whose sums are the reference's, added without a branch).
     #[test]
     fn risk_ratios_resampled_apart_are_the_sequential_ones() {
         let mut state = 11u64;
@@ -352,6 +365,7 @@ mod tests {
             .map(|k| (0..n).map(|_| next() % (3 + 4 * k) == 0).collect())
             .collect();
         events.push(vec![false; n]);
+        events.push(reference.clone());
         let (replicates, seed) = (300, 5);
         let samples = sequential_samples(&events, &reference, &weights, replicates, seed);
         assert!(
