@@ -195,7 +195,7 @@ pub fn risk_ratios(
         }
         (r > 0.0).then(|| {
             (0..m)
-                .map(|k| if as_reference[k] { r / r } else { sums[k] / r })
+                .map(|k| if as_reference[k] { r } else { sums[k] } / r)
                 .collect()
         })
     };
