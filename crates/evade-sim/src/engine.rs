@@ -875,39 +875,30 @@ impl<C: Controller> Engine<C> {
         uncertainty: bool,
         out: &mut Vec<Perceived>,
     ) {
-        out.clear();
         let own = &states[i];
         let onboard = vehicles[i].onboard.as_ref();
+        let mut kept = 0;
         for (j, truth) in states.iter().enumerate() {
             if j == i || !present(&vehicles[j], t) {
                 continue;
             }
             match onboard {
-                None => out.push(Perceived {
-                    id: j,
-                    position: truth.position,
-                    velocity: truth.velocity,
-                    radius: truth.radius,
-                    uncertainty: None,
-                }),
-                Some(o) => {
-                    if let Some(b) = o.perceive(j, t, own, truth) {
+                None => put_perceived(out, kept, j, truth, None),
+                Some(o) => match o.perceive(j, t, own, truth) {
+                    Some(b) => {
                         let u = if uncertainty {
                             o.uncertainty(j, t)
                         } else {
                             None
                         };
-                        out.push(Perceived {
-                            id: j,
-                            position: b.position,
-                            velocity: b.velocity,
-                            radius: b.radius,
-                            uncertainty: u,
-                        });
+                        put_perceived(out, kept, j, &b, u);
                     }
-                }
+                    None => continue,
+                },
             }
+            kept += 1;
         }
+        out.truncate(kept);
     }
 
     fn view<'a>(&'a self, i: usize, t: f64, state: &Body, intruders: &'a [Perceived]) -> View<'a> {
@@ -2041,9 +2032,7 @@ impl<C: Controller> Engine<C> {
                 // neighbour list's candidates (in increasing id) cut to the
                 // range, which is the grid's query — or that query itself,
                 // sorted. The scratch only grows: its first `kept` entries
-                // are overwritten field by field, not written whole (224
-                // bytes, most of them the covariance a crowd never has) at
-                // each hit.
+                // are overwritten (`put_perceived`).
                 let candidates = if lists {
                     this.neighbours.candidates(i)
                 } else {
@@ -2061,21 +2050,7 @@ impl<C: Controller> Engine<C> {
                         closest.d2 = closest.d2.min(d2);
                         let hit = own.radius + b.radius;
                         closest.overlap |= d2 < hit * hit * (1.0 + 1e-9);
-                        if let Some(p) = scratch.get_mut(kept) {
-                            p.id = j as usize;
-                            p.position = b.position;
-                            p.velocity = b.velocity;
-                            p.radius = b.radius;
-                            p.uncertainty = None;
-                        } else {
-                            scratch.push(Perceived {
-                                id: j as usize,
-                                position: b.position,
-                                velocity: b.velocity,
-                                radius: b.radius,
-                                uncertainty: None,
-                            });
-                        }
+                        put_perceived(scratch, kept, j as usize, b, None);
                         kept += 1;
                     }
                 }
@@ -2221,6 +2196,35 @@ impl<C: Controller> Engine<C> {
             Demand::Velocity(w) => track(finite_or_zero(w)),
         };
         cap(new_v, v_max)
+    }
+}
+
+/// Makes `out[k]` (k ≤ `out.len()`) vehicle `id` perceived as `body` with
+/// `uncertainty`. An entry already there is overwritten field by field: a
+/// whole `Perceived` is 224 bytes, most of them the covariance that ideal
+/// sensing never has, and a push of one is a copy of all of them.
+#[inline(always)]
+fn put_perceived(
+    out: &mut Vec<Perceived>,
+    k: usize,
+    id: usize,
+    body: &Body,
+    uncertainty: Option<crate::control::Uncertainty>,
+) {
+    if let Some(p) = out.get_mut(k) {
+        p.id = id;
+        p.position = body.position;
+        p.velocity = body.velocity;
+        p.radius = body.radius;
+        p.uncertainty = uncertainty;
+    } else {
+        out.push(Perceived {
+            id,
+            position: body.position,
+            velocity: body.velocity,
+            radius: body.radius,
+            uncertainty,
+        });
     }
 }
 
@@ -2936,6 +2940,51 @@ mod tests {
     /// A vehicle whose heading is not followed leaves its record's least
     /// heading cosine NaN and changes nothing else: the other's record and
     /// every state are those of the run that follows both.
+    /// The perception is written over the entries of the last one: a
+    /// shorter one must leave none of them behind, and an entry written
+    /// over must take the new uncertainty (none) with it.
+    #[test]
+    fn a_perception_over_a_longer_one_leaves_no_stale_entry() {
+        let config = EngineConfig {
+            dt: 0.01,
+            ..EngineConfig::default()
+        };
+        let v = DVec3::new(0.0, 1.0, 0.0);
+        let a = VehicleSetup::new("a", 0.5, DVec3::ZERO, v, Push { a: 0.0, until: 0.0 });
+        let b = VehicleSetup::new(
+            "b",
+            0.5,
+            DVec3::new(0.0, 50.0, 0.0),
+            v,
+            Push { a: 0.0, until: 0.0 },
+        );
+        let e = Engine::new(config, vec![a, b]);
+        let stale = Perceived {
+            id: 7,
+            position: DVec3::splat(9.0),
+            velocity: DVec3::splat(9.0),
+            radius: 9.0,
+            uncertainty: Some(crate::control::Uncertainty {
+                position: [[1.0; 3]; 3],
+                velocity: [[1.0; 3]; 3],
+                process_noise: 1.0,
+            }),
+        };
+        let mut out = vec![stale; 3];
+        Engine::perceive_into(&e.vehicles, 0, 0.0, &e.states, true, &mut out);
+        assert_eq!(out.len(), 1);
+        assert_eq!(out[0].id, 1);
+        assert_eq!(out[0].position, DVec3::new(0.0, 50.0, 0.0));
+        assert_eq!(out[0].velocity, v);
+        assert_eq!(out[0].radius, 0.5);
+        assert!(out[0].uncertainty.is_none());
+        // And a longer one grows it.
+        let mut empty = Vec::new();
+        Engine::perceive_into(&e.vehicles, 1, 0.0, &e.states, true, &mut empty);
+        assert_eq!(empty.len(), 1);
+        assert_eq!(empty[0].id, 0);
+    }
+
     #[test]
     fn a_heading_not_followed_leaves_its_cosine_nan_and_nothing_else() {
         let fly = |follow_b: bool| {
