@@ -2216,7 +2216,12 @@ fn put_perceived(
         p.position = body.position;
         p.velocity = body.velocity;
         p.radius = body.radius;
-        p.uncertainty = uncertainty;
+        // Without one, only the discriminant is written (an assignment of
+        // the whole option copies its 160 bytes).
+        match uncertainty {
+            Some(u) => p.uncertainty = Some(u),
+            None => p.uncertainty = None,
+        }
     } else {
         out.push(Perceived {
             id,
