@@ -73,8 +73,9 @@ fn bench(cr: &mut Criterion) {
 
 /// The bootstrap of the safety table's risk ratios (1,000 replicates) over
 /// 20,000 encounters with two methods, events as rare as the default
-/// campaign's (a reference event in 1 encounter of 30, a method's in 1 of
-/// 200 and 1 of 1,000).
+/// campaign's hits (a reference event in 1 encounter of 30, a method's in 1
+/// of 200 and 1 of 1,000), and as its violations (the reference's in 43 % of
+/// the encounters, the reference among the methods).
 fn bootstrap(cr: &mut Criterion) {
     let n = 20_000;
     let mut state = 3u64;
@@ -88,36 +89,34 @@ fn bootstrap(cr: &mut Criterion) {
         .iter()
         .map(|&k| (0..n).map(|_| next() % k == 0).collect())
         .collect();
+    // As a campaign's violations are: the reference (`none`) has the event
+    // in 43 % of the encounters and is one of the methods.
+    let frequent: Vec<bool> = (0..n).map(|_| next() % 100 < 43).collect();
+    let mut with_reference = vec![frequent.clone()];
+    with_reference.extend(events.iter().cloned());
     let mut g = cr.benchmark_group("bootstrap");
     g.sample_size(10);
     g.throughput(Throughput::Elements(n as u64));
-    g.bench_function("risk_ratios_20000", |b| {
-        b.iter(|| {
-            black_box(evade_campaign::stats::risk_ratios(
-                black_box(&events),
-                &reference,
-                &weights,
-                evade_campaign::report::BOOTSTRAP_REPLICATES,
-                7,
-            ))
-        })
-    });
-    // As a campaign's violations are: the reference (`none`) has the event
-    // in 43 % of the encounters and is one of the methods.
-    let reference: Vec<bool> = (0..n).map(|_| next() % 100 < 43).collect();
-    let mut events = events;
-    events.insert(0, reference.clone());
-    g.bench_function("risk_ratios_20000_as_violations", |b| {
-        b.iter(|| {
-            black_box(evade_campaign::stats::risk_ratios(
-                black_box(&events),
-                &reference,
-                &weights,
-                evade_campaign::report::BOOTSTRAP_REPLICATES,
-                7,
-            ))
-        })
-    });
+    for (name, events, reference) in [
+        ("risk_ratios_20000", &events, &reference),
+        (
+            "risk_ratios_20000_as_violations",
+            &with_reference,
+            &frequent,
+        ),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                black_box(evade_campaign::stats::risk_ratios(
+                    black_box(events),
+                    reference,
+                    &weights,
+                    evade_campaign::report::BOOTSTRAP_REPLICATES,
+                    7,
+                ))
+            })
+        });
+    }
     g.finish();
 }
 
