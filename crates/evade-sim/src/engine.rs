@@ -2942,9 +2942,6 @@ mod tests {
         assert!((s0.t_min_separation - s1.t_min_separation).abs() < 1e-9);
     }
 
-    /// A vehicle whose heading is not followed leaves its record's least
-    /// heading cosine NaN and changes nothing else: the other's record and
-    /// every state are those of the run that follows both.
     /// The perception is written over the entries of the last one: a
     /// shorter one must leave none of them behind, and an entry written
     /// over must take the new uncertainty (none) with it.
@@ -2990,6 +2987,9 @@ mod tests {
         assert_eq!(empty[0].id, 0);
     }
 
+    /// A vehicle whose heading is not followed leaves its record's least
+    /// heading cosine NaN and changes nothing else: the other's record and
+    /// every state are those of the run that follows both.
     #[test]
     fn a_heading_not_followed_leaves_its_cosine_nan_and_nothing_else() {
         let fly = |follow_b: bool| {
