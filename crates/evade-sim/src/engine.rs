@@ -281,6 +281,19 @@ struct Explicit {
     closest: Closest,
 }
 
+impl Explicit {
+    /// A slot not yet written.
+    const NONE: Self = Self {
+        decision: Decision::IDLE,
+        velocity: DVec3::ZERO,
+        preferred: DVec3::ZERO,
+        closest: Closest {
+            d2: f64::INFINITY,
+            overlap: false,
+        },
+    };
+}
+
 /// A vehicle's nearest neighbour as its explicit step's perception saw it.
 #[derive(Clone, Copy, Debug)]
 struct Closest {
@@ -422,6 +435,10 @@ pub struct Engine<C> {
     scratch: Vec<Perceived>,
     alerted: Vec<bool>,
     r0: Vec<DVec3>,
+    /// The explicit step's results, one per vehicle, and its queries of
+    /// the grid (kept from step to step: no allocation per step).
+    explicit: Vec<Explicit>,
+    ids: Vec<u32>,
     pairs: Vec<PairRecord>,
     grid: Grid,
     /// The grid is built over the current positions.
@@ -685,6 +702,8 @@ impl<C: Controller> Engine<C> {
             scratch: Vec::with_capacity(n),
             alerted: vec![false; n],
             r0: Vec::new(),
+            explicit: Vec::new(),
+            ids: Vec::new(),
             pairs,
             grid: Grid::new(),
             grid_current: false,
@@ -2016,6 +2035,11 @@ impl<C: Controller> Engine<C> {
         if use_grid && !lists {
             self.ensure_grid();
         }
+        let mut out = std::mem::take(&mut self.explicit);
+        let mut scratch = (
+            std::mem::take(&mut self.scratch),
+            std::mem::take(&mut self.ids),
+        );
         let this = &*self;
         let r2 = range * range;
         let decide_one = |i: usize, (scratch, ids): &mut (Vec<Perceived>, Vec<u32>)| -> Explicit {
@@ -2068,18 +2092,19 @@ impl<C: Controller> Engine<C> {
                 closest,
             }
         };
-        let out: Vec<Explicit> = if parallel {
-            (0..n)
-                .into_par_iter()
-                .map_init(
-                    || (Vec::new(), Vec::new()),
-                    |scratch, i| decide_one(i, scratch),
-                )
-                .collect()
+        // Written over the last step's (each result is built in its slot;
+        // a collect into a new vector copied each one there).
+        out.resize(n, Explicit::NONE);
+        if parallel {
+            out.par_iter_mut().enumerate().for_each_init(
+                || (Vec::new(), Vec::new()),
+                |scratch, (i, o)| *o = decide_one(i, scratch),
+            );
         } else {
-            let mut scratch = (Vec::new(), Vec::new());
-            (0..n).map(|i| decide_one(i, &mut scratch)).collect()
-        };
+            out.iter_mut()
+                .enumerate()
+                .for_each(|(i, o)| *o = decide_one(i, &mut scratch));
+        }
         for (i, o) in out.iter().enumerate() {
             self.decisions[i] = o.decision;
         }
@@ -2114,10 +2139,12 @@ impl<C: Controller> Engine<C> {
         }
         let mut r0 = std::mem::take(&mut self.r0);
         pair_offsets(&self.pairs, &self.states, &mut r0);
-        for (i, Explicit { velocity: v, .. }) in out.into_iter().enumerate() {
+        for (i, &Explicit { velocity: v, .. }) in out.iter().enumerate() {
             self.states[i].velocity = v;
             self.states[i].position += v * dt;
         }
+        self.explicit = out;
+        (self.scratch, self.ids) = scratch;
         self.grid_current = false;
         self.step += 1;
         self.after_step(&r0, t, dt);
@@ -2553,11 +2580,9 @@ mod tests {
         }
     }
 
-    /// By hand: radii 1, 1, 0.5 and 1 at x = 0, 1.5, 2.9 and 20 (pairs at
-    /// 1.5 and 1.4 overlap, radii sums 2 and 1.5; 0–2 at 2.9 does not,
-    /// sum 1.5; the fourth is beyond the range 5 of everyone).
-    #[test]
-    fn an_explicit_step_records_the_crowding_it_perceived() {
+    /// Vehicles at rest at (x, 7, 0) of radius r for each (x, r), under the
+    /// explicit step (dt 0.1, perception range 5).
+    fn still_on_a_line(at: &[(f64, f64)]) -> Engine<Push> {
         let config = EngineConfig {
             dt: 0.1,
             integrator: Integrator::Explicit,
@@ -2568,12 +2593,19 @@ mod tests {
             a: 0.0,
             until: -1.0,
         };
-        let at =
-            |x: f64, r: f64| VehicleSetup::new("v", r, DVec3::new(x, 7.0, 0.0), DVec3::ZERO, still);
-        let mut e = Engine::new(
-            config,
-            vec![at(0.0, 1.0), at(1.5, 1.0), at(2.9, 0.5), at(20.0, 1.0)],
-        );
+        let vehicles = at
+            .iter()
+            .map(|&(x, r)| VehicleSetup::new("v", r, DVec3::new(x, 7.0, 0.0), DVec3::ZERO, still))
+            .collect();
+        Engine::new(config, vehicles)
+    }
+
+    /// By hand: radii 1, 1, 0.5 and 1 at x = 0, 1.5, 2.9 and 20 (pairs at
+    /// 1.5 and 1.4 overlap, radii sums 2 and 1.5; 0–2 at 2.9 does not,
+    /// sum 1.5; the fourth is beyond the range 5 of everyone).
+    #[test]
+    fn an_explicit_step_records_the_crowding_it_perceived() {
+        let mut e = still_on_a_line(&[(0.0, 1.0), (1.5, 1.0), (2.9, 0.5), (20.0, 1.0)]);
         assert_eq!(e.crowding().nearest, f64::INFINITY);
         e.advance(1, &mut ());
         let c = e.crowding();
@@ -2582,7 +2614,7 @@ mod tests {
         assert_eq!(pairs, vec![(0, 1), (1, 2)]);
         assert!((c.overlaps[0].2 - 1.5).abs() < 1e-12 && (c.overlaps[1].2 - 1.4).abs() < 1e-12);
         // Alone in range: nothing.
-        let mut lone = Engine::new(config, vec![at(0.0, 1.0), at(20.0, 1.0)]);
+        let mut lone = still_on_a_line(&[(0.0, 1.0), (20.0, 1.0)]);
         lone.advance(1, &mut ());
         assert_eq!(
             lone.crowding(),
@@ -2590,6 +2622,30 @@ mod tests {
                 nearest: f64::INFINITY,
                 overlaps: vec![]
             }
+        );
+    }
+
+    /// The explicit step writes its results and its perceptions over the
+    /// last step's: after the first step, the same buffers serve every
+    /// later one (a step used to collect its results into a new vector).
+    #[test]
+    fn explicit_steps_reuse_their_buffers() {
+        let line: Vec<(f64, f64)> = (0..40).map(|k| (1.2 * k as f64, 0.5)).collect();
+        let mut e = still_on_a_line(&line);
+        e.advance(1, &mut ());
+        assert_eq!(e.explicit.len(), 40);
+        assert!(!e.scratch.is_empty());
+        let buffers = |e: &Engine<Push>| (e.explicit.as_ptr(), e.scratch.as_ptr());
+        let first = buffers(&e);
+        for _ in 0..5 {
+            e.advance(1, &mut ());
+            assert_eq!(buffers(&e), first);
+        }
+        // Each step's results are its own: the last one's closest pair.
+        assert!(
+            (e.crowding().nearest - 1.2).abs() < 1e-12,
+            "{}",
+            e.crowding().nearest
         );
     }
 
