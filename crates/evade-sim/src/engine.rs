@@ -269,6 +269,10 @@ pub struct Crowding {
     pub overlaps: Vec<(usize, usize, f64)>,
 }
 
+/// Pieces of the explicit step per thread of the pool (each piece
+/// consecutive vehicles with a scratch of its own).
+const PIECES_PER_THREAD: usize = 8;
+
 /// What the explicit step computes for one vehicle from the state it starts
 /// from.
 #[derive(Clone, Copy, Debug)]
@@ -439,6 +443,8 @@ pub struct Engine<C> {
     /// the grid (kept from step to step: no allocation per step).
     explicit: Vec<Explicit>,
     ids: Vec<u32>,
+    /// The same scratches for each piece of a step on all threads.
+    pieces: Vec<(Vec<Perceived>, Vec<u32>)>,
     pairs: Vec<PairRecord>,
     grid: Grid,
     /// The grid is built over the current positions.
@@ -704,6 +710,7 @@ impl<C: Controller> Engine<C> {
             r0: Vec::new(),
             explicit: Vec::new(),
             ids: Vec::new(),
+            pieces: Vec::new(),
             pairs,
             grid: Grid::new(),
             grid_current: false,
@@ -2040,6 +2047,7 @@ impl<C: Controller> Engine<C> {
             std::mem::take(&mut self.scratch),
             std::mem::take(&mut self.ids),
         );
+        let mut pieces = std::mem::take(&mut self.pieces);
         let this = &*self;
         let r2 = range * range;
         let decide_one = |i: usize, (scratch, ids): &mut (Vec<Perceived>, Vec<u32>)| -> Explicit {
@@ -2093,13 +2101,22 @@ impl<C: Controller> Engine<C> {
             }
         };
         // Written over the last step's (each result is built in its slot;
-        // a collect into a new vector copied each one there).
+        // a collect into a new vector copied each one there). On all
+        // threads, in pieces of consecutive vehicles (eight a thread, for
+        // the pool to balance), each with a scratch of its own kept from
+        // step to step.
         out.resize(n, Explicit::NONE);
         if parallel {
-            out.par_iter_mut().enumerate().for_each_init(
-                || (Vec::new(), Vec::new()),
-                |scratch, (i, o)| *o = decide_one(i, scratch),
-            );
+            let per = n.div_ceil(PIECES_PER_THREAD * rayon::current_num_threads());
+            pieces.resize_with(n.div_ceil(per), Default::default);
+            out.par_chunks_mut(per)
+                .zip(pieces.par_iter_mut())
+                .enumerate()
+                .for_each(|(c, (slots, scratch))| {
+                    for (k, o) in slots.iter_mut().enumerate() {
+                        *o = decide_one(c * per + k, scratch);
+                    }
+                });
         } else {
             out.iter_mut()
                 .enumerate()
@@ -2145,6 +2162,7 @@ impl<C: Controller> Engine<C> {
         }
         self.explicit = out;
         (self.scratch, self.ids) = scratch;
+        self.pieces = pieces;
         self.grid_current = false;
         self.step += 1;
         self.after_step(&r0, t, dt);
@@ -2647,6 +2665,30 @@ mod tests {
             "{}",
             e.crowding().nearest
         );
+        // And on two threads, in pieces, each piece's scratch kept.
+        let line: Vec<(f64, f64)> = (0..600).map(|k| (1.2 * k as f64, 0.5)).collect();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut e = still_on_a_line(&line);
+            e.advance(1, &mut ());
+            assert_eq!(e.pieces.len(), 2 * PIECES_PER_THREAD);
+            let scratches = |e: &Engine<Push>| -> Vec<_> {
+                e.pieces
+                    .iter()
+                    .map(|(p, ids)| (p.as_ptr(), ids.as_ptr()))
+                    .collect()
+            };
+            let first = scratches(&e);
+            assert!(e.pieces.iter().all(|(p, _)| !p.is_empty()));
+            for _ in 0..5 {
+                e.advance(1, &mut ());
+                assert_eq!(scratches(&e), first);
+            }
+            assert!((e.crowding().nearest - 1.2).abs() < 1e-12);
+        });
     }
 
     /// Remembers what it perceived at its last decision: an FNV-1a hash
