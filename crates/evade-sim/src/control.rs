@@ -71,7 +71,8 @@ pub struct View<'a> {
     pub velocity: DVec3,
     /// Own forbidden-sphere radius, m.
     pub radius: f64,
-    /// The other vehicles this one perceives, in increasing `id`.
+    /// The other vehicles this one perceives, in increasing `id` unless
+    /// the engine was given another order ([`crate::Engine::set_perception_order`]).
     pub intruders: &'a [Perceived],
     /// The velocity the vehicle would fly without a threat (its route:
     /// constant, toward a goal, or its recording), m/s.

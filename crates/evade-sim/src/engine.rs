@@ -269,6 +269,12 @@ pub struct Crowding {
     pub overlaps: Vec<(usize, usize, f64)>,
 }
 
+/// [`Engine::set_perception_order`] was given something other than each
+/// vehicle's index once.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("a perception order must list each vehicle's index once")]
+pub struct NotAnOrder;
+
 /// Pieces of the explicit step per thread of the pool (each piece
 /// consecutive vehicles with a scratch of its own).
 const PIECES_PER_THREAD: usize = 8;
@@ -445,6 +451,11 @@ pub struct Engine<C> {
     ids: Vec<u32>,
     /// The same scratches for each piece of a step on all threads.
     pieces: Vec<(Vec<Perceived>, Vec<u32>)>,
+    /// The order in which each vehicle perceives the others (every index
+    /// once), and each index's place in it; both empty for increasing
+    /// index ([`Engine::set_perception_order`]).
+    perception: Vec<u32>,
+    perception_rank: Vec<u32>,
     pairs: Vec<PairRecord>,
     grid: Grid,
     /// The grid is built over the current positions.
@@ -711,6 +722,8 @@ impl<C: Controller> Engine<C> {
             explicit: Vec::new(),
             ids: Vec::new(),
             pieces: Vec::new(),
+            perception: Vec::new(),
+            perception_rank: Vec::new(),
             pairs,
             grid: Grid::new(),
             grid_current: false,
@@ -893,18 +906,39 @@ impl<C: Controller> Engine<C> {
     }
 
     /// What vehicle `i` perceives at time `t` in `states`, into `out`.
+    /// The others in `order` (empty: increasing index).
     fn perceive_into(
         vehicles: &[Vehicle<C>],
-        i: usize,
+        (i, order): (usize, &[u32]),
         t: f64,
         states: &[Body],
+        uncertainty: bool,
+        out: &mut Vec<Perceived>,
+    ) {
+        let at = (i, t, states);
+        if order.is_empty() {
+            Self::perceive_each(vehicles, at, 0..states.len(), uncertainty, out);
+        } else {
+            let others = order.iter().map(|&j| j as usize);
+            Self::perceive_each(vehicles, at, others, uncertainty, out);
+        }
+    }
+
+    /// [`Engine::perceive_into`] over `others`, in their order (a loop of
+    /// its own for each kind of order).
+    #[inline(always)]
+    fn perceive_each(
+        vehicles: &[Vehicle<C>],
+        (i, t, states): (usize, f64, &[Body]),
+        others: impl Iterator<Item = usize>,
         uncertainty: bool,
         out: &mut Vec<Perceived>,
     ) {
         let own = &states[i];
         let onboard = vehicles[i].onboard.as_ref();
         let mut kept = 0;
-        for (j, truth) in states.iter().enumerate() {
+        for j in others {
+            let truth = &states[j];
             if j == i || !present(&vehicles[j], t) {
                 continue;
             }
@@ -925,6 +959,16 @@ impl<C: Controller> Engine<C> {
             kept += 1;
         }
         out.truncate(kept);
+    }
+
+    /// What vehicle `i` perceives at `t` of the stage states (`on_stage`)
+    /// or the step-start states, with the uncertainty if its controller
+    /// wants it, into `out`.
+    #[inline]
+    fn perceive_for(&self, i: usize, t: f64, on_stage: bool, out: &mut Vec<Perceived>) {
+        let states = if on_stage { &self.stage } else { &self.states };
+        let wants = self.vehicles[i].controller.wants_uncertainty();
+        Self::perceive_into(&self.vehicles, (i, &self.perception), t, states, wants, out);
     }
 
     fn view<'a>(&'a self, i: usize, t: f64, state: &Body, intruders: &'a [Perceived]) -> View<'a> {
@@ -969,10 +1013,12 @@ impl<C: Controller> Engine<C> {
             return Decision::IDLE;
         }
         let mut scratch = std::mem::take(&mut self.scratch);
-        let states = if on_stage { &self.stage } else { &self.states };
-        let state = &states[i];
-        let wants = self.vehicles[i].controller.wants_uncertainty();
-        Self::perceive_into(&self.vehicles, i, t, states, wants, &mut scratch);
+        self.perceive_for(i, t, on_stage, &mut scratch);
+        let state = if on_stage {
+            &self.stage[i]
+        } else {
+            &self.states[i]
+        };
         let dt = self.config.dt;
         let v = &mut self.vehicles[i];
         let view = view_of(
@@ -1508,10 +1554,12 @@ impl<C: Controller> Engine<C> {
         f: impl FnOnce(&C, &View<'_>) -> R,
     ) -> R {
         let mut scratch = std::mem::take(&mut self.scratch);
-        let states = if on_stage { &self.stage } else { &self.states };
-        let state = &states[i];
-        let wants = self.vehicles[i].controller.wants_uncertainty();
-        Self::perceive_into(&self.vehicles, i, t, states, wants, &mut scratch);
+        self.perceive_for(i, t, on_stage, &mut scratch);
+        let state = if on_stage {
+            &self.stage[i]
+        } else {
+            &self.states[i]
+        };
         let v = &self.vehicles[i];
         let view = view_of(
             &v.guidance,
@@ -1825,7 +1873,14 @@ impl<C: Controller> Engine<C> {
                 }
             }
             let wants = v.controller.quiet_wants_uncertainty();
-            Self::perceive_into(&self.vehicles, i, t, &self.states, wants, &mut scratch);
+            Self::perceive_into(
+                &self.vehicles,
+                (i, &self.perception),
+                t,
+                &self.states,
+                wants,
+                &mut scratch,
+            );
             let view = self.view(i, t, &self.states[i], &scratch);
             let quiet = if accel > 0.0 {
                 v.controller.quiet_accelerating(&view, accel)
@@ -1986,6 +2041,37 @@ impl<C: Controller> Engine<C> {
 
     // ------------------------------------------------------------ explicit
 
+    /// Every vehicle perceives the others in the order of `order` (each
+    /// vehicle's index once) instead of in increasing index: the order of
+    /// the intruders a controller is given, which decides the order of its
+    /// sums and its ties. A caller that permutes the vehicles (a swarm
+    /// re-ordered by position for locality) keeps every decision the same
+    /// by giving their original order here. The lists are rebuilt in it
+    /// at the next explicit step. Refused, and nothing changed, when
+    /// `order` is not each index once.
+    pub fn set_perception_order(&mut self, order: &[usize]) -> Result<(), NotAnOrder> {
+        let n = self.vehicles.len();
+        let mut rank = vec![u32::MAX; n];
+        if order.len() != n {
+            return Err(NotAnOrder);
+        }
+        for (k, &i) in order.iter().enumerate() {
+            match rank.get_mut(i) {
+                Some(r) if *r == u32::MAX => *r = k as u32,
+                _ => return Err(NotAnOrder),
+            }
+        }
+        if order.iter().enumerate().all(|(k, &i)| k == i) {
+            self.perception.clear();
+            self.perception_rank.clear();
+        } else {
+            self.perception = order.iter().map(|&i| i as u32).collect();
+            self.perception_rank = rank;
+        }
+        self.neighbours.invalidate();
+        Ok(())
+    }
+
     /// Builds the uniform grid over the current positions (cells of at
     /// least the perception range plus the neighbour lists' skin,
     /// [`Neighbours::reach_for`]; no-op when already built for this state).
@@ -2032,11 +2118,12 @@ impl<C: Controller> Engine<C> {
                 .is_valid_for(self.states.iter().map(|b| b.position), range)
                 || (self.neighbours.may_rebuild() && {
                     self.ensure_grid();
-                    self.neighbours.rebuild(
+                    self.neighbours.rebuild_in(
                         &self.grid,
                         self.states.iter().map(|b| b.position),
                         range,
                         parallel,
+                        (!self.perception.is_empty()).then_some(&self.perception[..]),
                     )
                 }));
         if use_grid && !lists {
@@ -2071,7 +2158,11 @@ impl<C: Controller> Engine<C> {
                     ids.clear();
                     this.grid.extend_within(own.position, range, ids);
                     ids.retain(|&j| j as usize != i);
-                    ids.sort_unstable();
+                    if this.perception_rank.is_empty() {
+                        ids.sort_unstable();
+                    } else {
+                        ids.sort_unstable_by_key(|&j| this.perception_rank[j as usize]);
+                    }
                     &ids[..]
                 };
                 let mut kept = 0;
@@ -2088,7 +2179,14 @@ impl<C: Controller> Engine<C> {
                 }
                 &scratch[..kept]
             } else {
-                Self::perceive_into(&this.vehicles, i, t, &this.states, false, scratch);
+                Self::perceive_into(
+                    &this.vehicles,
+                    (i, &this.perception),
+                    t,
+                    &this.states,
+                    false,
+                    scratch,
+                );
                 &scratch[..]
             };
             let view = this.view(i, t, own, seen);
@@ -2716,6 +2814,23 @@ mod tests {
         }
     }
 
+    /// `Seen` vehicles of radius 0.02 at rest at `points`, under the
+    /// explicit step with perception range `range`.
+    fn seeing(points: &[DVec3], range: f64) -> Engine<Seen> {
+        let config = EngineConfig {
+            dt: 0.1,
+            integrator: Integrator::Explicit,
+            pair_metrics: false,
+            perception_range: range,
+            ..EngineConfig::default()
+        };
+        let vehicles = points
+            .iter()
+            .map(|p| VehicleSetup::new("v", 0.02, *p, DVec3::ZERO, Seen::default()))
+            .collect();
+        Engine::new(config, vehicles)
+    }
+
     /// A crowd packed so tight that its neighbour lists would hold more
     /// than `MAX_ENTRIES_PER_POINT` per vehicle (and `MIN_ENTRIES` in
     /// all): the build is refused and the step queries the grid per
@@ -2726,19 +2841,8 @@ mod tests {
     fn a_crowd_too_dense_for_the_lists_is_perceived_by_queries() {
         use crate::neighbours::{MAX_ENTRIES_PER_POINT, MIN_ENTRIES};
         let (n, range) = (3000, 5.0);
-        let config = EngineConfig {
-            dt: 0.1,
-            integrator: Integrator::Explicit,
-            pair_metrics: false,
-            perception_range: range,
-            ..EngineConfig::default()
-        };
         let points = crate::grid::cloud(n, 12.0, 4);
-        let vehicles = points
-            .iter()
-            .map(|p| VehicleSetup::new("v", 0.02, *p, DVec3::ZERO, Seen::default()))
-            .collect();
-        let mut e = Engine::new(config, vehicles);
+        let mut e = seeing(&points, range);
         e.advance(1, &mut ());
         let mut nearest = f64::INFINITY;
         let mut overlaps = Vec::new();
@@ -2766,6 +2870,46 @@ mod tests {
         assert!(!overlaps.is_empty());
         assert_eq!(e.crowding().nearest, nearest.sqrt());
         assert_eq!(e.crowding().overlaps, overlaps);
+    }
+
+    /// Each vehicle perceives the others in the order given, through the
+    /// neighbour lists, through the grid's queries (a crowd too dense for
+    /// the lists) and without a grid (an infinite range); an order that is
+    /// not each index once is refused and changes nothing.
+    #[test]
+    fn vehicles_perceive_each_other_in_the_order_given() {
+        let (n, range) = (60, 4.0);
+        let points = crate::grid::cloud(n, 6.0, 9);
+        // Every third index first, then the rest, each part backwards.
+        let mut order: Vec<usize> = (0..n).rev().filter(|j| j % 3 == 0).collect();
+        order.extend((0..n).rev().filter(|j| j % 3 != 0));
+        for (range, lists) in [(range, true), (range, false), (f64::INFINITY, false)] {
+            let mut e = seeing(&points, range);
+            assert_eq!(e.set_perception_order(&order[1..]), Err(NotAnOrder));
+            let mut twice = order.clone();
+            twice[1] = twice[0];
+            assert_eq!(e.set_perception_order(&twice), Err(NotAnOrder));
+            let mut beyond = order.clone();
+            beyond[1] = n;
+            assert_eq!(e.set_perception_order(&beyond), Err(NotAnOrder));
+            assert!(e.perception.is_empty());
+            e.set_perception_order(&order).unwrap();
+            if !lists {
+                // Builds refused as for a crowd too dense: the grid's queries.
+                e.neighbours.refuse();
+            }
+            e.advance(1, &mut ());
+            for i in 0..n {
+                let within = order.iter().copied().filter(|&j| {
+                    j != i && (points[j] - points[i]).length_squared() < range * range
+                });
+                assert_eq!(e.controller(i).hash, hash_ids(within), "vehicle {i}");
+            }
+            assert_eq!(
+                e.neighbours.is_valid_for(points.iter().copied(), range),
+                lists
+            );
+        }
     }
 
     fn pushed(adaptive: Option<Adaptive>) -> (Engine<Push>, u64) {
@@ -3071,7 +3215,7 @@ mod tests {
             }),
         };
         let mut out = vec![stale; 3];
-        Engine::perceive_into(&e.vehicles, 0, 0.0, &e.states, true, &mut out);
+        Engine::perceive_into(&e.vehicles, (0, &[]), 0.0, &e.states, true, &mut out);
         assert_eq!(out.len(), 1);
         assert_eq!(out[0].id, 1);
         assert_eq!(out[0].position, DVec3::new(0.0, 50.0, 0.0));
@@ -3080,7 +3224,7 @@ mod tests {
         assert!(out[0].uncertainty.is_none());
         // And a longer one grows it.
         let mut empty = Vec::new();
-        Engine::perceive_into(&e.vehicles, 1, 0.0, &e.states, true, &mut empty);
+        Engine::perceive_into(&e.vehicles, (1, &[]), 0.0, &e.states, true, &mut empty);
         assert_eq!(empty.len(), 1);
         assert_eq!(empty[0].id, 0);
     }

@@ -882,7 +882,7 @@ fn crowd_robust_law(params: &CrowdParams) -> Option<RobustLaw> {
 }
 
 /// The composed avoidance command of `own` against `intruders` (all within
-/// the sensing range, in increasing id: their order decides ties).
+/// the sensing range, in the order they are perceived: it decides ties).
 pub fn crowd_avoidance(own: &Body, intruders: &[Perceived], params: &CrowdParams) -> Avoidance {
     match crowd_robust_law(params) {
         Some(law) => crowd_avoidance_with(own, intruders, params, &law),

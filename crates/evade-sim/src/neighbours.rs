@@ -136,6 +136,23 @@ impl Neighbours {
         range: f64,
         parallel: bool,
     ) -> bool {
+        self.rebuild_in(grid, positions, range, parallel, None)
+    }
+
+    /// [`Neighbours::rebuild`] with each list in the order of `order`
+    /// (every point's index once; `None`: increasing index) instead of in
+    /// increasing index: the rows are read back in that order, so the
+    /// order costs one pass over the points per build. An `order` that is
+    /// not each point's index once is refused like a build too large
+    /// (false, the lists invalid).
+    pub fn rebuild_in(
+        &mut self,
+        grid: &Grid,
+        positions: impl Iterator<Item = DVec3>,
+        range: f64,
+        parallel: bool,
+        order: Option<&[u32]>,
+    ) -> bool {
         let skin = Self::skin_for(range);
         let reach = range + skin;
         self.range = range;
@@ -217,29 +234,55 @@ impl Neighbours {
             rows[fill[j] as usize] = i as u32;
             fill[j] += 1;
         }
-        // Read back in increasing index: row j receives its entries i in
-        // increasing i.
+        // `order` must list every point once (checked with `fill` as the
+        // marks, before it counts the rows' slots).
+        if let Some(order) = order {
+            fill.clear();
+            fill.resize(n, 0);
+            let mut each_once = order.len() == n;
+            for &i in order {
+                match fill.get_mut(i as usize) {
+                    Some(mark) if *mark == 0 => *mark = 1,
+                    _ => each_once = false,
+                }
+            }
+            if !each_once {
+                return self.refuse();
+            }
+        }
+        // Read back in increasing index (or in `order`): row j receives
+        // its entries i in that order.
         fill.clear();
         fill.extend_from_slice(&start[..n]);
         ids.clear();
         ids.resize(total, 0);
-        for i in 0..n {
+        let mut read = |i: usize| {
             for &j in &rows[start[i] as usize..start[i + 1] as usize] {
                 let slot = &mut fill[j as usize];
                 ids[*slot as usize] = i as u32;
                 *slot += 1;
             }
+        };
+        match order {
+            None => (0..n).for_each(read),
+            Some(order) => order.iter().for_each(|&i| read(i as usize)),
         }
         true
     }
 
     /// A refused build: the lists invalid, the scratch released, builds
     /// paused for [`RETRY_AFTER`] calls of [`Neighbours::may_rebuild`].
-    fn refuse(&mut self) -> bool {
+    pub(crate) fn refuse(&mut self) -> bool {
         self.start.clear();
         self.pairs = Vec::new();
         self.wait = RETRY_AFTER;
         false
+    }
+
+    /// Makes the lists invalid (the next [`Neighbours::is_valid_for`] is
+    /// false), keeping their memory.
+    pub fn invalidate(&mut self) {
+        self.start.clear();
     }
 
     /// True when a build may be tried now; after a refused one, false for
@@ -378,6 +421,38 @@ mod tests {
             q.sort_unstable();
             assert_eq!(a.candidates(i), &q[..], "point {i}");
         }
+    }
+
+    /// Rows in a given order are the rows in increasing index, reordered;
+    /// an order that is not each index once is refused.
+    #[test]
+    fn rows_follow_the_order_they_are_built_in() {
+        let pts = cloud(500, 20.0, 3);
+        let plain = build(&pts, 3.0, false);
+        let order: Vec<u32> = (0..500u32).map(|k| (k * 7) % 500).collect();
+        let place: Vec<usize> = {
+            let mut p = vec![0; 500];
+            for (k, &i) in order.iter().enumerate() {
+                p[i as usize] = k;
+            }
+            p
+        };
+        let mut g = Grid::new();
+        g.rebuild(&pts, Neighbours::reach_for(3.0));
+        let mut nb = Neighbours::new();
+        for parallel in [false, true] {
+            assert!(nb.rebuild_in(&g, pts.iter().copied(), 3.0, parallel, Some(&order)));
+            for i in 0..pts.len() {
+                let mut expected = plain.candidates(i).to_vec();
+                expected.sort_by_key(|&j| place[j as usize]);
+                assert_eq!(nb.candidates(i), &expected[..], "point {i}");
+            }
+        }
+        let mut twice = order.clone();
+        twice[3] = twice[4];
+        assert!(!nb.rebuild_in(&g, pts.iter().copied(), 3.0, false, Some(&twice)));
+        assert!(!nb.is_valid_for(pts.iter().copied(), 3.0));
+        assert!(!nb.rebuild_in(&g, pts.iter().copied(), 3.0, false, Some(&order[1..])));
     }
 
     /// A crowd packed into one cell: every pair within reach, 2.25 M

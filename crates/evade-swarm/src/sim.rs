@@ -288,8 +288,13 @@ fn invert(order: &[usize]) -> Vec<usize> {
     rank
 }
 
-/// Steps between two re-orderings of the agents by position.
-pub const REORDER_EVERY: u64 = 16;
+/// Steps between two re-orderings of the agents by position (a matter of
+/// speed: every output is the same for any schedule). Each re-ordering
+/// builds a new engine; measured on the Sphere (instructions, callgrind,
+/// one thread) 16, 32, 64, 128 and 256 steps gave 5.720e9, 5.556e9,
+/// 5.491e9, 5.444e9 and 5.428e9 over its run, and random 100,000 on two
+/// threads 36–41 ms a step at 16, 28–33 ms from 64 on.
+pub const REORDER_EVERY: u64 = 64;
 
 /// The Morton (Z-order) code of `p` in the box `lo..lo + extent`: 21 bits
 /// per axis, interleaved.
@@ -335,9 +340,12 @@ fn morton_order(positions: &[DVec3], tie: &[usize], out: &mut Vec<(u64, usize, u
 /// grid, controllers evaluated on all cores), and the crowd metrics.
 ///
 /// The engine holds the agents in Morton (Z-curve) order of their
-/// positions, re-sorted every [`REORDER_EVERY`] steps, so that neighbours
-/// in space are neighbours in memory; every output of the swarm is in the
-/// scene's order.
+/// positions, re-sorted every [`REORDER_EVERY`] steps
+/// ([`Swarm::reorder_every`]), so that neighbours in space are neighbours
+/// in memory; every output of the swarm is in the scene's order, and each
+/// agent perceives the others in the scene's order too
+/// ([`Engine::set_perception_order`]), so no output depends on when, or
+/// whether, the agents are re-sorted.
 pub struct Swarm {
     scene: Scene,
     method: Method,
@@ -355,6 +363,8 @@ pub struct Swarm {
     before: Vec<DVec3>,
     /// Scratch of the re-ordering.
     sort_scratch: Vec<(u64, usize, usize)>,
+    /// Steps between re-orderings (0: never).
+    reorder_every: u64,
     done: bool,
     overlap_pair_steps: u64,
     /// Pairs (scene indices, ascending) overlapping continuously since t = 0.
@@ -473,6 +483,7 @@ impl Swarm {
             path: vec![0.0; n],
             before: Vec::with_capacity(n),
             sort_scratch,
+            reorder_every: REORDER_EVERY,
             done: false,
             overlap_pair_steps: 0,
             inherited: Vec::new(),
@@ -487,6 +498,7 @@ impl Swarm {
             avoiding_series: Vec::new(),
             elapsed_s: 0.0,
         };
+        s.perceive_in_scene_order();
         s.engine.ensure_grid();
         let grid = s.engine.grid();
         let (agents, order) = (&s.scene.agents, &s.order);
@@ -601,6 +613,22 @@ impl Swarm {
         self.engine = Engine::new(config, vehicles);
         self.rank = invert(&order);
         self.order = order;
+        self.perceive_in_scene_order();
+    }
+
+    /// The engine's vehicles perceive each other in the scene's order.
+    fn perceive_in_scene_order(&mut self) {
+        // `rank` is a permutation of the engine's indices by construction.
+        let set = self.engine.set_perception_order(&self.rank);
+        debug_assert!(set.is_ok());
+    }
+
+    /// Re-sort the agents by position every `steps` steps (0: never;
+    /// default [`REORDER_EVERY`]). A matter of speed only: the outputs are
+    /// the same for any schedule.
+    pub fn reorder_every(mut self, steps: u64) -> Self {
+        self.reorder_every = steps;
+        self
     }
 
     /// Metrics of the current state (grid built over it): every pair within
@@ -707,12 +735,12 @@ impl Swarm {
     /// One step: index the current state, record its metrics, compute every
     /// new velocity from it in parallel, then integrate p += v·dt. When the
     /// state is complete (every agent arrived) nothing is integrated and
-    /// [`Swarm::is_done`] becomes true. Every [`REORDER_EVERY`] steps the
-    /// agents are first re-sorted by position.
+    /// [`Swarm::is_done`] becomes true. Every [`Swarm::reorder_every`]
+    /// steps the agents are first re-sorted by position.
     pub fn advance(&mut self) {
         let t0 = Instant::now();
         let steps = self.steps();
-        if steps > 0 && steps % REORDER_EVERY == 0 {
+        if steps > 0 && self.reorder_every > 0 && steps % self.reorder_every == 0 {
             self.reorder();
         }
         if self.arrived() {

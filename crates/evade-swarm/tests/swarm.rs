@@ -2,7 +2,8 @@
 //! recovery to every goal.
 
 use evade_swarm::{
-    random, run, sphere_n, Composition, CtsParams, Method, OrcaParams, RunOptions, SwarmResult,
+    random, run, sphere_n, Composition, CtsParams, Method, OrcaParams, RunOptions, Swarm,
+    SwarmResult,
 };
 
 fn cts() -> Method {
@@ -105,6 +106,17 @@ fn modes_switch_with_hysteresis() {
     assert!(switches <= 4, "mode chatters: {switches} switches");
 }
 
+/// The raw bits of every recorded position.
+fn bits(r: &SwarmResult) -> Vec<u64> {
+    r.trajectories
+        .frames
+        .iter()
+        .flatten()
+        .flatten()
+        .map(|x| x.to_bits())
+        .collect()
+}
+
 fn threads<T: Send>(k: usize, f: impl FnOnce() -> T + Send) -> T {
     rayon::ThreadPoolBuilder::new()
         .num_threads(k)
@@ -130,17 +142,51 @@ fn identical_with_one_and_two_threads() {
         a.step_time_us = 0.0;
         b.step_time_us = 0.0;
         // Bit-identical: compare the raw bits of every recorded position.
-        let bits = |r: &SwarmResult| -> Vec<u64> {
-            r.trajectories
-                .frames
-                .iter()
-                .flatten()
-                .flatten()
-                .map(|x| x.to_bits())
-                .collect()
-        };
         assert_eq!(bits(&a), bits(&b), "{method:?}");
         assert_eq!(a, b);
+    }
+}
+
+/// The agents are re-sorted by position for speed alone: through the
+/// Sphere's crowded middle, where the crowd law sums many intruders, every
+/// recorded position and every metric is the same to the bit whether they
+/// are re-sorted every 16 steps, every 5, or never. (Each agent perceives
+/// the others in the scene's order; in the engine's order, which the
+/// re-sorting changes, the Sphere finished in 267.0 s when re-sorted
+/// every 16 steps and in 272.6 s every 48.)
+#[test]
+fn regression_outputs_do_not_depend_on_the_reordering() {
+    let scene = evade_swarm::sphere();
+    let o = RunOptions {
+        max_steps: 0,
+        record_every: 25,
+    };
+    // The law and the potential field sum their intruders in the order
+    // perceived: both fail without the scene's order (the field within
+    // its first 300 steps). ORCA over 900 steps and the velocity obstacle
+    // over 300 came out the same either way.
+    let field = Method::PotentialField(evade_swarm::CrowdBaseline::default());
+    for (method, steps) in [(cts(), 900), (field, 300)] {
+        let o = RunOptions {
+            max_steps: steps,
+            ..o
+        };
+        let runs: Vec<SwarmResult> = [16, 5, 0]
+            .into_iter()
+            .map(|every| {
+                let mut r = Swarm::new(&scene, method).reorder_every(every).run(&o);
+                r.step_time_us = 0.0;
+                r
+            })
+            .collect();
+        assert!(runs[0].steps == steps && runs[0].trajectories.frames.len() > 10);
+        for r in &runs[1..] {
+            assert!(
+                bits(r) == bits(&runs[0]),
+                "{method:?}: the positions differ"
+            );
+            assert_eq!(r, &runs[0], "{method:?}");
+        }
     }
 }
 
