@@ -12,9 +12,10 @@
 //! over the current positions, at a fraction of the points read (a query
 //! reads 27 cells of side `range` for a ball of radius `range`, about 6.4×
 //! its volume; the list holds (1 + skin/range)³ of it). Each list is in
-//! increasing index, so what a filter of it keeps is in increasing index
-//! too, whatever the grid's order and whenever the list was built: the
-//! same on any number of threads and at any rebuild schedule. Their
+//! increasing index (or in an order given to [`Neighbours::rebuild_in`]),
+//! so what a filter of it keeps is in that order too, whatever the grid's
+//! order and whenever the list was built: the same on any number of
+//! threads and at any rebuild schedule. Their
 //! memory is bounded ([`MAX_ENTRIES_PER_POINT`]): a crowd too dense for
 //! them is refused, and the engine queries the grid per point instead.
 
