@@ -2051,10 +2051,10 @@ impl<C: Controller> Engine<C> {
     /// `order` is not each index once.
     pub fn set_perception_order(&mut self, order: &[usize]) -> Result<(), NotAnOrder> {
         let n = self.vehicles.len();
-        let mut rank = vec![u32::MAX; n];
         if order.len() != n {
             return Err(NotAnOrder);
         }
+        let mut rank = vec![u32::MAX; n];
         for (k, &i) in order.iter().enumerate() {
             match rank.get_mut(i) {
                 Some(r) if *r == u32::MAX => *r = k as u32,
@@ -2147,11 +2147,12 @@ impl<C: Controller> Engine<C> {
                 overlap: false,
             };
             let seen = if use_grid {
-                // The others within range, in increasing id: the
-                // neighbour list's candidates (in increasing id) cut to the
-                // range, which is the grid's query — or that query itself,
-                // sorted. The scratch only grows: its first `kept` entries
-                // are overwritten (`put_perceived`).
+                // The others within range, in the perception order
+                // (increasing id unless one was set): the neighbour list's
+                // candidates (built in that order) cut to the range, which
+                // is the grid's query — or that query itself, sorted into
+                // that order. The scratch only grows: its first `kept`
+                // entries are overwritten (`put_perceived`).
                 let candidates = if lists {
                     this.neighbours.candidates(i)
                 } else {
