@@ -182,37 +182,62 @@ impl Row {
     /// The row's fields in the order of [`header`]. Numbers are written in
     /// Rust's shortest round-trip form, so parsing gives back the same bits.
     pub fn fields(&self) -> Vec<String> {
-        let mut f = vec![
-            self.index.to_string(),
-            self.weight.to_string(),
-            self.miss_distance.to_string(),
-            self.horizontal_miss.to_string(),
-            self.vertical_miss.to_string(),
-            self.relative_heading_deg.to_string(),
-            self.approach_bearing_deg.to_string(),
-            self.approach_elevation_deg.to_string(),
-            self.time_to_cpa.to_string(),
-            self.relative_speed.to_string(),
-            b(self.manoeuvre).to_string(),
-        ];
-        for o in &self.outcomes {
-            f.extend([
-                o.min_separation.to_string(),
-                o.t_min_separation.to_string(),
-                b(o.hit).to_string(),
-                b(o.violation).to_string(),
-                b(o.alert).to_string(),
-                o.deflection_deg.to_string(),
-                o.max_deflection_deg.to_string(),
-                o.ke_change.to_string(),
-            ]);
-        }
+        let mut f = Vec::with_capacity(GEOMETRY.len() + OUTCOME.len() * self.outcomes.len());
+        self.each_field(|x| f.push(x.to_string()));
         f
     }
 
     /// The row as one CSV line (no newline).
     pub fn to_csv(&self) -> String {
-        self.fields().join(",")
+        let mut line = Vec::new();
+        self.write_csv(&mut line);
+        line.pop();
+        String::from_utf8(line).expect("numbers and flags are ASCII")
+    }
+
+    /// Appends the row as one CSV line with its newline: the bytes the
+    /// `csv` crate writes for [`Row::fields`] (no field needs quoting), with
+    /// no string allocated per field.
+    fn write_csv(&self, out: &mut Vec<u8>) {
+        let mut first = true;
+        self.each_field(|x| {
+            if !first {
+                out.push(b',');
+            }
+            first = false;
+            // Writing into a vector cannot fail.
+            let _ = write!(out, "{x}");
+        });
+        out.push(b'\n');
+    }
+
+    /// Calls `f` with each field in the order of [`header`].
+    fn each_field(&self, mut f: impl FnMut(&dyn std::fmt::Display)) {
+        f(&self.index);
+        for x in [
+            self.weight,
+            self.miss_distance,
+            self.horizontal_miss,
+            self.vertical_miss,
+            self.relative_heading_deg,
+            self.approach_bearing_deg,
+            self.approach_elevation_deg,
+            self.time_to_cpa,
+            self.relative_speed,
+        ] {
+            f(&x);
+        }
+        f(&b(self.manoeuvre));
+        for o in &self.outcomes {
+            f(&o.min_separation);
+            f(&o.t_min_separation);
+            f(&b(o.hit));
+            f(&b(o.violation));
+            f(&b(o.alert));
+            f(&o.deflection_deg);
+            f(&o.max_deflection_deg);
+            f(&o.ke_change);
+        }
     }
 
     /// Parses the fields of a row written by [`Row::fields`] for `methods`
@@ -769,20 +794,13 @@ pub fn run(campaign: &Campaign, options: &RunOptions) -> Result<Vec<Row>, RunErr
     Ok(rows)
 }
 
-/// The CSV lines of `rows` (no header), for a chunk of `path`.
-fn chunk_text(rows: &[Row], path: &Path) -> Result<Vec<u8>, RunError> {
+/// The CSV lines of `rows` (no header), each with its newline.
+fn chunk_text(rows: &[Row]) -> Vec<u8> {
     let mut text = Vec::new();
-    {
-        let mut c = csv::WriterBuilder::new()
-            .has_headers(false)
-            .from_writer(&mut text);
-        for r in rows {
-            c.write_record(r.fields())
-                .map_err(|e| io(path)(std::io::Error::other(e)))?;
-        }
-        c.flush().map_err(io(path))?;
+    for r in rows {
+        r.write_csv(&mut text);
     }
-    Ok(text)
+    text
 }
 
 /// Where a run writes its chunks: encounters.csv (its length so far,
@@ -799,7 +817,7 @@ impl ChunkWriter {
     /// Appends the rows of one chunk to encounters.csv, then its byte range
     /// and checksum to the chunks file; an error names the file that failed.
     fn write(&mut self, done: &[Row]) -> Result<(), RunError> {
-        let text = chunk_text(done, &self.csv_path)?;
+        let text = chunk_text(done);
         self.csv.write_all(&text).map_err(io(&self.csv_path))?;
         self.csv.flush().map_err(io(&self.csv_path))?;
         let to = self.offset + text.len() as u64;
@@ -824,12 +842,11 @@ impl ChunkWriter {
 pub fn write_results(dir: &Path, campaign: &Campaign, rows: &[Row]) -> Result<(), RunError> {
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let methods = campaign.method_list();
-    let csv_path = dir.join(ENCOUNTERS_CSV);
     let mut body = format!("{}\n", header(&methods)).into_bytes();
     let mut chunks = String::new();
     for part in rows.chunks(campaign.chunk.max(1)) {
         let from = body.len();
-        let text = chunk_text(part, &csv_path)?;
+        let text = chunk_text(part);
         body.extend_from_slice(&text);
         chunks.push_str(&format!("{from},{},{:016x}\n", body.len(), checksum(&text)));
     }
@@ -926,4 +943,79 @@ pub fn merge_shards(dirs: &[PathBuf]) -> Result<(Campaign, Vec<Row>), MergeError
         )));
     }
     Ok((campaign, parts.into_iter().flat_map(|(_, r)| r).collect()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Any f64 bit pattern: subnormals, −0, the largest and smallest.
+    fn any_bits() -> impl Strategy<Value = f64> {
+        any::<u64>().prop_map(f64::from_bits)
+    }
+
+    fn outcome() -> impl Strategy<Value = Outcome> {
+        (
+            (any_bits(), any_bits(), any_bits(), any_bits(), any_bits()),
+            any::<(bool, bool, bool)>(),
+        )
+            .prop_map(|((d, t, f, m, k), (hit, violation, alert))| Outcome {
+                min_separation: d,
+                t_min_separation: t,
+                hit,
+                violation,
+                alert,
+                deflection_deg: f,
+                max_deflection_deg: m,
+                ke_change: k,
+            })
+    }
+
+    fn row() -> impl Strategy<Value = Row> {
+        (
+            any::<u64>(),
+            prop::array::uniform9(any_bits()),
+            any::<bool>(),
+            prop::collection::vec(outcome(), 0..4),
+        )
+            .prop_map(|(index, g, manoeuvre, outcomes)| Row {
+                index,
+                weight: g[0],
+                miss_distance: g[1],
+                horizontal_miss: g[2],
+                vertical_miss: g[3],
+                relative_heading_deg: g[4],
+                approach_bearing_deg: g[5],
+                approach_elevation_deg: g[6],
+                time_to_cpa: g[7],
+                relative_speed: g[8],
+                manoeuvre,
+                outcomes,
+            })
+    }
+
+    proptest! {
+        /// The lines a chunk is written in are the bytes the `csv` crate
+        /// writes for the row's fields (as chunks were written before), and
+        /// `to_csv` is such a line without its newline.
+        #[test]
+        fn a_rows_line_is_what_the_csv_crate_writes_of_its_fields(rows in prop::collection::vec(row(), 0..5)) {
+            let mut want = Vec::new();
+            {
+                let mut w = csv::WriterBuilder::new()
+                    .has_headers(false)
+                    .flexible(true)
+                    .from_writer(&mut want);
+                for r in &rows {
+                    w.write_record(r.fields()).unwrap();
+                }
+                w.flush().unwrap();
+            }
+            prop_assert_eq!(&chunk_text(&rows), &want);
+            for r in &rows {
+                prop_assert_eq!(format!("{}\n", r.to_csv()), String::from_utf8(chunk_text(std::slice::from_ref(r))).unwrap());
+            }
+        }
+    }
 }

@@ -304,6 +304,10 @@ impl Explicit {
     };
 }
 
+/// A perception's scratch in the explicit step: the perceived intruders
+/// and the ids of a grid query.
+type Scratch = (Vec<Perceived>, Vec<u32>);
+
 /// A vehicle's nearest neighbour as its explicit step's perception saw it.
 #[derive(Clone, Copy, Debug)]
 struct Closest {
@@ -450,7 +454,7 @@ pub struct Engine<C> {
     explicit: Vec<Explicit>,
     ids: Vec<u32>,
     /// The same scratches for each piece of a step on all threads.
-    pieces: Vec<(Vec<Perceived>, Vec<u32>)>,
+    pieces: Vec<Scratch>,
     /// The order in which each vehicle perceives the others (every index
     /// once), and each index's place in it; both empty for increasing
     /// index ([`Engine::set_perception_order`]).
@@ -472,6 +476,9 @@ pub struct Engine<C> {
     macro_cooldown: u64,
     /// Adaptive stepping: the states at the start of a long step.
     macro_start: Vec<Body>,
+    /// Adaptive stepping: the states at the end of a long step, kept while
+    /// the steps of dt inside it are followed ([`Engine::after_long_step`]).
+    macro_end: Vec<Body>,
     /// Adaptive stepping: the last long step [`Engine::macro_error`]
     /// accepted flies every vehicle along a straight line.
     macro_straight: bool,
@@ -736,6 +743,7 @@ impl<C: Controller> Engine<C> {
             macro_steps: config.adaptive.map_or(1, |a| a.max_steps.max(1)),
             macro_cooldown: 0,
             macro_start: Vec::new(),
+            macro_end: Vec::new(),
             macro_straight: false,
             watched: Vec::new(),
             ends: Vec::new(),
@@ -1648,8 +1656,11 @@ impl<C: Controller> Engine<C> {
     fn after_long_step(&mut self, r0: &mut Vec<DVec3>, t: f64, m: u64) {
         let dt = self.config.dt;
         let h = m as f64 * dt;
-        let end = std::mem::take(&mut self.states);
-        let mut at = end.clone();
+        // The end is set aside in a buffer kept from step to step, and the
+        // states inside are written over the end's own vector.
+        let mut end = std::mem::take(&mut self.macro_end);
+        end.clone_from(&self.states);
+        let mut at = std::mem::take(&mut self.states);
         for j in 1..=m {
             if j == m {
                 at.clone_from(&end);
@@ -1671,6 +1682,7 @@ impl<C: Controller> Engine<C> {
             at = std::mem::take(&mut self.states);
         }
         self.states = at;
+        self.macro_end = end;
         self.write_closest();
     }
 
@@ -2137,7 +2149,7 @@ impl<C: Controller> Engine<C> {
         let mut pieces = std::mem::take(&mut self.pieces);
         let this = &*self;
         let r2 = range * range;
-        let decide_one = |i: usize, (scratch, ids): &mut (Vec<Perceived>, Vec<u32>)| -> Explicit {
+        let decide_one = |i: usize, (scratch, ids): &mut Scratch, slot: &mut Explicit| {
             let own = &this.states[i];
             // The nearest neighbour's squared distance, and whether one
             // may overlap (a test a little wide: the overlaps are found
@@ -2191,13 +2203,12 @@ impl<C: Controller> Engine<C> {
                 &scratch[..]
             };
             let view = this.view(i, t, own, seen);
-            let decision = this.vehicles[i].controller.decide(&view);
-            Explicit {
-                decision,
-                velocity: this.explicit_velocity(i, &decision, t),
-                preferred: view.preferred,
-                closest,
-            }
+            // Written into the slot field by field: a result returned
+            // whole was copied into it by a call of `memcpy` per vehicle.
+            slot.decision = this.vehicles[i].controller.decide(&view);
+            slot.velocity = this.explicit_velocity(i, &slot.decision, t);
+            slot.preferred = view.preferred;
+            slot.closest = closest;
         };
         // Written over the last step's (each result is built in its slot;
         // a collect into a new vector copied each one there). On all
@@ -2213,13 +2224,13 @@ impl<C: Controller> Engine<C> {
                 .enumerate()
                 .for_each(|(c, (slots, scratch))| {
                     for (k, o) in slots.iter_mut().enumerate() {
-                        *o = decide_one(c * per + k, scratch);
+                        decide_one(c * per + k, scratch, o);
                     }
                 });
         } else {
             out.iter_mut()
                 .enumerate()
-                .for_each(|(i, o)| *o = decide_one(i, &mut scratch));
+                .for_each(|(i, o)| decide_one(i, &mut scratch, o));
         }
         for (i, o) in out.iter().enumerate() {
             self.decisions[i] = o.decision;

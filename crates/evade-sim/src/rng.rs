@@ -145,10 +145,9 @@ impl Rng {
         let u1 = 1.0 - self.uniform();
         let u2 = self.uniform();
         let r = libm::sqrt(-2.0 * libm::log(u1));
-        let (s, c) = (
-            libm::sin(core::f64::consts::TAU * u2),
-            libm::cos(core::f64::consts::TAU * u2),
-        );
+        // One argument reduction for both: the bits of `libm::sin` and
+        // `libm::cos` (test `sincos_is_sin_and_cos_over_the_draws`).
+        let (s, c) = libm::sincos(core::f64::consts::TAU * u2);
         self.spare = Some(r * s);
         r * c
     }
@@ -162,6 +161,36 @@ impl Rng {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `Rng::normal` takes its sine and cosine from one `libm::sincos`: the
+    /// bits of `libm::sin` and `libm::cos` at every angle it draws, 2π·u
+    /// for u in [0, 1) (every 2⁻²⁰th, drawn ones, the ends and the small
+    /// angles where the two kernels' shortcuts differ).
+    #[test]
+    fn sincos_is_sin_and_cos_over_the_draws() {
+        let tau = core::f64::consts::TAU;
+        let same = |u: f64| {
+            let x = tau * u;
+            let (s, c) = libm::sincos(x);
+            assert_eq!(
+                (s.to_bits(), c.to_bits()),
+                (libm::sin(x).to_bits(), libm::cos(x).to_bits()),
+                "at u = {u:e}"
+            );
+        };
+        for k in 0..(1u32 << 20) {
+            same(f64::from(k) / f64::from(1u32 << 20));
+        }
+        let mut rng = SplitMix64::new(7);
+        for _ in 0..(1 << 20) {
+            same(rng.uniform());
+        }
+        same(1.0 - f64::EPSILON / 2.0);
+        for e in 1..=1074 {
+            same(libm::ldexp(1.0, -e));
+            same(libm::ldexp(1.5, -e));
+        }
+    }
 
     #[test]
     fn skip_is_drawing() {

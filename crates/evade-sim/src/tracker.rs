@@ -522,13 +522,13 @@ impl Tracker {
 
     /// Time of the last accepted measurement, s.
     pub fn last_update(&self) -> Option<f64> {
-        self.state.map(|s| s.last_update)
+        self.state.as_ref().map(|s| s.last_update)
     }
 
     /// Standard deviation of the relative-velocity estimate at the last
     /// update, largest axis, m/s; `None` without a track.
     pub fn velocity_std(&self) -> Option<f64> {
-        let st = self.state?;
+        let st = self.state.as_ref()?;
         let v = st.p[3][3].max(st.p[4][4]).max(st.p[5][5]);
         Some(libm::sqrt(v.max(0.0)))
     }
@@ -548,10 +548,10 @@ impl Tracker {
         own_position: DVec3,
         own_velocity: DVec3,
     ) -> Option<([f64; 6], Mat<6, 6>)> {
-        let st = self.state?;
+        let st = self.state.as_ref()?;
         let dt = t - st.t;
         let (x, p) = prediction(&st.x, &st.p, dt.max(0.0), self.config.process_noise);
-        Some((own_motion(&st, x, t, own_position, own_velocity), p))
+        Some((own_motion(st, x, t, own_position, own_velocity), p))
     }
 
     /// The estimated line of sight and its rate at time `t` (the mean of
@@ -564,9 +564,9 @@ impl Tracker {
         own_position: DVec3,
         own_velocity: DVec3,
     ) -> Option<(DVec3, DVec3)> {
-        let st = self.state?;
+        let st = self.state.as_ref()?;
         let x = advance_mean(&st.x, (t - st.t).max(0.0));
-        let x = own_motion(&st, x, t, own_position, own_velocity);
+        let x = own_motion(st, x, t, own_position, own_velocity);
         Some((DVec3::new(x[0], x[1], x[2]), DVec3::new(x[3], x[4], x[5])))
     }
 
@@ -574,7 +574,7 @@ impl Tracker {
     /// being at `own_position` with `own_velocity`; `None` without a track.
     /// Never changes the track.
     pub fn estimate(&self, t: f64, own_position: DVec3, own_velocity: DVec3) -> Option<Estimate> {
-        let st = self.state?;
+        let st = self.state.as_ref()?;
         let (x, p) = self.predicted(t, own_position, own_velocity)?;
         Some(Estimate {
             intruder_in_own_m: DVec3::new(x[0], x[1], x[2]),
@@ -588,7 +588,7 @@ impl Tracker {
     /// [`Estimate::uncertainty`] of [`Tracker::estimate`] at `t`, bit for
     /// bit, without the rest of the covariance; `None` without a track.
     pub fn uncertainty(&self, t: f64) -> Option<crate::control::Uncertainty> {
-        let st = self.state?;
+        let st = self.state.as_ref()?;
         let (position, velocity) =
             prediction_blocks(&st.p, (t - st.t).max(0.0), self.config.process_noise);
         Some(crate::control::Uncertainty {
@@ -624,7 +624,7 @@ impl Tracker {
             c.bearing_std * c.bearing_std,
             c.elevation_std * c.elevation_std,
         ];
-        let Some(st) = self.state else {
+        let Some(st) = self.state.as_ref() else {
             // Initialise from the converted measurement.
             if !(z.range > 0.0) {
                 return TrackStatus::RejectedSingular;
