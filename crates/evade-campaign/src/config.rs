@@ -783,7 +783,7 @@ impl Campaign {
         let h_min = e.own_speed[0].min(e.intruder_speed[0]);
         let up = e.own_vertical_rate[1].max(e.intruder_vertical_rate[1]);
         let down = -e.own_vertical_rate[0].min(e.intruder_vertical_rate[0]);
-        let fastest = h_max.hypot(up.max(down).max(0.0));
+        let fastest = libm::hypot(h_max, up.max(down).max(0.0));
         if fastest > v.max_speed {
             return Err(invalid(
                 "encounter.own_speed",

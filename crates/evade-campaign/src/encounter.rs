@@ -89,7 +89,8 @@ pub fn generate_with(
             chi = PI;
         }
         let v_a = DVec3::new(0.0, s_a, w_a);
-        let v_b = DVec3::new(s_b * chi.sin(), s_b * chi.cos(), w_b);
+        let (sin, cos) = libm::sincos(chi);
+        let v_b = DVec3::new(s_b * sin, s_b * cos, w_b);
         if (v_a - v_b).length() >= m.min_relative_speed || tries > 1000 {
             break (v_a, v_b, chi);
         }
@@ -115,7 +116,7 @@ pub fn generate_with(
         DVec3::X
     };
     let e2 = e1.cross(unit);
-    let r_cpa = (e1 * phi.cos() + e2 * phi.sin()) * miss;
+    let r_cpa = (e1 * libm::cos(phi) + e2 * libm::sin(phi)) * miss;
     // Time to CPA, raised to reach the smallest start separation.
     let t_drawn = draw(&mut rng, m.time_to_cpa);
     let d0 = m.min_start_separation;
@@ -136,13 +137,13 @@ pub fn generate_with(
     // Back-propagate from the CPA: B at the origin, A at r_cpa.
     let intruder_position = -v_b * t_cpa;
     let own_position = r_cpa - v_a * t_cpa;
-    let bearing = v_rel.x.atan2(v_rel.y).to_degrees().rem_euclid(360.0);
-    let elevation = v_rel.z.atan2(v_rel.x.hypot(v_rel.y)).to_degrees();
+    let bearing = libm::atan2(v_rel.x, v_rel.y).to_degrees().rem_euclid(360.0);
+    let elevation = libm::atan2(v_rel.z, libm::hypot(v_rel.x, v_rel.y)).to_degrees();
     Encounter {
         index,
         weight,
         miss_distance: miss,
-        horizontal_miss: r_cpa.x.hypot(r_cpa.y),
+        horizontal_miss: libm::hypot(r_cpa.x, r_cpa.y),
         vertical_miss: r_cpa.z,
         relative_heading_deg: chi.to_degrees().rem_euclid(360.0),
         approach_bearing_deg: bearing,

@@ -161,17 +161,18 @@ impl Row {
         let (pa, _) = rec.own_at(rec.start + t_cpa);
         let (pb, _) = rec.intruder_at(rec.start + t_cpa);
         let miss = pa - pb;
-        let heading = |v: DVec3| v.x.atan2(v.y).to_degrees();
+        let heading = |v: DVec3| libm::atan2(v.x, v.y).to_degrees();
         let v_rel = va - vb;
         Self {
             index: rec.index,
             weight: 1.0,
             miss_distance: none.map_or(miss.length(), |o| o.min_separation),
-            horizontal_miss: miss.x.hypot(miss.y),
+            horizontal_miss: libm::hypot(miss.x, miss.y),
             vertical_miss: miss.z,
             relative_heading_deg: (heading(vb) - heading(va)).rem_euclid(360.0),
             approach_bearing_deg: (heading(v_rel) - heading(va)).rem_euclid(360.0),
-            approach_elevation_deg: v_rel.z.atan2(v_rel.x.hypot(v_rel.y)).to_degrees(),
+            approach_elevation_deg: libm::atan2(v_rel.z, libm::hypot(v_rel.x, v_rel.y))
+                .to_degrees(),
             time_to_cpa: t_cpa,
             relative_speed: v_rel.length(),
             manoeuvre: rec.manoeuvres(),
@@ -189,26 +190,7 @@ impl Row {
 
     /// The row as one CSV line (no newline).
     pub fn to_csv(&self) -> String {
-        let mut line = Vec::new();
-        self.write_csv(&mut line);
-        line.pop();
-        String::from_utf8(line).expect("numbers and flags are ASCII")
-    }
-
-    /// Appends the row as one CSV line with its newline: the bytes the
-    /// `csv` crate writes for [`Row::fields`] (no field needs quoting), with
-    /// no string allocated per field.
-    fn write_csv(&self, out: &mut Vec<u8>) {
-        let mut first = true;
-        self.each_field(|x| {
-            if !first {
-                out.push(b',');
-            }
-            first = false;
-            // Writing into a vector cannot fail.
-            let _ = write!(out, "{x}");
-        });
-        out.push(b'\n');
+        self.fields().join(",")
     }
 
     /// Calls `f` with each field in the order of [`header`].
@@ -794,13 +776,36 @@ pub fn run(campaign: &Campaign, options: &RunOptions) -> Result<Vec<Row>, RunErr
     Ok(rows)
 }
 
-/// The CSV lines of `rows` (no header), each with its newline.
-fn chunk_text(rows: &[Row]) -> Vec<u8> {
+/// The CSV lines of `rows` (no header), for a chunk of `path`. Each field
+/// is formatted into one buffer and handed to the writer as bytes (the
+/// bytes of `write_record(row.fields())`, without a string per field).
+fn chunk_text(rows: &[Row], path: &Path) -> Result<Vec<u8>, RunError> {
+    use std::fmt::Write as _;
     let mut text = Vec::new();
-    for r in rows {
-        r.write_csv(&mut text);
+    {
+        let mut c = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(&mut text);
+        let mut field = String::new();
+        let mut failed = None;
+        for r in rows {
+            r.each_field(|x| {
+                field.clear();
+                // Formatting into a `String` cannot fail.
+                let _ = write!(field, "{x}");
+                if let Err(e) = c.write_field(&field) {
+                    failed.get_or_insert(e);
+                }
+            });
+            if let Some(e) = failed.take() {
+                return Err(io(path)(std::io::Error::other(e)));
+            }
+            c.write_record(None::<&[u8]>)
+                .map_err(|e| io(path)(std::io::Error::other(e)))?;
+        }
+        c.flush().map_err(io(path))?;
     }
-    text
+    Ok(text)
 }
 
 /// Where a run writes its chunks: encounters.csv (its length so far,
@@ -817,7 +822,7 @@ impl ChunkWriter {
     /// Appends the rows of one chunk to encounters.csv, then its byte range
     /// and checksum to the chunks file; an error names the file that failed.
     fn write(&mut self, done: &[Row]) -> Result<(), RunError> {
-        let text = chunk_text(done);
+        let text = chunk_text(done, &self.csv_path)?;
         self.csv.write_all(&text).map_err(io(&self.csv_path))?;
         self.csv.flush().map_err(io(&self.csv_path))?;
         let to = self.offset + text.len() as u64;
@@ -842,11 +847,12 @@ impl ChunkWriter {
 pub fn write_results(dir: &Path, campaign: &Campaign, rows: &[Row]) -> Result<(), RunError> {
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let methods = campaign.method_list();
+    let csv_path = dir.join(ENCOUNTERS_CSV);
     let mut body = format!("{}\n", header(&methods)).into_bytes();
     let mut chunks = String::new();
     for part in rows.chunks(campaign.chunk.max(1)) {
         let from = body.len();
-        let text = chunk_text(part);
+        let text = chunk_text(part, &csv_path)?;
         body.extend_from_slice(&text);
         chunks.push_str(&format!("{from},{},{:016x}\n", body.len(), checksum(&text)));
     }
@@ -972,12 +978,13 @@ mod tests {
             })
     }
 
-    fn row() -> impl Strategy<Value = Row> {
+    /// A row of `methods` outcomes.
+    fn row(methods: usize) -> impl Strategy<Value = Row> {
         (
             any::<u64>(),
             prop::array::uniform9(any_bits()),
             any::<bool>(),
-            prop::collection::vec(outcome(), 0..4),
+            prop::collection::vec(outcome(), methods),
         )
             .prop_map(|(index, g, manoeuvre, outcomes)| Row {
                 index,
@@ -996,26 +1003,23 @@ mod tests {
     }
 
     proptest! {
-        /// The lines a chunk is written in are the bytes the `csv` crate
-        /// writes for the row's fields (as chunks were written before), and
-        /// `to_csv` is such a line without its newline.
+        /// A chunk's lines, written field by field from one buffer, are the
+        /// bytes the `csv` crate writes for the rows' fields as records (as
+        /// chunks were written before).
         #[test]
-        fn a_rows_line_is_what_the_csv_crate_writes_of_its_fields(rows in prop::collection::vec(row(), 0..5)) {
+        fn a_rows_line_is_what_the_csv_crate_writes_of_its_fields(
+            rows in (0..4usize).prop_flat_map(|m| prop::collection::vec(row(m), 0..5))
+        ) {
             let mut want = Vec::new();
             {
-                let mut w = csv::WriterBuilder::new()
-                    .has_headers(false)
-                    .flexible(true)
-                    .from_writer(&mut want);
+                let mut w = csv::WriterBuilder::new().has_headers(false).from_writer(&mut want);
                 for r in &rows {
                     w.write_record(r.fields()).unwrap();
                 }
                 w.flush().unwrap();
             }
-            prop_assert_eq!(&chunk_text(&rows), &want);
-            for r in &rows {
-                prop_assert_eq!(format!("{}\n", r.to_csv()), String::from_utf8(chunk_text(std::slice::from_ref(r))).unwrap());
-            }
+            let path = Path::new("encounters.csv");
+            prop_assert_eq!(&chunk_text(&rows, path).unwrap(), &want);
         }
     }
 }

@@ -219,7 +219,7 @@ pub fn risk_ratios(
     // largest importance weight, over the reference's estimate.
     let w_max = weights.iter().copied().fold(0.0f64, f64::max);
     let zero_event_high = if ref_total > 0.0 && n > 0 {
-        w_max * (1.0 - 0.05f64.powf(1.0 / n as f64)) * n as f64 / ref_total
+        w_max * (1.0 - libm::pow(0.05, 1.0 / n as f64)) * n as f64 / ref_total
     } else {
         f64::NAN
     };
@@ -301,7 +301,7 @@ mod tests {
         let r = risk_ratios(&events, &reference, &vec![1.0; 1000], 200, 1);
         assert_eq!(r[0].estimate, 0.0);
         assert!(
-            (r[0].high - (1.0 - 0.05f64.powf(1e-3)) * 10.0).abs() < 1e-12,
+            (r[0].high - (1.0 - libm::pow(0.05, 1e-3)) * 10.0).abs() < 1e-12,
             "{:?}",
             r[0]
         );

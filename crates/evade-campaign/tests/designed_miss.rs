@@ -23,7 +23,7 @@ fn none_reproduces_designed_miss_distance() {
             checked += 1;
         }
         // The designed geometry is consistent.
-        let m = e.horizontal_miss.hypot(e.vertical_miss);
+        let m = libm::hypot(e.horizontal_miss, e.vertical_miss);
         assert!((m - e.miss_distance).abs() < 1e-9);
         assert!(e.miss_distance <= c.encounter.miss_max_factor * c.protected_radius());
     }

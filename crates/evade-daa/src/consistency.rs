@@ -335,7 +335,7 @@ mod tests {
         // Positions move 10 m/s north; the recording says 11 m/s at 3° east
         // of north.
         let a = 3f64.to_radians();
-        let rec = DVec3::new(11.0 * a.sin(), 11.0 * a.cos(), 0.5);
+        let rec = DVec3::new(11.0 * libm::sin(a), 11.0 * libm::cos(a), 0.5);
         let t = track(
             &(0..5)
                 .map(|k| (k as f64, DVec3::new(0.0, 10.0 * k as f64, 0.0), rec))

@@ -190,7 +190,7 @@ mod tests {
         let prj = EnuProjection::new(o);
         let s = prj.project(p);
         // Orthographic: R·sin(1′) north, nothing east.
-        let expected = SPHERICAL_EARTH_RADIUS_M * (angle_from_distance(1852.0)).sin();
+        let expected = SPHERICAL_EARTH_RADIUS_M * libm::sin(angle_from_distance(1852.0));
         assert!((s.y - expected).abs() < 1e-6, "{s:?}");
         assert!(s.x.abs() < 1e-6);
         assert_eq!(s.z, 100.0);
@@ -210,9 +210,9 @@ mod tests {
                 core::f64::consts::PI - p.lon_rad,
             );
             DVec3::new(
-                theta.sin() * phi.cos(),
-                theta.sin() * phi.sin(),
-                theta.cos(),
+                libm::sin(theta) * libm::cos(phi),
+                libm::sin(theta) * libm::sin(phi),
+                libm::cos(theta),
             ) * SPHERICAL_EARTH_RADIUS_M
         };
         let rotated = |r: LatLonAlt, p: LatLonAlt| {

@@ -284,9 +284,9 @@ impl PairMetrics {
         Self {
             relative_position_m: s,
             relative_velocity_mps: v,
-            horizontal_separation_m: s.x.hypot(s.y),
+            horizontal_separation_m: libm::hypot(s.x, s.y),
             vertical_separation_m: s.z.abs(),
-            horizontal_closure_rate_mps: v.x.hypot(v.y),
+            horizontal_closure_rate_mps: libm::hypot(v.x, v.y),
             vertical_closure_rate_mps: v.z.abs(),
             tcpa_s: cpa.time_s,
             dcpa_m: cpa.distance,

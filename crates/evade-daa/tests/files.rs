@@ -229,7 +229,7 @@ fn multi_aircraft() {
     // The ownship manoeuvres: it turns from 296.1° to 287.0°.
     let trk = |k: usize| {
         let v = own.states[k].geodetic.unwrap().velocity_enu_mps;
-        v.x.atan2(v.y).to_degrees().rem_euclid(360.0)
+        libm::atan2(v.x, v.y).to_degrees().rem_euclid(360.0)
     };
     assert!((trk(0) - 296.116791).abs() < 1e-9);
     assert!((trk(58) - 287.010651).abs() < 1e-9);

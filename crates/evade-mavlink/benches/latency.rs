@@ -109,7 +109,7 @@ fn avoiding(extra: u32) -> (Companion, f64, u32) {
     feed(&mut c, &adsb(1, DVec3::new(0.0, 100.0, 30.0), 180.0), 0.0);
     for k in 0..extra {
         let b = f64::from(k) * 0.063;
-        let p = DVec3::new(800.0 * b.sin(), 800.0 * b.cos(), 60.0);
+        let p = DVec3::new(800.0 * libm::sin(b), 800.0 * libm::cos(b), 60.0);
         feed(&mut c, &adsb(0x100 + k, p, 90.0), 0.0);
     }
     let _ = c.tick(0.001);

@@ -959,7 +959,8 @@ impl Companion {
         } else {
             0.0
         };
-        let velocity = DVec3::new(speed * course.sin(), speed * course.cos(), climb);
+        let (sin, cos) = libm::sincos(course);
+        let velocity = DVec3::new(speed * sin, speed * cos, climb);
         let position = frame.to_local(&g);
         if !(finite3(position) && finite3(velocity)) {
             self.counters.invalid_values += 1;
@@ -1643,9 +1644,9 @@ pub fn setpoint_type_mask() -> PositionTargetTypemask {
 /// A body-frame (forward, right, down) vector in NED axes, for attitude
 /// roll, pitch, yaw (rad, the aerospace Z-Y-X sequence of ATTITUDE).
 pub fn body_to_ned(v: DVec3, roll: f64, pitch: f64, yaw: f64) -> DVec3 {
-    let (sr, cr) = roll.sin_cos();
-    let (sp, cp) = pitch.sin_cos();
-    let (sy, cy) = yaw.sin_cos();
+    let (sr, cr) = libm::sincos(roll);
+    let (sp, cp) = libm::sincos(pitch);
+    let (sy, cy) = libm::sincos(yaw);
     DVec3::new(
         cp * cy * v.x + (sr * sp * cy - cr * sy) * v.y + (cr * sp * cy + sr * sy) * v.z,
         cp * sy * v.x + (sr * sp * sy + cr * cy) * v.y + (cr * sp * sy - sr * cy) * v.z,

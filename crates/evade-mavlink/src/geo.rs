@@ -81,8 +81,8 @@ impl Geodetic {
 
     /// Earth-centred earth-fixed coordinates, m.
     pub fn to_ecef(&self) -> DVec3 {
-        let (sp, cp) = self.lat_deg.to_radians().sin_cos();
-        let (sl, cl) = self.lon_deg.to_radians().sin_cos();
+        let (sp, cp) = libm::sincos(self.lat_deg.to_radians());
+        let (sl, cl) = libm::sincos(self.lon_deg.to_radians());
         let n = WGS84_A_M / (1.0 - WGS84_E2 * sp * sp).sqrt();
         DVec3::new(
             (n + self.alt_m) * cp * cl,
@@ -96,19 +96,19 @@ impl Geodetic {
     /// surface after a few iterations; not for points near the earth's
     /// centre).
     pub fn from_ecef(p: DVec3) -> Self {
-        let lon = p.y.atan2(p.x);
+        let lon = libm::atan2(p.y, p.x);
         let horizontal = (p.x * p.x + p.y * p.y).sqrt();
-        let mut lat = p.z.atan2(horizontal * (1.0 - WGS84_E2));
+        let mut lat = libm::atan2(p.z, horizontal * (1.0 - WGS84_E2));
         let mut alt = 0.0;
         for _ in 0..6 {
-            let s = lat.sin();
+            let s = libm::sin(lat);
             let n = WGS84_A_M / (1.0 - WGS84_E2 * s * s).sqrt();
-            alt = if lat.cos().abs() > 1e-12 {
-                horizontal / lat.cos() - n
+            alt = if libm::cos(lat).abs() > 1e-12 {
+                horizontal / libm::cos(lat) - n
             } else {
                 p.z.abs() - n * (1.0 - WGS84_E2)
             };
-            lat = p.z.atan2(horizontal * (1.0 - WGS84_E2 * n / (n + alt)));
+            lat = libm::atan2(p.z, horizontal * (1.0 - WGS84_E2 * n / (n + alt)));
         }
         Self {
             lat_deg: lat.to_degrees(),
@@ -131,8 +131,8 @@ pub struct LocalFrame {
 impl LocalFrame {
     /// The frame at `origin`.
     pub fn new(origin: Geodetic) -> Self {
-        let (sp, cp) = origin.lat_deg.to_radians().sin_cos();
-        let (sl, cl) = origin.lon_deg.to_radians().sin_cos();
+        let (sp, cp) = libm::sincos(origin.lat_deg.to_radians());
+        let (sl, cl) = libm::sincos(origin.lon_deg.to_radians());
         Self {
             origin,
             origin_ecef: origin.to_ecef(),
@@ -207,7 +207,7 @@ mod tests {
             ..origin
         });
         let s2 = 0.5f64;
-        let m = WGS84_A_M * (1.0 - WGS84_E2) / (1.0 - WGS84_E2 * s2).powf(1.5);
+        let m = WGS84_A_M * (1.0 - WGS84_E2) / libm::pow(1.0 - WGS84_E2 * s2, 1.5);
         assert!((m - 6_367_381.8).abs() < 0.1, "{m}");
         let expected = (m + 300.0) * 1e-4f64.to_radians();
         assert!((p.y - expected).abs() < 1e-3, "{p:?} vs {expected}");

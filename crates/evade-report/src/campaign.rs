@@ -687,7 +687,7 @@ fn num_short(x: f64) -> String {
     if x == 0.0 {
         return format!("{x}");
     }
-    let mag = x.abs().log10().floor() as i32;
+    let mag = libm::log10(x.abs()).floor() as i32;
     if (-3..6).contains(&mag) {
         let decimals = (2 - mag).max(0) as usize;
         format!("{x:.decimals$}")

@@ -603,7 +603,7 @@ pub fn trajectories(group: &Group) -> Figure {
             let h: Vec<(f64, f64)> = v
                 .iter()
                 .map(|s| {
-                    let mut a = s.velocity.x.atan2(s.velocity.y).to_degrees();
+                    let mut a = libm::atan2(s.velocity.x, s.velocity.y).to_degrees();
                     if let Some(p) = prev {
                         a += 360.0 * ((p - a) / 360.0).round();
                     }

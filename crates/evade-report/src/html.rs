@@ -51,7 +51,7 @@ pub(crate) fn sig(x: f64, sig: usize) -> String {
     if x.abs() < 1e-12 {
         return "0".into();
     }
-    let mag = x.abs().log10().floor() as i32;
+    let mag = libm::log10(x.abs()).floor() as i32;
     if mag < -3 {
         return format!("{:.*e}", sig.saturating_sub(1), x).replace('-', "−");
     }
@@ -492,7 +492,7 @@ fn claims_table(html: &mut String, runs: &[(String, &Run)], sweep: Option<&GainS
         .collect();
     if planes.len() == 3 {
         let ang = |a: evade_core::DVec3, b: evade_core::DVec3| {
-            a.dot(b).abs().clamp(0.0, 1.0).acos().to_degrees()
+            libm::acos(a.dot(b).abs().clamp(0.0, 1.0)).to_degrees()
         };
         let normals: Vec<String> = planes
             .iter()

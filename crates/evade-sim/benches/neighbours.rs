@@ -13,7 +13,7 @@ use evade_sim::neighbours::Neighbours;
 /// reach of a unit perception range (splitmix64, fixed seed).
 fn crowd(n: usize) -> Vec<DVec3> {
     let reach = Neighbours::reach_for(1.0);
-    let side = (n as f64 * 4.0 / 3.0 * std::f64::consts::PI * reach.powi(3) / 15.0).cbrt();
+    let side = libm::cbrt(n as f64 * 4.0 / 3.0 * std::f64::consts::PI * reach.powi(3) / 15.0);
     let mut state = 0x9e37_79b9_7f4a_7c15u64;
     let mut next = || {
         state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);

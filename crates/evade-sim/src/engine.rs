@@ -377,7 +377,7 @@ pub struct VehicleRecord {
 impl VehicleRecord {
     /// Largest angle between the velocity and the initial one, deg.
     pub fn max_deflection_deg(&self) -> f64 {
-        self.min_heading_cos.clamp(-1.0, 1.0).acos().to_degrees()
+        libm::acos(self.min_heading_cos.clamp(-1.0, 1.0)).to_degrees()
     }
 }
 
@@ -577,7 +577,7 @@ fn hermite(b0: &Body, b1: &Body, h: f64, s: f64) -> (DVec3, DVec3) {
 /// ([`Adaptive`]).
 fn scaled_steps(m: u64, e: f64, tol: f64, most: u64) -> u64 {
     let f = if e > 0.0 {
-        0.9 * (tol / e).powf(0.2)
+        0.9 * libm::pow(tol / e, 0.2)
     } else {
         2.0
     };

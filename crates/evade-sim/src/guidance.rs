@@ -215,11 +215,11 @@ impl Manoeuvre {
     /// for ω = 0.
     pub fn over(&self, h: f64) -> ManoeuvreStep {
         let (w, tc) = (self.turn_rate, self.time_constant);
-        let (sin, cos) = (w * h).sin_cos();
+        let (sin, cos) = libm::sincos(w * h);
         let (along, across) = if w == 0.0 {
             (h, 0.0)
         } else {
-            let half = (0.5 * w * h).sin();
+            let half = libm::sin(0.5 * w * h);
             (sin / w, 2.0 * half * half / w)
         };
         ManoeuvreStep {
@@ -229,7 +229,7 @@ impl Manoeuvre {
             along,
             across,
             // 1 − e^(−h/T), exact for short h.
-            relaxed: -(-h / tc).exp_m1(),
+            relaxed: -libm::expm1(-h / tc),
             climb_rate: self.climb_rate,
             time_constant: tc,
         }
@@ -238,7 +238,8 @@ impl Manoeuvre {
     /// The largest acceleration the manoeuvre asks for from velocity `v` on,
     /// m/s²: |ω|·|v_h| + |c − v_z|/T (the vertical term only decays).
     pub fn acceleration_bound(&self, v: DVec3) -> f64 {
-        self.turn_rate.abs() * v.x.hypot(v.y) + (self.climb_rate - v.z).abs() / self.time_constant
+        self.turn_rate.abs() * libm::hypot(v.x, v.y)
+            + (self.climb_rate - v.z).abs() / self.time_constant
     }
 
     /// ∫|a|² dt over `h` s of the manoeuvre from velocity `v` (its
@@ -246,7 +247,7 @@ impl Manoeuvre {
     pub fn acceleration_cost(&self, v: DVec3, h: f64) -> f64 {
         let (w, c, tc) = (self.turn_rate, self.climb_rate, self.time_constant);
         let gap = c - v.z;
-        w * w * (v.x * v.x + v.y * v.y) * h + gap * gap * (-(-2.0 * h / tc).exp_m1()) / (2.0 * tc)
+        w * w * (v.x * v.x + v.y * v.y) * h + gap * gap * (-libm::expm1(-2.0 * h / tc)) / (2.0 * tc)
     }
 }
 

@@ -538,7 +538,8 @@ mod tests {
             let s = l.min_speed + speed * (l.max_speed - l.min_speed);
             let z = (vz * l.max_climb_rate).clamp(-0.9 * s, 0.9 * s);
             let h = (s * s - z * z).sqrt();
-            let v = DVec3::new(h * heading.cos(), h * heading.sin(), z);
+            let (sin, cos) = libm::sincos(heading);
+            let v = DVec3::new(h * cos, h * sin, z);
             if manoeuvre_within(&l, &m, v) {
                 for t in times {
                     let w = m.flown(v, t).1;
@@ -576,10 +577,11 @@ mod tests {
             let vz_limit = if climb_sign { l.max_climb_rate } else { -l.max_descent_rate };
             let vz = if which == 3 { 0.0 } else { near(vz_limit, kz, uz).clamp(-speed, speed) };
             let h = (speed * speed - vz * vz).max(0.0).sqrt();
-            let v = DVec3::new(h * heading.cos(), h * heading.sin(), vz);
+            let (sin, cos) = libm::sincos(heading);
+            let v = DVec3::new(h * cos, h * sin, vz);
             // A command at (or near) the acceleration limit or the turn-rate
             // limit, across the velocity with a part along it and vertical.
-            let across = DVec3::new(-heading.sin(), heading.cos(), 0.0);
+            let across = DVec3::new(-sin, cos, 0.0);
             let dir = (across + v.normalize_or_zero() * along + DVec3::Z * (along * 0.3)).normalize();
             let by_turn = l.max_turn_rate * speed;
             let mag = if kt % 2 == 0 {

@@ -359,8 +359,8 @@ fn tracker_run(seed: u64, updates: usize, c: TrackerConfig) -> Vec<(f64, f64, f6
     let own = |t: f64| {
         // A known weave: p = (5 sin t, 8 t, 0), v = (5 cos t, 8, 0).
         (
-            DVec3::new(5.0 * t.sin(), 8.0 * t, 0.0),
-            DVec3::new(5.0 * t.cos(), 8.0, 0.0),
+            DVec3::new(5.0 * libm::sin(t), 8.0 * t, 0.0),
+            DVec3::new(5.0 * libm::cos(t), 8.0, 0.0),
         )
     };
     // The prior's velocity is zero relative: shift the truth so its relative
@@ -622,13 +622,17 @@ proptest! {
             max_descent_rate: descent,
         };
         let speed = vmin + frac * span;
-        let mut v = DVec3::new(heading.sin() * pitch.cos(), heading.cos() * pitch.cos(), pitch.sin()) * speed;
+        let mut v = DVec3::new(
+            libm::sin(heading) * libm::cos(pitch),
+            libm::cos(heading) * libm::cos(pitch),
+            libm::sin(pitch),
+        ) * speed;
         v.z = v.z.clamp(-0.9 * descent, 0.9 * climb);
         prop_assume!(l.envelope_violation(v).is_none() && v.length() > vmin * (1.0 + 1e-6) && v.length() < l.max_speed * (1.0 - 1e-6));
         let own = Body::new(DVec3::ZERO, v, 1.0);
         // The intruder at distance `dist`, the relative velocity pointing at
         // it up to an offset within the collision cone (R = 7).
-        let los = DVec3::new(az.sin() * el.cos(), az.cos() * el.cos(), el.sin());
+        let los = DVec3::new(libm::sin(az) * libm::cos(el), libm::cos(az) * libm::cos(el), libm::sin(el));
         let offset = DVec3::new(ox, oy, oz) * (0.5 * 7.0 / dist);
         let v_rel = (los + offset) * closing;
         let intruder = Body::new(los * dist, v - v_rel, 1.0);
@@ -661,7 +665,7 @@ proptest! {
         which in 0usize..4, heading in 0.0f64..std::f64::consts::TAU,
     ) {
         let l = Preset::FixedWing.limits();
-        let h = DVec3::new(heading.sin(), heading.cos(), 0.0);
+        let h = DVec3::new(libm::sin(heading), libm::cos(heading), 0.0);
         let v = match which {
             0 => h * 12.0,
             1 => h * 30.0,

@@ -57,13 +57,13 @@ pub fn sphere_scaled(radius: f64) -> Scene {
     let pi = core::f64::consts::PI;
     let mut i = 0.0_f64;
     while i < 10.0 * pi {
-        let z = radius * (i / 10.0).cos();
-        let rho = radius * (i / 10.0).sin();
+        let z = radius * libm::cos(i / 10.0);
+        let rho = radius * libm::sin(i / 10.0);
         let count = rho / 2.5;
         let mut j = 0.0_f64;
         while j < count {
             let a = 2.0 * pi * j / count;
-            let start = DVec3::new(rho * a.cos(), rho * a.sin(), z);
+            let start = DVec3::new(rho * libm::cos(a), rho * libm::sin(a), z);
             agents.push(AgentSpec {
                 start,
                 goal: -start,
@@ -93,7 +93,7 @@ pub fn sphere_n(n: usize, radius: f64) -> Scene {
             let z = 1.0 - 2.0 * (k as f64 + 0.5) / n as f64;
             let rho = (1.0 - z * z).sqrt();
             let a = golden * k as f64;
-            let start = DVec3::new(rho * a.cos(), rho * a.sin(), z) * radius;
+            let start = DVec3::new(rho * libm::cos(a), rho * libm::sin(a), z) * radius;
             AgentSpec {
                 start,
                 goal: -start,
@@ -154,9 +154,9 @@ pub const RANDOM_SPACING: f64 = 10.0;
 /// scene is feasible. Seeded: same `seed`, same scene.
 pub fn random(n: usize, seed: u64) -> Scene {
     let mut rng = SplitMix64::new(seed);
-    let per_side = ((n as f64).cbrt().ceil() as usize).max(1);
+    let per_side = (libm::cbrt(n as f64).ceil() as usize).max(1);
     let cells = per_side * per_side * per_side;
-    let spacing = RANDOM_SPACING * (n as f64).cbrt() / per_side as f64;
+    let spacing = RANDOM_SPACING * libm::cbrt(n as f64) / per_side as f64;
     let half = 0.5 * spacing * per_side as f64;
     let lattice_points = |rng: &mut SplitMix64| -> Vec<DVec3> {
         // Fisher–Yates over the cells, take the first n.

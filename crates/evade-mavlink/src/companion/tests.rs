@@ -179,7 +179,7 @@ impl Sim {
 
     fn adsb(&self, icao: u32, p: DVec3, v: DVec3) -> MavMessage {
         let g = self.frame.to_geodetic(p);
-        let course = v.x.atan2(v.y).to_degrees().rem_euclid(360.0);
+        let course = libm::atan2(v.x, v.y).to_degrees().rem_euclid(360.0);
         MavMessage::ADSB_VEHICLE(ADSB_VEHICLE_DATA {
             ICAO_address: icao,
             lat: (g.lat_deg * 1e7).round() as i32,
