@@ -953,14 +953,11 @@ impl<C: Controller> Engine<C> {
             match onboard {
                 None => put_perceived(out, kept, j, truth, None),
                 Some(o) => match o.perceive(j, t, own, truth) {
-                    Some(b) => {
-                        let u = if uncertainty {
-                            o.uncertainty(j, t)
-                        } else {
-                            None
-                        };
-                        put_perceived(out, kept, j, &b, u);
+                    Some(b) if uncertainty => {
+                        // Written in place, over the entry's own.
+                        put_perceived_with(out, kept, j, &b, |slot| o.uncertainty_into(j, t, slot));
                     }
+                    Some(b) => put_perceived(out, kept, j, &b, None),
                     None => continue,
                 },
             }
@@ -2366,25 +2363,40 @@ fn put_perceived(
     body: &Body,
     uncertainty: Option<crate::control::Uncertainty>,
 ) {
+    // Without one, only the discriminant is written (an assignment of the
+    // whole option copies its 160 bytes).
+    put_perceived_with(out, k, id, body, |slot| match uncertainty {
+        Some(u) => *slot = Some(u),
+        None => *slot = None,
+    });
+}
+
+/// [`put_perceived`] with the uncertainty written by `fill` into the
+/// entry's own (`None` in a new entry).
+#[inline(always)]
+fn put_perceived_with(
+    out: &mut Vec<Perceived>,
+    k: usize,
+    id: usize,
+    body: &Body,
+    fill: impl FnOnce(&mut Option<crate::control::Uncertainty>),
+) {
     if let Some(p) = out.get_mut(k) {
         p.id = id;
         p.position = body.position;
         p.velocity = body.velocity;
         p.radius = body.radius;
-        // Without one, only the discriminant is written (an assignment of
-        // the whole option copies its 160 bytes).
-        match uncertainty {
-            Some(u) => p.uncertainty = Some(u),
-            None => p.uncertainty = None,
-        }
+        fill(&mut p.uncertainty);
     } else {
-        out.push(Perceived {
+        let mut p = Perceived {
             id,
             position: body.position,
             velocity: body.velocity,
             radius: body.radius,
-            uncertainty,
-        });
+            uncertainty: None,
+        };
+        fill(&mut p.uncertainty);
+        out.push(p);
     }
 }
 

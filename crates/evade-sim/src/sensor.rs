@@ -456,9 +456,22 @@ impl Onboard {
     /// (that of [`Onboard::estimate`], bit for bit, without the rest of
     /// it); `None` for exact sensing or without a track.
     pub fn uncertainty(&self, j: usize, t: f64) -> Option<crate::control::Uncertainty> {
+        let mut u = None;
+        self.uncertainty_into(j, t, &mut u);
+        u
+    }
+
+    /// [`Onboard::uncertainty`] written into `slot`, over the one there
+    /// ([`crate::tracker::Tracker::uncertainty_into`]).
+    pub fn uncertainty_into(
+        &self,
+        j: usize,
+        t: f64,
+        slot: &mut Option<crate::control::Uncertainty>,
+    ) {
         match &self.tracks[j] {
-            Track::Filter(f) => f.uncertainty(t),
-            Track::Exact(_) => None,
+            Track::Filter(f) => f.uncertainty_into(t, slot),
+            Track::Exact(_) => *slot = None,
         }
     }
 

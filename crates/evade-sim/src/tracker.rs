@@ -588,14 +588,35 @@ impl Tracker {
     /// [`Estimate::uncertainty`] of [`Tracker::estimate`] at `t`, bit for
     /// bit, without the rest of the covariance; `None` without a track.
     pub fn uncertainty(&self, t: f64) -> Option<crate::control::Uncertainty> {
-        let st = self.state.as_ref()?;
-        let (position, velocity) =
-            prediction_blocks(&st.p, (t - st.t).max(0.0), self.config.process_noise);
-        Some(crate::control::Uncertainty {
-            position,
-            velocity,
-            process_noise: self.config.process_noise,
-        })
+        let mut u = None;
+        self.uncertainty_into(t, &mut u);
+        u
+    }
+
+    /// [`Tracker::uncertainty`] written into `slot`, over the one there
+    /// (a perception writes it into the perceived intruder's own field:
+    /// returned, its 168 bytes were copied there by a call of `memcpy`).
+    pub fn uncertainty_into(&self, t: f64, slot: &mut Option<crate::control::Uncertainty>) {
+        let Some(st) = self.state.as_ref() else {
+            *slot = None;
+            return;
+        };
+        let q = self.config.process_noise;
+        let (position, velocity) = prediction_blocks(&st.p, (t - st.t).max(0.0), q);
+        match slot {
+            Some(u) => {
+                u.position = position;
+                u.velocity = velocity;
+                u.process_noise = q;
+            }
+            None => {
+                *slot = Some(crate::control::Uncertainty {
+                    position,
+                    velocity,
+                    process_noise: q,
+                })
+            }
+        }
     }
 
     /// Processes one measurement (in time order) and returns what it did.
@@ -764,6 +785,54 @@ mod tests {
 
     fn bits<const A: usize, const B: usize>(m: &Mat<A, B>) -> Vec<u64> {
         m.iter().flatten().map(|x| x.to_bits()).collect()
+    }
+
+    /// `uncertainty_into` writes over whatever the slot held (another
+    /// track's covariance, or nothing) exactly what `uncertainty` returns,
+    /// and empties the slot for a tracker without a track.
+    #[test]
+    fn uncertainty_into_writes_over_what_the_slot_held() {
+        let config = TrackerConfig {
+            range_std: 0.5,
+            bearing_std: 0.01,
+            elevation_std: 0.01,
+            process_noise: 1.0,
+            initial_velocity_std: 30.0,
+        };
+        let mut tracker = Tracker::new(config);
+        let stale = crate::control::Uncertainty {
+            position: [[7.0; 3]; 3],
+            velocity: [[-3.0; 3]; 3],
+            process_noise: 9.0,
+        };
+        let mut slot = Some(stale);
+        tracker.uncertainty_into(0.3, &mut slot);
+        assert_eq!(slot, None, "no track: nothing");
+        for (k, (range, bearing)) in [(120.0, 0.3), (118.0, 0.31), (116.1, 0.32)]
+            .into_iter()
+            .enumerate()
+        {
+            let t = 0.05 * k as f64;
+            let status = tracker.update(&Measurement {
+                t,
+                range,
+                bearing,
+                elevation: 0.02,
+                own_position: DVec3::new(0.0, 2.0 * t, 0.0),
+                own_velocity: DVec3::new(0.0, 2.0, 0.0),
+            });
+            assert!(
+                matches!(status, TrackStatus::Initialised | TrackStatus::Updated),
+                "{status:?}"
+            );
+        }
+        let want = tracker.uncertainty(0.23).expect("a track");
+        assert!(want.position[0][0] > 0.0 && want.process_noise == 1.0);
+        for start in [Some(stale), None] {
+            let mut slot = start;
+            tracker.uncertainty_into(0.23, &mut slot);
+            assert_eq!(slot, Some(want));
+        }
     }
 
     proptest! {
