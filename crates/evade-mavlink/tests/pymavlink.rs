@@ -12,10 +12,12 @@
 //! EVADE_PYTHON=/tmp/evade-venv/bin/python cargo test -p evade-mavlink --release --test pymavlink
 //! ```
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use evade_mavlink::log::{read, DecisionRecord, LogLine};
@@ -89,19 +91,251 @@ impl Flight {
     }
 }
 
-/// Flies `peer.py ARGS` against the companion with `config`, over UDP (the
-/// companion on `udpin`).
-fn fly(args: &[&str], config: Config) -> Option<Flight> {
-    fly_on(args, config, false)
+/// One flight of a test: `peer.py ARGS` against the companion with its
+/// configuration, over UDP (the companion on `udpin`) or, with `tcp`, over
+/// TCP (the peer a server, the companion on `tcpout`).
+struct Spec {
+    test: &'static str,
+    args: &'static [&'static str],
+    config: fn() -> Config,
+    tcp: bool,
 }
 
-/// [`fly`], or over TCP (the peer a server, the companion on `tcpout`).
-fn fly_on(args: &[&str], config: Config, tcp: bool) -> Option<Flight> {
+/// Every test's flight. They fly in real time (14–20 s each) and wait on
+/// the clock, not on the processor (the eleven at once use about a fifth
+/// of two cores), so the first test to ask for its flight starts those of
+/// every selected test at once and each test then checks its own: 21 s for
+/// the eleven instead of 99 s two at a time, as the test harness runs
+/// tests on two cores.
+const FLIGHTS: &[Spec] = &[
+    Spec {
+        test: "ardupilot_head_on",
+        args: &["--autopilot", "ardupilot", "--scenario", "head-on"],
+        config,
+        tcp: false,
+    },
+    Spec {
+        // The other transport and the other mode message: the companion
+        // connects to the vehicle's TCP server and switches modes with
+        // SET_MODE.
+        test: "ardupilot_crossing_90_over_tcp_with_set_mode",
+        args: &[
+            "--autopilot",
+            "ardupilot",
+            "--scenario",
+            "crossing",
+            "--duration",
+            "15",
+        ],
+        config: || {
+            let mut c = config();
+            c.mode_message = evade_mavlink::modes::ModeMessage::SetMode;
+            c
+        },
+        tcp: true,
+    },
+    Spec {
+        test: "px4_head_on_streams_setpoints_before_offboard",
+        args: &["--autopilot", "px4", "--scenario", "head-on"],
+        config,
+        tcp: false,
+    },
+    Spec {
+        test: "px4_crossing_90",
+        args: &[
+            "--autopilot",
+            "px4",
+            "--scenario",
+            "crossing",
+            "--duration",
+            "15",
+        ],
+        config,
+        tcp: false,
+    },
+    Spec {
+        // No transponder: a radar on the vehicle reports the intruder's
+        // offset (OBSTACLE_DISTANCE_3D, σ 1 m and 1°) at 10 Hz; the EKF
+        // tracks it and the law acts once the track is confirmed.
+        test: "non_cooperative_radar_track_head_on",
+        args: &[
+            "--autopilot",
+            "ardupilot",
+            "--sensor",
+            "obstacle",
+            "--seed",
+            "11",
+        ],
+        config,
+        tcp: false,
+    },
+    Spec {
+        // 20 s, not 14: the mode is given back at 10-11 s and the companion
+        // ends the episode on the HEARTBEAT that shows it; at 1 Hz with a
+        // fifth of them lost, three lost in a row left the 14 s flight
+        // ending before the confirmation (a CI failure: "avoidance-end"
+        // missing, the vehicle already back in AUTO). Now nine HEARTBEATs
+        // follow the restore; all nine lost: 0.2^9 ≈ 5e-7.
+        test: "twenty_percent_loss_both_ways",
+        args: &[
+            "--autopilot",
+            "ardupilot",
+            "--loss",
+            "0.2",
+            "--seed",
+            "7",
+            "--duration",
+            "20",
+        ],
+        config,
+        tcp: false,
+    },
+    Spec {
+        test: "duplicates_and_reordering_are_dropped",
+        args: &[
+            "--autopilot",
+            "px4",
+            "--scenario",
+            "crossing",
+            "--duration",
+            "15",
+            "--duplicate",
+            "0.2",
+            "--reorder",
+            "0.1",
+            "--seed",
+            "3",
+        ],
+        config,
+        tcp: false,
+    },
+    Spec {
+        test: "garbage_bytes_corrupted_frames_and_a_foreign_system",
+        args: &[
+            "--autopilot",
+            "ardupilot",
+            "--garbage",
+            "0.3",
+            "--corrupt",
+            "0.05",
+            "--foreign",
+            "--seed",
+            "5",
+        ],
+        config,
+        tcp: false,
+    },
+    Spec {
+        // The intruder's ADS-B stops 4 s in, during the avoidance.
+        test: "stale_traffic_gives_no_command_and_a_statustext",
+        args: &[
+            "--autopilot",
+            "ardupilot",
+            "--adsb-stop",
+            "4.0",
+            "--check-accel-after",
+            "5.8",
+        ],
+        config,
+        tcp: false,
+    },
+    Spec {
+        // The link goes down both ways from 3 s to 7 s, mid-avoidance.
+        test: "link_loss_mid_avoidance_stops_commanding",
+        args: &["--autopilot", "px4", "--link-down", "3.0", "7.0"],
+        config,
+        tcp: false,
+    },
+    Spec {
+        test: "hundred_simultaneous_adsb_tracks",
+        args: &[
+            "--autopilot",
+            "ardupilot",
+            "--scenario",
+            "crossing",
+            "--duration",
+            "15",
+            "--extra-tracks",
+            "99",
+        ],
+        config,
+        tcp: false,
+    },
+];
+
+/// The flight of test `test` (from [`FLIGHTS`]), or `None` when no python
+/// is given (the test is skipped). The first call starts the flights of
+/// every test this run selects ([`selected`]); a flight that failed fails
+/// its test with the flight's own message.
+fn flight(test: &str) -> Option<Flight> {
+    static FLYING: Mutex<Option<HashMap<&'static str, JoinHandle<Flight>>>> = Mutex::new(None);
     let python = python()?;
+    let start = |s: &'static Spec| {
+        let python = python.clone();
+        std::thread::spawn(move || fly(&python, s))
+    };
+    let handle = {
+        let mut flying = FLYING.lock().unwrap_or_else(|e| e.into_inner());
+        let flying = flying.get_or_insert_with(|| {
+            let chosen = selected();
+            FLIGHTS
+                .iter()
+                .filter(|s| chosen(s.test))
+                .map(|s| (s.test, start(s)))
+                .collect()
+        });
+        match flying.remove(test) {
+            Some(h) => h,
+            None => start(
+                FLIGHTS
+                    .iter()
+                    .find(|s| s.test == test)
+                    .unwrap_or_else(|| panic!("no flight for {test} in FLIGHTS")),
+            ),
+        }
+    };
+    match handle.join() {
+        Ok(f) => Some(f),
+        Err(panic) => std::panic::resume_unwind(panic),
+    }
+}
+
+/// Which tests the harness's command line selects: its filters (a test
+/// whose name contains one, or equals one with `--exact`) less its
+/// `--skip` patterns, as libtest reads them. Flags it does not name are
+/// passed over, so at worst a flight is started that no test waits for.
+fn selected() -> impl Fn(&str) -> bool {
+    let (mut filters, mut skips, mut exact) = (Vec::new(), Vec::new(), false);
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--exact" => exact = true,
+            "--skip" => skips.extend(args.next()),
+            "--test-threads" | "--format" | "--color" | "--logfile" | "-Z" | "--shuffle-seed" => {
+                args.next();
+            }
+            _ if a.starts_with('-') => {}
+            _ => filters.push(a),
+        }
+    }
+    move |test: &str| {
+        let hit = |p: &String| {
+            if exact {
+                test == p
+            } else {
+                test.contains(p.as_str())
+            }
+        };
+        (filters.is_empty() || filters.iter().any(hit)) && !skips.iter().any(hit)
+    }
+}
+
+/// Flies `spec` with `python`.
+fn fly(python: &Path, spec: &Spec) -> Flight {
     let dir = tempfile::tempdir().expect("a temporary directory");
     let log_path = dir.path().join("decisions.jsonl");
     let out_path = dir.path().join("peer.json");
-    let (mut link, port) = if tcp {
+    let (mut link, port) = if spec.tcp {
         // A free port for the peer's server.
         let port = std::net::TcpListener::bind("127.0.0.1:0")
             .and_then(|l| l.local_addr())
@@ -118,6 +352,7 @@ fn fly_on(args: &[&str], config: Config, tcp: bool) -> Option<Flight> {
     let companion = {
         let stop = stop.clone();
         let log_path = log_path.clone();
+        let config = (spec.config)();
         std::thread::spawn(move || {
             run_on(
                 config,
@@ -129,14 +364,14 @@ fn fly_on(args: &[&str], config: Config, tcp: bool) -> Option<Flight> {
         })
     };
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/peer.py");
-    let mut child = Command::new(&python)
+    let mut child = Command::new(python)
         .arg(&script)
         .arg("--port")
         .arg(port.to_string())
         .arg("--out")
         .arg(&out_path)
-        .args(tcp.then_some("--tcp"))
-        .args(args)
+        .args(spec.tcp.then_some("--tcp"))
+        .args(spec.args)
         .spawn()
         .unwrap_or_else(|e| panic!("cannot start {}: {e}", python.display()));
     let deadline = Instant::now() + Duration::from_secs(80);
@@ -160,11 +395,11 @@ fn fly_on(args: &[&str], config: Config, tcp: bool) -> Option<Flight> {
         serde_json::from_str(&std::fs::read_to_string(&out_path).expect("peer output")).unwrap();
     assert!(peer.get("error").is_none(), "peer: {}", peer["error"]);
     let log = read(&log_path).expect("a readable log");
-    Some(Flight {
+    Flight {
         peer,
         log,
         counters,
-    })
+    }
 }
 
 fn config() -> Config {
@@ -257,10 +492,7 @@ fn assert_encounter_on(f: &Flight, guided: &str, texts_arrive: bool) {
 
 #[test]
 fn ardupilot_head_on() {
-    let Some(f) = fly(
-        &["--autopilot", "ardupilot", "--scenario", "head-on"],
-        config(),
-    ) else {
+    let Some(f) = flight("ardupilot_head_on") else {
         return;
     };
     assert_encounter(&f, "GUIDED");
@@ -268,22 +500,7 @@ fn ardupilot_head_on() {
 
 #[test]
 fn ardupilot_crossing_90_over_tcp_with_set_mode() {
-    // The other transport and the other mode message: the companion
-    // connects to the vehicle's TCP server and switches modes with SET_MODE.
-    let mut c = config();
-    c.mode_message = evade_mavlink::modes::ModeMessage::SetMode;
-    let Some(f) = fly_on(
-        &[
-            "--autopilot",
-            "ardupilot",
-            "--scenario",
-            "crossing",
-            "--duration",
-            "15",
-        ],
-        c,
-        true,
-    ) else {
+    let Some(f) = flight("ardupilot_crossing_90_over_tcp_with_set_mode") else {
         return;
     };
     assert_encounter(&f, "GUIDED");
@@ -292,7 +509,7 @@ fn ardupilot_crossing_90_over_tcp_with_set_mode() {
 
 #[test]
 fn px4_head_on_streams_setpoints_before_offboard() {
-    let Some(f) = fly(&["--autopilot", "px4", "--scenario", "head-on"], config()) else {
+    let Some(f) = flight("px4_head_on_streams_setpoints_before_offboard") else {
         return;
     };
     assert_encounter(&f, "OFFBOARD");
@@ -302,17 +519,7 @@ fn px4_head_on_streams_setpoints_before_offboard() {
 
 #[test]
 fn px4_crossing_90() {
-    let Some(f) = fly(
-        &[
-            "--autopilot",
-            "px4",
-            "--scenario",
-            "crossing",
-            "--duration",
-            "15",
-        ],
-        config(),
-    ) else {
+    let Some(f) = flight("px4_crossing_90") else {
         return;
     };
     assert_encounter(&f, "OFFBOARD");
@@ -320,20 +527,7 @@ fn px4_crossing_90() {
 
 #[test]
 fn non_cooperative_radar_track_head_on() {
-    // No transponder: a radar on the vehicle reports the intruder's offset
-    // (OBSTACLE_DISTANCE_3D, σ 1 m and 1°) at 10 Hz; the EKF tracks it and
-    // the law acts once the track is confirmed.
-    let Some(f) = fly(
-        &[
-            "--autopilot",
-            "ardupilot",
-            "--sensor",
-            "obstacle",
-            "--seed",
-            "11",
-        ],
-        config(),
-    ) else {
+    let Some(f) = flight("non_cooperative_radar_track_head_on") else {
         return;
     };
     assert_encounter(&f, "GUIDED");
@@ -353,25 +547,7 @@ fn non_cooperative_radar_track_head_on() {
 
 #[test]
 fn twenty_percent_loss_both_ways() {
-    // 20 s, not 14: the mode is given back at 10-11 s and the companion
-    // ends the episode on the HEARTBEAT that shows it; at 1 Hz with a fifth
-    // of them lost, three lost in a row left the 14 s flight ending before
-    // the confirmation (a CI failure: "avoidance-end" missing, the vehicle
-    // already back in AUTO). Now nine HEARTBEATs follow the restore; all
-    // nine lost: 0.2^9 ≈ 5e-7.
-    let Some(f) = fly(
-        &[
-            "--autopilot",
-            "ardupilot",
-            "--loss",
-            "0.2",
-            "--seed",
-            "7",
-            "--duration",
-            "20",
-        ],
-        config(),
-    ) else {
+    let Some(f) = flight("twenty_percent_loss_both_ways") else {
         return;
     };
     assert_encounter_on(&f, "GUIDED", false);
@@ -381,23 +557,7 @@ fn twenty_percent_loss_both_ways() {
 
 #[test]
 fn duplicates_and_reordering_are_dropped() {
-    let Some(f) = fly(
-        &[
-            "--autopilot",
-            "px4",
-            "--scenario",
-            "crossing",
-            "--duration",
-            "15",
-            "--duplicate",
-            "0.2",
-            "--reorder",
-            "0.1",
-            "--seed",
-            "3",
-        ],
-        config(),
-    ) else {
+    let Some(f) = flight("duplicates_and_reordering_are_dropped") else {
         return;
     };
     assert_encounter(&f, "OFFBOARD");
@@ -407,20 +567,7 @@ fn duplicates_and_reordering_are_dropped() {
 
 #[test]
 fn garbage_bytes_corrupted_frames_and_a_foreign_system() {
-    let Some(f) = fly(
-        &[
-            "--autopilot",
-            "ardupilot",
-            "--garbage",
-            "0.3",
-            "--corrupt",
-            "0.05",
-            "--foreign",
-            "--seed",
-            "5",
-        ],
-        config(),
-    ) else {
+    let Some(f) = flight("garbage_bytes_corrupted_frames_and_a_foreign_system") else {
         return;
     };
     assert_encounter(&f, "GUIDED");
@@ -436,18 +583,7 @@ fn garbage_bytes_corrupted_frames_and_a_foreign_system() {
 
 #[test]
 fn stale_traffic_gives_no_command_and_a_statustext() {
-    // The intruder's ADS-B stops 4 s in, during the avoidance.
-    let Some(f) = fly(
-        &[
-            "--autopilot",
-            "ardupilot",
-            "--adsb-stop",
-            "4.0",
-            "--check-accel-after",
-            "5.8",
-        ],
-        config(),
-    ) else {
+    let Some(f) = flight("stale_traffic_gives_no_command_and_a_statustext") else {
         return;
     };
     let texts = f.texts();
@@ -478,11 +614,7 @@ fn stale_traffic_gives_no_command_and_a_statustext() {
 
 #[test]
 fn link_loss_mid_avoidance_stops_commanding() {
-    // The link goes down both ways from 3 s to 7 s, mid-avoidance.
-    let Some(f) = fly(
-        &["--autopilot", "px4", "--link-down", "3.0", "7.0"],
-        config(),
-    ) else {
+    let Some(f) = flight("link_loss_mid_avoidance_stops_commanding") else {
         return;
     };
     let events = f.events();
@@ -520,19 +652,7 @@ fn link_loss_mid_avoidance_stops_commanding() {
 
 #[test]
 fn hundred_simultaneous_adsb_tracks() {
-    let Some(f) = fly(
-        &[
-            "--autopilot",
-            "ardupilot",
-            "--scenario",
-            "crossing",
-            "--duration",
-            "15",
-            "--extra-tracks",
-            "99",
-        ],
-        config(),
-    ) else {
+    let Some(f) = flight("hundred_simultaneous_adsb_tracks") else {
         return;
     };
     assert_encounter(&f, "GUIDED");
