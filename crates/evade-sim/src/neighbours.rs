@@ -226,7 +226,9 @@ impl Neighbours {
         let total = start[n] as usize;
         fill.clear();
         fill.extend_from_slice(&start[..n]);
-        rows.clear();
+        // Every slot of `rows` (and below of `ids`) is written exactly once,
+        // so the last build's entries are written over instead of zeroed
+        // first (a `memset` of the whole lists at each build).
         rows.resize(total, 0);
         for &(i, j) in pairs.iter() {
             let (i, j) = (i as usize, j as usize);
@@ -255,7 +257,6 @@ impl Neighbours {
         // its entries i in that order.
         fill.clear();
         fill.extend_from_slice(&start[..n]);
-        ids.clear();
         ids.resize(total, 0);
         let mut read = |i: usize| {
             for &j in &rows[start[i] as usize..start[i + 1] as usize] {
@@ -421,6 +422,28 @@ mod tests {
             q.retain(|&j| j as usize != i);
             q.sort_unstable();
             assert_eq!(a.candidates(i), &q[..], "point {i}");
+        }
+    }
+
+    /// A build over a larger one's buffers (which it writes over without
+    /// zeroing them) holds exactly the lists of a build from nothing.
+    #[test]
+    fn a_build_over_a_denser_one_keeps_nothing_of_it() {
+        let dense = cloud(2000, 12.0, 4);
+        let sparse = cloud(1200, 30.0, 6);
+        for parallel in [false, true] {
+            let mut g = Grid::new();
+            g.rebuild(&dense, Neighbours::reach_for(3.0));
+            let mut nb = Neighbours::new();
+            assert!(nb.rebuild(&g, dense.iter().copied(), 3.0, parallel));
+            let before = nb.ids.len();
+            g.rebuild(&sparse, Neighbours::reach_for(3.0));
+            assert!(nb.rebuild(&g, sparse.iter().copied(), 3.0, parallel));
+            let fresh = build(&sparse, 3.0, parallel);
+            assert!(fresh.ids.len() < before / 4, "{} {before}", fresh.ids.len());
+            assert_eq!(nb.start, fresh.start);
+            assert_eq!(nb.rows, fresh.rows);
+            assert_eq!(nb.ids, fresh.ids);
         }
     }
 
