@@ -266,7 +266,7 @@ const FLIGHTS: &[Spec] = &[
 /// The flight of test `test` (from [`FLIGHTS`]), or `None` when no python
 /// is given (the test is skipped). The first call starts the flights of
 /// every test this run selects ([`selected`]); a flight that failed fails
-/// its test with the flight's own message.
+/// its test with the flight's own panic message.
 fn flight(test: &str) -> Option<Flight> {
     static FLYING: Mutex<Option<HashMap<&'static str, JoinHandle<Flight>>>> = Mutex::new(None);
     let python = python()?;
@@ -296,7 +296,17 @@ fn flight(test: &str) -> Option<Flight> {
     };
     match handle.join() {
         Ok(f) => Some(f),
-        Err(panic) => std::panic::resume_unwind(panic),
+        // The flight's own message, panicked again in this test's thread,
+        // so that the harness shows it with this test (the flight's thread
+        // printed it where the test that started it writes).
+        Err(panic) => {
+            let message = panic
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| panic.downcast_ref::<&str>().copied())
+                .unwrap_or("(no message)");
+            panic!("the flight of {test} failed: {message}")
+        }
     }
 }
 
