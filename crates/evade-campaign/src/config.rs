@@ -288,8 +288,14 @@ pub struct SimSettings {
     /// Largest error estimate of an adaptive step, m (position) and m/s
     /// (velocity) (> 0).
     pub adaptive_tolerance: f64,
-    /// Longest adaptive step, s (≥ dt; whole steps of dt).
+    /// Longest adaptive step in which a vehicle accelerates, s (≥ dt;
+    /// whole steps of dt).
     pub adaptive_max_step: f64,
+    /// Longest adaptive step along straight lines (no vehicle accelerates
+    /// in it), s (≥ dt; whole steps of dt; taken as at least
+    /// `adaptive_max_step`): RK4 flies those exactly, so it bounds the cost
+    /// of a step that must be shortened, not an error.
+    pub adaptive_max_straight_step: f64,
     /// An adaptive step does not watch inside an idle method that judges
     /// at its start that it stays idle for at least the whole step and at
     /// its end for at least half of it (`evade_sim::Controller::idle_slack`
@@ -313,6 +319,7 @@ impl Default for SimSettings {
             adaptive: true,
             adaptive_tolerance: 1e-6,
             adaptive_max_step: 0.16,
+            adaptive_max_straight_step: 1.28,
             adaptive_watch_within_slack: true,
         }
     }
@@ -879,6 +886,15 @@ impl Campaign {
                 format!(
                     "must be at least simulation.dt = {}, found {}",
                     s.dt, s.adaptive_max_step
+                ),
+            ));
+        }
+        if !(s.adaptive_max_straight_step.is_finite() && s.adaptive_max_straight_step >= s.dt) {
+            return Err(invalid(
+                "simulation.adaptive_max_straight_step",
+                format!(
+                    "must be at least simulation.dt = {}, found {}",
+                    s.dt, s.adaptive_max_straight_step
                 ),
             ));
         }

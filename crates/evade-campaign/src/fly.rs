@@ -341,6 +341,9 @@ impl Flyer {
                 max_steps: ((c.simulation.adaptive_max_step / dt) * (1.0 + 1e-12))
                     .floor()
                     .max(1.0) as u64,
+                max_straight_steps: ((c.simulation.adaptive_max_straight_step / dt) * (1.0 + 1e-12))
+                    .floor()
+                    .max(1.0) as u64,
                 watch_within_slack: c.simulation.adaptive_watch_within_slack,
             }),
         };

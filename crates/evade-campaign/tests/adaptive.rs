@@ -1,5 +1,6 @@
 //! `[simulation] adaptive` (on by default): RK4 steps of up to
-//! `adaptive_max_step` (0.16 s) where every method keeps its mode, with the
+//! `adaptive_max_step` (0.16 s; `adaptive_max_straight_step`, 1.28 s, along
+//! straight lines) where every method keeps its mode, with the
 //! embedded third-order error estimate within `adaptive_tolerance` (1e-6),
 //! an idle method watched at every half step inside (MODEL §8.1). Against
 //! every step integrated at `dt` (`adaptive = false`) on the same

@@ -84,6 +84,16 @@ fn an_adaptive_step_below_dt_or_a_tolerance_of_zero_is_refused() {
         "simulation.adaptive_tolerance",
         2,
     );
+    refused_at(
+        "[simulation]\ndt = 0.01\nadaptive_max_straight_step = 0.005\n",
+        "simulation.adaptive_max_straight_step",
+        3,
+    );
+    refused_at(
+        "[simulation]\nadaptive_max_straight_step = inf\n",
+        "simulation.adaptive_max_straight_step",
+        2,
+    );
 }
 
 #[test]

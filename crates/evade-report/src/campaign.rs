@@ -802,7 +802,7 @@ fn settings_html(html: &mut String, dir: &Path) {
             c.simulation.violation_tolerance,
             if c.simulation.control_period > 0.0 { format!("the evaders' methods every {} s, held in between", c.simulation.control_period) } else { "the evaders' methods at every stage".to_string() },
             if c.simulation.coast { "coasted in closed form where nothing can change" } else { "every step integrated" },
-            if c.simulation.adaptive { format!("steps of up to {} s where no method changes its mode, local error estimate ≤ {}", c.simulation.adaptive_max_step, c.simulation.adaptive_tolerance) } else { "every integrated step dt".to_string() },
+            if c.simulation.adaptive { format!("steps of up to {} s where no method changes its mode ({} s along straight lines), local error estimate ≤ {}", c.simulation.adaptive_max_step, c.simulation.adaptive_max_straight_step.max(c.simulation.adaptive_max_step), c.simulation.adaptive_tolerance) } else { "every integrated step dt".to_string() },
             if c.simulation.coast_while_waiting { "; straight lines coasted while the robust law waits for its activation" } else { "" },
         )),
     ];

@@ -205,8 +205,10 @@ pub struct EngineConfig {
 ///
 /// Otherwise the step is shortened — halved when a mode changes, to
 /// m·max(0.2, 0.9·(tolerance/estimate)^(1/5)) when the estimate is too
-/// large — down to 1, the fixed step, which is the reference bit for bit.
-/// The next step asks for m·min(2, 0.9·(tolerance/estimate)^(1/5)), at
+/// large, to `max_steps` when a vehicle accelerates in a step longer than
+/// that (one that started along straight lines, up to
+/// `max_straight_steps`) — down to 1, the fixed step, which is the
+/// reference bit for bit. The next step asks for m·min(2, 0.9·(tolerance/estimate)^(1/5)), at
 /// least 2 (the local error of a fourth-order step grows as its length to
 /// the fifth; a step of one dt has no estimate to grow from).
 /// Controllers commit once per step, at its start;
@@ -218,8 +220,15 @@ pub struct EngineConfig {
 pub struct Adaptive {
     /// Largest error estimate accepted per step, m and m/s (> 0).
     pub tolerance: f64,
-    /// Longest step, in steps of `dt` (≥ 1).
+    /// Longest step in which a vehicle accelerates, in steps of `dt`
+    /// (≥ 1): where the error estimate is not the whole error.
     pub max_steps: u64,
+    /// Longest step along straight lines (no vehicle accelerates at a
+    /// stage or at the end), in steps of `dt` (≥ 1; taken as at least
+    /// `max_steps`): RK4 flies them exactly and the separation's minimum
+    /// over one is that of one segment, so only the events, the watch and
+    /// the cost of a step that must be shortened bound it.
+    pub max_straight_steps: u64,
     /// Do not watch an idle controller inside a step when its
     /// [`Controller::idle_slack`] (where a vehicle accelerates at a stage
     /// or at the end, [`Controller::idle_slack_accelerating`]) is at least
@@ -1198,9 +1207,19 @@ impl<C: Controller> Engine<C> {
         observer.on_step(self);
         // The other three stages over m steps of dt: m = 1 unless adaptive
         // stepping accepts a longer step.
+        // A step that starts with a vehicle accelerating is held to
+        // `max_steps`; one that starts along straight lines may reach
+        // `max_straight_steps`, and is held to `max_steps` below if a
+        // vehicle accelerates in it after all.
+        let straight_start = self.k_vel[0].iter().all(|a| *a == DVec3::ZERO);
         let mut m = match self.config.adaptive {
-            Some(_) if max_steps > 1 && self.macro_cooldown == 0 => {
-                self.macro_steps.min(self.macro_limit(max_steps))
+            Some(a) if max_steps > 1 && self.macro_cooldown == 0 => {
+                let cap = if straight_start {
+                    a.max_straight_steps.max(a.max_steps)
+                } else {
+                    a.max_steps
+                };
+                self.macro_steps.min(cap).min(self.macro_limit(max_steps))
             }
             _ => 1,
         };
@@ -1243,21 +1262,28 @@ impl<C: Controller> Engine<C> {
             let adaptive = self.config.adaptive.unwrap_or(Adaptive {
                 tolerance: 0.0,
                 max_steps: 1,
+                max_straight_steps: 1,
                 watch_within_slack: false,
             });
-            let (tol, most) = (adaptive.tolerance, adaptive.max_steps.max(1));
+            let accelerating_most = adaptive.max_steps.max(1);
+            let tol = adaptive.tolerance;
+            let most = adaptive.max_straight_steps.max(accelerating_most);
             let error = if self.later_stages(t, h, &mut alerted, true, presume) {
                 self.macro_error(t, m, presume)
             } else {
                 Err(Shortened::ModeChanges)
             };
             match error {
-                Ok(e) if e <= tol => {
+                Ok(e) if e <= tol && (self.macro_straight || m <= accelerating_most) => {
                     self.macro_steps = steps_after(m, e, tol, most);
                     break;
                 }
-                // Too long for the tolerance.
-                Ok(e) => m = scaled_steps(m, e, tol, most).min(m - 1),
+                // A vehicle accelerates in a step longer than such a step
+                // may be.
+                Ok(e) if e <= tol => m = accelerating_most,
+                // Too long for the tolerance (an estimate above zero: a
+                // vehicle accelerates).
+                Ok(e) => m = scaled_steps(m, e, tol, accelerating_most).min(m - 1),
                 // A mode changes inside.
                 Err(Shortened::ModeChanges) => m /= 2,
                 // The presumed stages are not vouched for: the same step,
@@ -2705,9 +2731,11 @@ mod tests {
             post in 0.0f64..40.0,
             dt in proptest::sample::select(vec![0.005, 0.01, 0.02]),
             max_steps in 2u64..32,
+            straight_beyond in 0u64..96,
         ) {
             let fixed = pushed_past(a, v0, until, post, dt, None);
-            let long = pushed_past(a, v0, until, post, dt, Some(Adaptive { tolerance: 1.0, max_steps, watch_within_slack: false }));
+            let max_straight_steps = max_steps + straight_beyond;
+            let long = pushed_past(a, v0, until, post, dt, Some(Adaptive { tolerance: 1.0, max_steps, max_straight_steps, watch_within_slack: false }));
             proptest::prop_assert_eq!(fixed.steps(), long.steps());
             let (p0, p1) = (fixed.bodies()[0], long.bodies()[0]);
             let scale = 1.0 + p0.position.length();
@@ -2718,6 +2746,79 @@ mod tests {
                 "{} {}", s0.min_separation, s1.min_separation);
             proptest::prop_assert!((s0.t_min_separation - s1.t_min_separation).abs() < 1e-6);
         }
+    }
+
+    /// Active from the start, with an acceleration across its path that
+    /// is zero until x = `from` and then grows as k·(x − from): a step
+    /// that starts along a straight line keeps its mode as the vehicle
+    /// starts to turn.
+    #[derive(Clone, Copy, Debug)]
+    struct Ramp {
+        from: f64,
+        k: f64,
+    }
+
+    impl Controller for Ramp {
+        fn decide(&self, view: &View<'_>) -> Decision {
+            let across = self.k * (view.position.x - self.from).max(0.0);
+            Decision {
+                demand: Demand::Acceleration(DVec3::new(0.0, across, 0.0)),
+                active: true,
+                ..Decision::IDLE
+            }
+        }
+    }
+
+    /// The step at each start and the own velocity there.
+    struct Starts(Vec<(u64, DVec3)>);
+
+    impl Observer<Ramp> for Starts {
+        fn on_step(&mut self, e: &Engine<Ramp>) {
+            self.0.push((e.steps(), e.bodies()[0].velocity));
+        }
+    }
+
+    #[test]
+    fn regression_a_step_that_starts_straight_and_turns_is_held_to_max_steps() {
+        // The longer cap of straight steps let a step that began along a
+        // straight line and turned inside run to that cap, its error
+        // estimate within the tolerance; the turns of such steps moved a
+        // campaign's deflections by up to 6e-3° from the fixed step's
+        // (the paper law against a turning intruder). A tolerance that
+        // accepts anything isolates the caps: straight steps reach past
+        // `max_steps`, and a step in which the velocity changes does not.
+        let config = EngineConfig {
+            dt: 0.01,
+            adaptive: Some(Adaptive {
+                tolerance: 1.0,
+                max_steps: 4,
+                max_straight_steps: 64,
+                watch_within_slack: false,
+            }),
+            ..EngineConfig::default()
+        };
+        let ramp = Ramp { from: 5.0, k: 0.5 };
+        let v = VehicleSetup::new("a", 0.5, DVec3::ZERO, DVec3::X, ramp);
+        let mut e = Engine::new(config, vec![v]);
+        let mut starts = Starts(Vec::new());
+        e.run_until(12.0, &mut starts);
+        starts.0.push((e.steps(), e.bodies()[0].velocity));
+        let (mut straight_longest, mut turning) = (0, 0);
+        for w in starts.0.windows(2) {
+            let ((s0, v0), (s1, v1)) = (w[0], w[1]);
+            let m = s1 - s0;
+            if v0 == v1 {
+                straight_longest = straight_longest.max(m);
+            } else {
+                turning += 1;
+                assert!(m <= 4, "a turning step of {m} dt from step {s0}");
+            }
+        }
+        assert!(
+            straight_longest > 4,
+            "straight steps up to {straight_longest} dt"
+        );
+        assert!(turning > 100, "{turning} turning steps");
     }
 
     /// Vehicles at rest at (x, 7, 0) of radius r for each (x, r), under the
@@ -2985,6 +3086,7 @@ mod tests {
             adaptive: Some(Adaptive {
                 tolerance: 1.0,
                 max_steps: 16,
+                max_straight_steps: 16,
                 watch_within_slack,
             }),
             ..EngineConfig::default()
@@ -3065,6 +3167,7 @@ mod tests {
             adaptive: Some(Adaptive {
                 tolerance: 1.0,
                 max_steps: 4,
+                max_straight_steps: 4,
                 watch_within_slack: true,
             }),
             ..EngineConfig::default()
@@ -3192,6 +3295,7 @@ mod tests {
         let (long, n_long) = fly(Some(Adaptive {
             tolerance: 1e-6,
             max_steps: 64,
+            max_straight_steps: 64,
             watch_within_slack: true,
         }));
         assert!(16 * n_long <= n_fixed, "{n_long} of {n_fixed}");
@@ -3352,6 +3456,7 @@ mod tests {
                 adaptive: Some(Adaptive {
                     tolerance: 1.0,
                     max_steps,
+                    max_straight_steps: max_steps,
                     watch_within_slack: true,
                 }),
                 ..EngineConfig::default()
@@ -3394,6 +3499,7 @@ mod tests {
         let adaptive = Adaptive {
             tolerance: 1.0,
             max_steps: 16,
+            max_straight_steps: 16,
             watch_within_slack: false,
         };
         let (long, n_long) = pushed(Some(adaptive));
