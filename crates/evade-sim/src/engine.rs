@@ -208,8 +208,8 @@ pub struct EngineConfig {
 /// large, to `max_steps` when a vehicle accelerates in a step longer than
 /// that (one that started along straight lines, up to
 /// `max_straight_steps`) — down to 1, the fixed step, which is the
-/// reference bit for bit. The next step asks for m·min(2, 0.9·(tolerance/estimate)^(1/5)), at
-/// least 2 (the local error of a fourth-order step grows as its length to
+/// reference bit for bit. The next step asks for
+/// m·min(2, 0.9·(tolerance/estimate)^(1/5)), at least 2 (the local error of a fourth-order step grows as its length to
 /// the fifth; a step of one dt has no estimate to grow from).
 /// Controllers commit once per step, at its start;
 /// the separation is followed over every `dt` inside a long step along the
@@ -2780,13 +2780,14 @@ mod tests {
 
     #[test]
     fn regression_a_step_that_starts_straight_and_turns_is_held_to_max_steps() {
-        // The longer cap of straight steps let a step that began along a
-        // straight line and turned inside run to that cap, its error
-        // estimate within the tolerance; the turns of such steps moved a
-        // campaign's deflections by up to 6e-3° from the fixed step's
-        // (the paper law against a turning intruder). A tolerance that
-        // accepts anything isolates the caps: straight steps reach past
-        // `max_steps`, and a step in which the velocity changes does not.
+        // One cap above 0.16 s for every step let steps in which a vehicle
+        // turns run long, their error estimate within the tolerance, and
+        // moved a campaign's deflection by 6e-3° from the fixed step's
+        // (the paper law against a turning intruder): the straight steps'
+        // longer cap must not reach a step that starts straight and turns
+        // inside. A tolerance that accepts anything isolates the caps:
+        // straight steps reach past `max_steps`, and a step in which the
+        // velocity changes does not.
         let config = EngineConfig {
             dt: 0.01,
             adaptive: Some(Adaptive {
