@@ -620,6 +620,56 @@ fn segment_min2(r0: DVec3, r1: DVec3) -> (f64, f64) {
     ((r0 + dr * s).length_squared(), s)
 }
 
+/// How a pair's offset moves over the chords of a long step
+/// ([`Engine::after_long_step`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum PairPass {
+    /// It comes nearer at every chord and is still closing at each one's
+    /// end: each chord's least distance is its end's, below the last
+    /// chord's start.
+    Closing,
+    /// Every chord stays beyond the closest approach so far.
+    Apart,
+    /// Neither is certain: every chord is followed.
+    Near,
+}
+
+/// How the offset r(s), s ∈ [0, 1], of a pair moves over a long step of
+/// `h` followed in `m` chords: the cubic through its ends (offsets `r0`,
+/// `r1` and relative velocities `w0`, `w1`) that [`hermite`] gives each
+/// vehicle; `m2` the squared closest approach so far. With g = r1 − r0
+/// and w̄ = g/h, the cubic's derivative r′(s) (per unit of s) is g plus
+/// h·(h₁₀′(s)·(w0 − w̄) + h₁₁′(s)·(w1 − w̄)), the Hermite basis'
+/// derivatives summing to zero against g's; |h₁₀′|, |h₁₁′| ≤ 1 on [0, 1],
+/// so |r′ − g| ≤ E = h·(|w0 − w̄| + |w1 − w̄|) and |r′| ≤ V = |g| + E, and
+/// r moves by at most V over the step.
+/// - `Closing` when r(a)·r′(b) < 0 for every a, b a chord apart, bounded
+///   by r0·g + |r0|·E + V² + V²/m, with 1e-9·(|r0| + V)² to spare for
+///   rounding: at each chord's end r·(r_j − r_{j−1}) < 0 (the chord is
+///   still closing there) and |r|² falls along every chord.
+/// - `Apart` when |r0| − V exceeds √m2 by a millionth: no point of the
+///   step, so of any chord, comes that near.
+fn pair_pass(r0: DVec3, r1: DVec3, w0: DVec3, w1: DVec3, h: f64, m: u64, m2: f64) -> PairPass {
+    let g = r1 - r0;
+    let mean = g / h;
+    let e = h * ((w0 - mean).length() + (w1 - mean).length());
+    let v = g.length() + e;
+    let r_len = r0.length();
+    if !(e.is_finite() && v.is_finite() && r_len.is_finite()) {
+        return PairPass::Near;
+    }
+    let bound = r0.dot(g) + r_len * e + v * v * (1.0 + 1.0 / m as f64);
+    let spare = 1e-9 * (r_len + v) * (r_len + v);
+    if bound < -spare {
+        return PairPass::Closing;
+    }
+    let beyond = r_len - v;
+    if beyond > 0.0 && beyond * beyond > m2 * (1.0 + 1e-6) {
+        return PairPass::Apart;
+    }
+    PairPass::Near
+}
+
 /// Whole steps over which an offset `r`, moving by at most `reach` a step,
 /// certainly stays beyond the squared distance `m2` along every segment
 /// between its steps ([`segment_min2`] of each at least `m2`): the k-th
@@ -1683,30 +1733,72 @@ impl<C: Controller> Engine<C> {
         // states inside are written over the end's own vector.
         let mut end = std::mem::take(&mut self.macro_end);
         end.clone_from(&self.states);
+        // Where every pair closes in at every chord, or stays beyond its
+        // closest approach at every one, the chords before the last change
+        // nothing (`pair_pass`): only the headings are followed over them.
+        let skip = self.chords_decided(&end, t, h, m);
         let mut at = std::mem::take(&mut self.states);
         for j in 1..=m {
+            let pairs_here = !skip || j + 1 >= m;
             if j == m {
                 at.clone_from(&end);
             } else {
                 let s = j as f64 / m as f64;
-                for ((a, b0), b1) in at.iter_mut().zip(&self.macro_start).zip(&end) {
-                    let (p, v) = hermite(b0, b1, h, s);
-                    a.position = p;
-                    a.velocity = v;
+                for (i, ((a, b0), b1)) in at.iter_mut().zip(&self.macro_start).zip(&end).enumerate()
+                {
+                    if pairs_here || self.vehicles[i].record_heading {
+                        let (p, v) = hermite(b0, b1, h, s);
+                        a.position = p;
+                        a.velocity = v;
+                    }
                 }
             }
             self.states = std::mem::take(&mut at);
-            self.follow_step(r0, t + (j - 1) as f64 * dt, dt, None);
-            // The next step's offsets in a pass of their own: written in
-            // the loop that follows the pairs, each went through the stack
-            // in pieces and was read back whole (a stall on store
-            // forwarding, a third of that loop's time).
-            pair_offsets(&self.pairs, &self.states, r0);
+            if pairs_here && !(skip && j + 1 == m) {
+                self.follow_step(r0, t + (j - 1) as f64 * dt, dt, None);
+            } else {
+                self.record_headings(None);
+            }
+            if pairs_here {
+                // The next step's offsets in a pass of their own: written
+                // in the loop that follows the pairs, each went through the
+                // stack in pieces and was read back whole (a stall on
+                // store forwarding, a third of that loop's time).
+                pair_offsets(&self.pairs, &self.states, r0);
+            }
             at = std::mem::take(&mut self.states);
         }
         self.states = at;
         self.macro_end = end;
         self.write_closest();
+    }
+
+    /// True when every pair either closes in at every chord of the long
+    /// step from `macro_start` to `end` (`h` in `m` chords of dt, from `t`)
+    /// or stays beyond its closest approach so far at every one
+    /// ([`pair_pass`]): the chords before the last then change no pair's
+    /// closest approach, and the last decides it.
+    fn chords_decided(&self, end: &[Body], t: f64, h: f64, m: u64) -> bool {
+        self.pairs.iter().enumerate().all(|(k, p)| {
+            let (vi, vj) = (&self.vehicles[p.i], &self.vehicles[p.j]);
+            if !(present(vi, t) && present(vj, t) && present(vi, t + h) && present(vj, t + h)) {
+                return false;
+            }
+            let held = self.closest.get(k).map_or(f64::INFINITY, |c| c.0);
+            let m2 = (p.min_separation * p.min_separation).min(held);
+            let (a0, b0) = (&self.macro_start[p.i], &self.macro_start[p.j]);
+            let (a1, b1) = (&end[p.i], &end[p.j]);
+            let pass = pair_pass(
+                a0.position - b0.position,
+                a1.position - b1.position,
+                a0.velocity - b0.velocity,
+                a1.velocity - b1.velocity,
+                h,
+                m,
+                m2,
+            );
+            pass != PairPass::Near
+        })
     }
 
     /// Separation along the step just taken (from the relative positions
@@ -2558,6 +2650,83 @@ mod tests {
                 at = next;
             }
         }
+    }
+
+    /// The chords of a pair's cubic over a long step, as
+    /// [`Engine::after_long_step`] follows them: the other vehicle still
+    /// at the origin, the pair's offset the first vehicle's position.
+    fn chords_of(r0: DVec3, r1: DVec3, w0: DVec3, w1: DVec3, h: f64, m: u64) -> Vec<(f64, f64)> {
+        let (b0, b1) = (Body::new(r0, w0, 0.5), Body::new(r1, w1, 0.5));
+        let at = |j: u64| {
+            if j == m {
+                r1
+            } else {
+                hermite(&b0, &b1, h, j as f64 / m as f64).0
+            }
+        };
+        (1..=m).map(|j| segment_min2(at(j - 1), at(j))).collect()
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+        /// What `pair_pass` says of a long step holds of every chord the
+        /// following would take: closing, each chord ends still closing
+        /// (its least distance its end's) and nearer than the one before;
+        /// apart, none comes within the closest approach so far. The
+        /// steps are drawn about closing (speeds up to 40 m/s, the offset
+        /// up to 300 m, the relative velocity turned by up to a quarter
+        /// turn a second), so that the three answers all come up.
+        #[test]
+        fn a_pair_pass_holds_at_every_chord(
+            r in proptest::array::uniform3(-300.0f64..300.0),
+            toward in -1.0f64..1.0, speed in 0.0f64..40.0,
+            side in proptest::array::uniform3(-1.0f64..1.0),
+            turn in proptest::array::uniform3(-10.0f64..10.0),
+            wobble in proptest::array::uniform3(-0.05f64..0.05),
+            m in 2u64..160, fraction in 0.0f64..1.2,
+        ) {
+            let r0 = DVec3::from_array(r);
+            let h = m as f64 * 0.01;
+            let w0 = (-r0.normalize_or_zero() * toward + DVec3::from_array(side)) * speed;
+            let w1 = w0 + DVec3::from_array(turn) * h;
+            let r1 = r0 + (w0 + w1) * (0.5 * h) + DVec3::from_array(wobble) * h;
+            let m2 = (r0.length() * fraction).powi(2);
+            let chords = chords_of(r0, r1, w0, w1, h, m);
+            match pair_pass(r0, r1, w0, w1, h, m, m2) {
+                PairPass::Closing => {
+                    let mut last = r0.length_squared();
+                    for (j, &(d2, s)) in chords.iter().enumerate() {
+                        proptest::prop_assert!(s == 1.0 && d2 < last, "chord {} of {}: {} at {} after {}", j + 1, m, d2, s, last);
+                        last = d2;
+                    }
+                }
+                PairPass::Apart => {
+                    for (j, &(d2, _)) in chords.iter().enumerate() {
+                        proptest::prop_assert!(d2 > m2, "chord {} of {}: {} within {}", j + 1, m, d2, m2);
+                    }
+                }
+                PairPass::Near => {}
+            }
+        }
+    }
+
+    #[test]
+    fn pair_passes_by_hand() {
+        // 100 m apart, closing head-on at 20 m/s over 0.16 s in 16 chords:
+        // 3.2 m nearer, every chord closing.
+        let (r0, w) = (DVec3::new(100.0, 0.0, 0.0), DVec3::new(-20.0, 0.0, 0.0));
+        let r1 = r0 + w * 0.16;
+        assert_eq!(pair_pass(r0, r1, w, w, 0.16, 16, 0.0), PairPass::Closing);
+        // Passing abeam (closest point now) is neither, with the closest
+        // approach so far at 99.5 m; 3.2 m of travel from 100 m out stays
+        // beyond 90 m.
+        let (r0, w) = (DVec3::new(0.0, 100.0, 0.0), DVec3::new(20.0, 0.0, 0.0));
+        let r1 = r0 + w * 0.16;
+        assert_eq!(pair_pass(r0, r1, w, w, 0.16, 16, 9900.0), PairPass::Near);
+        assert_eq!(pair_pass(r0, r1, w, w, 0.16, 16, 8100.0), PairPass::Apart);
+        // Not finite: every chord followed.
+        let nan = DVec3::splat(f64::NAN);
+        assert_eq!(pair_pass(r0, r1, nan, w, 0.16, 16, 0.0), PairPass::Near);
     }
 
     #[test]
