@@ -685,6 +685,47 @@ fn steps_beyond(r: DVec3, m2: f64, reach: f64) -> u64 {
     (gap / reach * (1.0 - 1e-9)).floor() as u64
 }
 
+/// Whole steps of dt, at most `most`, over which an offset `r` with
+/// relative velocity `w` certainly closes in at every step and is still
+/// closing at each one's end, the offset moving by at most `reach` a step
+/// and the relative velocity changing by at most `accel` (m/s²): every
+/// step's least distance ([`segment_min2`]) is its end's, and each is
+/// below the one before. Over L steps the offset stays within D = L·reach
+/// of `r` and the velocity within A = accel·L·dt of `w`, so that
+/// r(x)·w(y) ≤ r·w + |r|·A + D·(|w| + A) at any two instants of them;
+/// the L kept makes that negative by 1e-9·(|r| + most·reach)²/dt, to
+/// spare for rounding. 0 when `r` is not closing so.
+fn steps_closing(r: DVec3, w: DVec3, reach: f64, accel: f64, dt: f64, most: u64) -> u64 {
+    let (r_len, w_len) = (r.length(), w.length());
+    let far = r_len + most as f64 * reach;
+    let spare = 1e-9 * far * far / dt;
+    let bound = |l: f64| {
+        let (d, a) = (l * reach, accel * l * dt);
+        r.dot(w) + r_len * a + d * (w_len + a) + spare
+    };
+    if !(bound(0.0) < 0.0) {
+        return 0;
+    }
+    // The root of the quadratic a2·L² + a1·L + a0 in L.
+    let (a2, a1, a0) = (
+        reach * accel * dt,
+        r_len * accel * dt + reach * w_len,
+        bound(0.0),
+    );
+    let root = if a2 > 0.0 {
+        (-a1 + (a1 * a1 - 4.0 * a2 * a0).sqrt()) / (2.0 * a2)
+    } else if a1 > 0.0 {
+        -a0 / a1
+    } else {
+        most as f64
+    };
+    let l = (root * (1.0 - 1e-9)).floor().clamp(0.0, most as f64);
+    if !(bound(l) < 0.0) {
+        return 0;
+    }
+    l as u64
+}
+
 // The step loops index several per-vehicle arrays (states, stages, the
 // RK4 slopes) at once, and the stage index the tableau too.
 #[allow(clippy::needless_range_loop)]
@@ -1864,6 +1905,29 @@ impl<C: Controller> Engine<C> {
         steps
     }
 
+    /// Steps of dt, at most `most`, over which every pair either stays
+    /// beyond its closest approach so far ([`steps_beyond`]) or closes in
+    /// at every step and is still closing at each one's end
+    /// ([`steps_closing`]), from its offset `r0` and relative velocity now,
+    /// each offset moving by at most `reach` a step and each relative
+    /// velocity changing by at most `accel` (m/s²): the steps before the
+    /// last of them change no pair's closest approach, which the last
+    /// decides. 1 or 0 where nothing is certain.
+    fn steps_closing(&self, r0: &[DVec3], reach: f64, accel: f64, most: u64) -> u64 {
+        let dt = self.config.dt;
+        let mut steps = most;
+        for (p, (r, held)) in self.pairs.iter().zip(r0.iter().zip(&self.closest)) {
+            let m2 = (p.min_separation * p.min_separation).min(held.0);
+            let w = self.states[p.i].velocity - self.states[p.j].velocity;
+            let k = steps_beyond(*r, m2, reach).max(steps_closing(*r, w, reach, accel, dt, most));
+            steps = steps.min(k);
+            if steps <= 1 {
+                return 0;
+            }
+        }
+        steps
+    }
+
     /// Vehicle `i`'s heading now against its initial one, into its record.
     fn record_heading(&mut self, i: usize) {
         let v = &mut self.vehicles[i];
@@ -2128,6 +2192,10 @@ impl<C: Controller> Engine<C> {
             // Steps up to this one need no following: every pair stays
             // beyond its closest approach so far.
             let mut apart_until = 0;
+            // Steps before this one need no following either: every pair
+            // closes in at each of them (or stays beyond), so the step at
+            // it, followed, finds the least distance of them all.
+            let mut closing_until = 0;
             for j in 1..=k {
                 let hj = j as f64 * dt;
                 for (s, b) in self.states.iter_mut().zip(&start) {
@@ -2143,17 +2211,24 @@ impl<C: Controller> Engine<C> {
                 // The others fly straight: their headings, taken at the
                 // first step, stay as they are.
                 let only = (j > 1).then_some(&ids[..]);
-                if j <= apart_until {
+                if j <= apart_until || j < closing_until {
                     self.record_headings(only);
                 } else {
                     self.follow_step(&r0, t + (j - 1) as f64 * dt, dt, only);
                 }
-                if j >= apart_until {
+                // The offsets at the start of a step that is followed.
+                if j >= apart_until && j + 1 >= closing_until {
                     pair_offsets(&self.pairs, &self.states, &mut r0);
-                    apart_until = j.saturating_add(self.steps_apart(&r0, reach));
+                    if j >= closing_until {
+                        apart_until = j.saturating_add(self.steps_apart(&r0, reach));
+                        if apart_until == j {
+                            let closing = self.steps_closing(&r0, reach, accel, k - j);
+                            closing_until = j + closing;
+                        }
+                    }
                 }
             }
-            if k < apart_until {
+            if k < apart_until || k + 1 < closing_until {
                 pair_offsets(&self.pairs, &self.states, &mut r0);
             }
             self.write_closest();
@@ -2708,6 +2783,66 @@ mod tests {
                 PairPass::Near => {}
             }
         }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+        /// An offset that `steps_closing` says closes for L steps does, at
+        /// every one of them, along any path within its bounds: the
+        /// relative velocity turned by up to `accel` at each step in any
+        /// direction, or by all of it in one (linear between the steps),
+        /// the offset moving by it.
+        /// Each step ends still closing and nearer than the one before.
+        #[test]
+        fn the_steps_closing_close_at_every_step(
+            r in proptest::array::uniform3(-300.0f64..300.0),
+            toward in -1.0f64..1.0, speed in 0.0f64..40.0,
+            side in proptest::array::uniform3(-1.0f64..1.0),
+            accel in 0.0f64..8.0, most in 1u64..3000,
+            pushes in proptest::collection::vec(proptest::array::uniform3(-1.0f64..1.0), 64),
+            steady in proptest::bool::ANY,
+        ) {
+            let dt = 0.01;
+            let r0 = DVec3::from_array(r);
+            let w0 = (-r0.normalize_or_zero() * toward + DVec3::from_array(side)) * speed;
+            let reach = (w0.length() + accel * most as f64 * dt) * dt * (1.0 + 1e-9);
+            let l = steps_closing(r0, w0, reach, accel, dt, most);
+            proptest::prop_assert!(l <= most);
+            let (mut at, mut w) = (r0, w0);
+            for n in 0..l {
+                // A steady push (the whole bound, one way) or a new one
+                // at every step.
+                let push = if steady {
+                    DVec3::from_array(pushes[0]).normalize_or_zero()
+                } else {
+                    DVec3::from_array(pushes[n as usize % pushes.len()]).clamp_length_max(1.0)
+                };
+                let w1 = w + push * (accel * dt);
+                let next = at + (w + w1) * (0.5 * dt);
+                let (d2, s) = segment_min2(at, next);
+                proptest::prop_assert!(s == 1.0 && d2 < at.length_squared(), "step {} of {}: {} at {}", n + 1, l, d2, s);
+                at = next;
+                w = w1;
+            }
+        }
+    }
+
+    #[test]
+    fn steps_closing_by_hand() {
+        // 100 m out, closing head-on at 20 m/s, 0.2 m a step: straight on,
+        // it closes for every step it has (reach no more than its own).
+        let (r, w) = (DVec3::new(100.0, 0.0, 0.0), DVec3::new(-20.0, 0.0, 0.0));
+        assert_eq!(steps_closing(r, w, 0.2, 0.0, 0.01, 400), 400);
+        // Turning at up to 5 m/s²: the bound r·w + |r|·A + D·(|w| + A) =
+        // −2000 + 100·0.05·L + 0.2·L·(20 + 0.05·L) = −2000 + 9·L + 0.01·L²
+        // (m²/s) stays negative up to L = 184.4.
+        assert_eq!(steps_closing(r, w, 0.2, 5.0, 0.01, 400), 184);
+        // Abeam, or moving away: not closing.
+        assert_eq!(
+            steps_closing(r, DVec3::new(0.0, 20.0, 0.0), 0.2, 0.0, 0.01, 400),
+            0
+        );
+        assert_eq!(steps_closing(r, -w, 0.2, 0.0, 0.01, 400), 0);
     }
 
     #[test]
