@@ -644,22 +644,34 @@ enum PairPass {
 /// so |r′ − g| ≤ E = h·(|w0 − w̄| + |w1 − w̄|) and |r′| ≤ V = |g| + E, and
 /// r moves by at most V over the step.
 /// - `Closing` when r(a)·r′(b) < 0 for every a, b a chord apart, bounded
-///   by r0·g + |r0|·E + V² + V²/m, with 1e-9·(|r0| + V)² to spare for
-///   rounding: at each chord's end r·(r_j − r_{j−1}) < 0 (the chord is
-///   still closing there) and |r|² falls along every chord.
+///   by r0·g + |r0|·E + V² + V²/m, with 1e-9·(|r0| + V)² to spare, and
+///   1e-13·m·(|r0| + V)·`scale` for the rounding of the positions the
+///   offsets are taken from (`scale` their size, m): at each chord's end
+///   r·(r_j − r_{j−1}) < 0 (the chord is still closing there) and |r|²
+///   falls along every chord by far more than its rounding.
 /// - `Apart` when |r0| − V exceeds √m2 by a millionth: no point of the
 ///   step, so of any chord, comes that near.
-fn pair_pass(r0: DVec3, r1: DVec3, w0: DVec3, w1: DVec3, h: f64, m: u64, m2: f64) -> PairPass {
+#[allow(clippy::too_many_arguments)]
+fn pair_pass(
+    r0: DVec3,
+    r1: DVec3,
+    w0: DVec3,
+    w1: DVec3,
+    h: f64,
+    m: u64,
+    m2: f64,
+    scale: f64,
+) -> PairPass {
     let g = r1 - r0;
     let mean = g / h;
     let e = h * ((w0 - mean).length() + (w1 - mean).length());
     let v = g.length() + e;
     let r_len = r0.length();
-    if !(e.is_finite() && v.is_finite() && r_len.is_finite()) {
+    if !(e.is_finite() && v.is_finite() && r_len.is_finite() && scale.is_finite()) {
         return PairPass::Near;
     }
     let bound = r0.dot(g) + r_len * e + v * v * (1.0 + 1.0 / m as f64);
-    let spare = 1e-9 * (r_len + v) * (r_len + v);
+    let spare = 1e-9 * (r_len + v) * (r_len + v) + 1e-13 * m as f64 * (r_len + v) * scale;
     if bound < -spare {
         return PairPass::Closing;
     }
@@ -693,12 +705,24 @@ fn steps_beyond(r: DVec3, m2: f64, reach: f64) -> u64 {
 /// below the one before. Over L steps the offset stays within D = L·reach
 /// of `r` and the velocity within A = accel·L·dt of `w`, so that
 /// r(x)·w(y) ≤ r·w + |r|·A + D·(|w| + A) at any two instants of them;
-/// the L kept makes that negative by 1e-9·(|r| + most·reach)²/dt, to
-/// spare for rounding. 0 when `r` is not closing so.
-fn steps_closing(r: DVec3, w: DVec3, reach: f64, accel: f64, dt: f64, most: u64) -> u64 {
+/// the L kept makes that negative by (1e-9·F² + 1e-13·F·`scale`)/dt,
+/// F = |r| + most·reach, to spare for rounding (`scale` the size of the
+/// positions the offsets are taken from, m). 0 when `r` is not closing so.
+fn steps_closing(
+    r: DVec3,
+    w: DVec3,
+    reach: f64,
+    accel: f64,
+    dt: f64,
+    most: u64,
+    scale: f64,
+) -> u64 {
     let (r_len, w_len) = (r.length(), w.length());
     let far = r_len + most as f64 * reach;
-    let spare = 1e-9 * far * far / dt;
+    let spare = (1e-9 * far * far + 1e-13 * far * scale) / dt;
+    if !spare.is_finite() {
+        return 0;
+    }
     let bound = |l: f64| {
         let (d, a) = (l * reach, accel * l * dt);
         r.dot(w) + r_len * a + d * (w_len + a) + spare
@@ -1829,6 +1853,7 @@ impl<C: Controller> Engine<C> {
             let m2 = (p.min_separation * p.min_separation).min(held);
             let (a0, b0) = (&self.macro_start[p.i], &self.macro_start[p.j]);
             let (a1, b1) = (&end[p.i], &end[p.j]);
+            let scale = [a0, b0, a1, b1].iter().map(|b| b.position.length()).sum();
             let pass = pair_pass(
                 a0.position - b0.position,
                 a1.position - b1.position,
@@ -1837,6 +1862,7 @@ impl<C: Controller> Engine<C> {
                 h,
                 m,
                 m2,
+                scale,
             );
             pass != PairPass::Near
         })
@@ -1918,8 +1944,11 @@ impl<C: Controller> Engine<C> {
         let mut steps = most;
         for (p, (r, held)) in self.pairs.iter().zip(r0.iter().zip(&self.closest)) {
             let m2 = (p.min_separation * p.min_separation).min(held.0);
-            let w = self.states[p.i].velocity - self.states[p.j].velocity;
-            let k = steps_beyond(*r, m2, reach).max(steps_closing(*r, w, reach, accel, dt, most));
+            let (a, b) = (&self.states[p.i], &self.states[p.j]);
+            let w = a.velocity - b.velocity;
+            let scale = a.position.length() + b.position.length() + most as f64 * reach;
+            let closing = steps_closing(*r, w, reach, accel, dt, most, scale);
+            let k = steps_beyond(*r, m2, reach).max(closing);
             steps = steps.min(k);
             if steps <= 1 {
                 return 0;
@@ -2729,14 +2758,26 @@ mod tests {
 
     /// The chords of a pair's cubic over a long step, as
     /// [`Engine::after_long_step`] follows them: the other vehicle still
-    /// at the origin, the pair's offset the first vehicle's position.
-    fn chords_of(r0: DVec3, r1: DVec3, w0: DVec3, w1: DVec3, h: f64, m: u64) -> Vec<(f64, f64)> {
-        let (b0, b1) = (Body::new(r0, w0, 0.5), Body::new(r1, w1, 0.5));
+    /// at `o`, the first at `o` plus the pair's offset, each on its own
+    /// cubic and the offsets taken between them (with their rounding).
+    #[allow(clippy::too_many_arguments)]
+    fn chords_of(
+        o: DVec3,
+        r0: DVec3,
+        r1: DVec3,
+        w0: DVec3,
+        w1: DVec3,
+        h: f64,
+        m: u64,
+    ) -> Vec<(f64, f64)> {
+        let (a0, a1) = (Body::new(o + r0, w0, 0.5), Body::new(o + r1, w1, 0.5));
+        let still = Body::new(o, DVec3::ZERO, 0.5);
         let at = |j: u64| {
             if j == m {
-                r1
+                a1.position - still.position
             } else {
-                hermite(&b0, &b1, h, j as f64 / m as f64).0
+                let s = j as f64 / m as f64;
+                hermite(&a0, &a1, h, s).0 - hermite(&still, &still, h, s).0
             }
         };
         (1..=m).map(|j| segment_min2(at(j - 1), at(j))).collect()
@@ -2747,8 +2788,9 @@ mod tests {
         /// What `pair_pass` says of a long step holds of every chord the
         /// following would take: closing, each chord ends still closing
         /// (its least distance its end's) and nearer than the one before;
-        /// apart, none comes within the closest approach so far. The
-        /// steps are drawn about closing (speeds up to 40 m/s, the offset
+        /// apart, none comes within the closest approach so far; with the
+        /// pair up to 10,000 km from the origin and as near as a few
+        /// metres, the positions' rounding in the offsets. The steps are drawn about closing (speeds up to 40 m/s, the offset
         /// up to 300 m, the relative velocity turned by up to a quarter
         /// turn a second), so that the three answers all come up.
         #[test]
@@ -2759,15 +2801,22 @@ mod tests {
             turn in proptest::array::uniform3(-10.0f64..10.0),
             wobble in proptest::array::uniform3(-0.05f64..0.05),
             m in 2u64..160, fraction in 0.0f64..1.2,
+            far_off in proptest::sample::select(vec![0.0, 1e3, 1e5, 1e7]),
+            off in proptest::array::uniform3(-1.0f64..1.0),
+            near in proptest::sample::select(vec![1.0, 0.01]),
         ) {
-            let r0 = DVec3::from_array(r);
+            let o = DVec3::from_array(off) * far_off;
+            let r0 = DVec3::from_array(r) * near;
             let h = m as f64 * 0.01;
             let w0 = (-r0.normalize_or_zero() * toward + DVec3::from_array(side)) * speed;
             let w1 = w0 + DVec3::from_array(turn) * h;
             let r1 = r0 + (w0 + w1) * (0.5 * h) + DVec3::from_array(wobble) * h;
             let m2 = (r0.length() * fraction).powi(2);
-            let chords = chords_of(r0, r1, w0, w1, h, m);
-            match pair_pass(r0, r1, w0, w1, h, m, m2) {
+            let chords = chords_of(o, r0, r1, w0, w1, h, m);
+            // The offsets as the engine takes them, between the positions.
+            let (r0, r1) = ((o + r0) - o, (o + r1) - o);
+            let scale = 2.0 * (o.length() + r0.length().max(r1.length()));
+            match pair_pass(r0, r1, w0, w1, h, m, m2, scale) {
                 PairPass::Closing => {
                     let mut last = r0.length_squared();
                     for (j, &(d2, s)) in chords.iter().enumerate() {
@@ -2801,13 +2850,21 @@ mod tests {
             accel in 0.0f64..8.0, most in 1u64..3000,
             pushes in proptest::collection::vec(proptest::array::uniform3(-1.0f64..1.0), 64),
             steady in proptest::bool::ANY,
+            far_off in proptest::sample::select(vec![0.0, 1e3, 1e5, 1e7]),
+            off in proptest::array::uniform3(-1.0f64..1.0),
+            near in proptest::sample::select(vec![1.0, 0.01]),
         ) {
             let dt = 0.01;
-            let r0 = DVec3::from_array(r);
+            let o = DVec3::from_array(off) * far_off;
+            let r0 = DVec3::from_array(r) * near;
             let w0 = (-r0.normalize_or_zero() * toward + DVec3::from_array(side)) * speed;
             let reach = (w0.length() + accel * most as f64 * dt) * dt * (1.0 + 1e-9);
-            let l = steps_closing(r0, w0, reach, accel, dt, most);
+            let scale = 2.0 * o.length() + r0.length() + most as f64 * reach;
+            let l = steps_closing(r0, w0, reach, accel, dt, most, scale);
             proptest::prop_assert!(l <= most);
+            // The first vehicle at o + its offset, the other still at o:
+            // the offsets as the engine takes them, with their rounding.
+            let off_o = |x: DVec3| (o + x) - o;
             let (mut at, mut w) = (r0, w0);
             for n in 0..l {
                 // A steady push (the whole bound, one way) or a new one
@@ -2819,8 +2876,9 @@ mod tests {
                 };
                 let w1 = w + push * (accel * dt);
                 let next = at + (w + w1) * (0.5 * dt);
-                let (d2, s) = segment_min2(at, next);
-                proptest::prop_assert!(s == 1.0 && d2 < at.length_squared(), "step {} of {}: {} at {}", n + 1, l, d2, s);
+                let (a, b) = (off_o(at), off_o(next));
+                let (d2, s) = segment_min2(a, b);
+                proptest::prop_assert!(s == 1.0 && d2 < a.length_squared(), "step {} of {}: {} at {}", n + 1, l, d2, s);
                 at = next;
                 w = w1;
             }
@@ -2832,17 +2890,17 @@ mod tests {
         // 100 m out, closing head-on at 20 m/s, 0.2 m a step: straight on,
         // it closes for every step it has (reach no more than its own).
         let (r, w) = (DVec3::new(100.0, 0.0, 0.0), DVec3::new(-20.0, 0.0, 0.0));
-        assert_eq!(steps_closing(r, w, 0.2, 0.0, 0.01, 400), 400);
+        assert_eq!(steps_closing(r, w, 0.2, 0.0, 0.01, 400, 0.0), 400);
         // Turning at up to 5 m/s²: the bound r·w + |r|·A + D·(|w| + A) =
         // −2000 + 100·0.05·L + 0.2·L·(20 + 0.05·L) = −2000 + 9·L + 0.01·L²
         // (m²/s) stays negative up to L = 184.4.
-        assert_eq!(steps_closing(r, w, 0.2, 5.0, 0.01, 400), 184);
+        assert_eq!(steps_closing(r, w, 0.2, 5.0, 0.01, 400, 0.0), 184);
         // Abeam, or moving away: not closing.
         assert_eq!(
-            steps_closing(r, DVec3::new(0.0, 20.0, 0.0), 0.2, 0.0, 0.01, 400),
+            steps_closing(r, DVec3::new(0.0, 20.0, 0.0), 0.2, 0.0, 0.01, 400, 0.0),
             0
         );
-        assert_eq!(steps_closing(r, -w, 0.2, 0.0, 0.01, 400), 0);
+        assert_eq!(steps_closing(r, -w, 0.2, 0.0, 0.01, 400, 0.0), 0);
     }
 
     #[test]
@@ -2851,17 +2909,29 @@ mod tests {
         // 3.2 m nearer, every chord closing.
         let (r0, w) = (DVec3::new(100.0, 0.0, 0.0), DVec3::new(-20.0, 0.0, 0.0));
         let r1 = r0 + w * 0.16;
-        assert_eq!(pair_pass(r0, r1, w, w, 0.16, 16, 0.0), PairPass::Closing);
+        assert_eq!(
+            pair_pass(r0, r1, w, w, 0.16, 16, 0.0, 0.0),
+            PairPass::Closing
+        );
         // Passing abeam (closest point now) is neither, with the closest
         // approach so far at 99.5 m; 3.2 m of travel from 100 m out stays
         // beyond 90 m.
         let (r0, w) = (DVec3::new(0.0, 100.0, 0.0), DVec3::new(20.0, 0.0, 0.0));
         let r1 = r0 + w * 0.16;
-        assert_eq!(pair_pass(r0, r1, w, w, 0.16, 16, 9900.0), PairPass::Near);
-        assert_eq!(pair_pass(r0, r1, w, w, 0.16, 16, 8100.0), PairPass::Apart);
+        assert_eq!(
+            pair_pass(r0, r1, w, w, 0.16, 16, 9900.0, 0.0),
+            PairPass::Near
+        );
+        assert_eq!(
+            pair_pass(r0, r1, w, w, 0.16, 16, 8100.0, 0.0),
+            PairPass::Apart
+        );
         // Not finite: every chord followed.
         let nan = DVec3::splat(f64::NAN);
-        assert_eq!(pair_pass(r0, r1, nan, w, 0.16, 16, 0.0), PairPass::Near);
+        assert_eq!(
+            pair_pass(r0, r1, nan, w, 0.16, 16, 0.0, 0.0),
+            PairPass::Near
+        );
     }
 
     #[test]
