@@ -2783,32 +2783,42 @@ mod tests {
         (1..=m).map(|j| segment_min2(at(j - 1), at(j))).collect()
     }
 
+    proptest::prop_compose! {
+        /// A pair about to close in or pass: where it is (up to 10,000 km
+        /// from the origin, so that the offsets, taken between positions,
+        /// carry their rounding), its offset (up to 300 m, or 3 m) and a
+        /// relative velocity of up to 40 m/s toward it or across it.
+        fn a_pair()(
+            r in proptest::array::uniform3(-300.0f64..300.0),
+            toward in -1.0f64..1.0, speed in 0.0f64..40.0,
+            side in proptest::array::uniform3(-1.0f64..1.0),
+            far_off in proptest::sample::select(vec![0.0, 1e3, 1e5, 1e7]),
+            off in proptest::array::uniform3(-1.0f64..1.0),
+            near in proptest::sample::select(vec![1.0, 0.01]),
+        ) -> (DVec3, DVec3, DVec3) {
+            let o = DVec3::from_array(off) * far_off;
+            let r0 = DVec3::from_array(r) * near;
+            let w0 = (-r0.normalize_or_zero() * toward + DVec3::from_array(side)) * speed;
+            (o, r0, w0)
+        }
+    }
+
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
         /// What `pair_pass` says of a long step holds of every chord the
         /// following would take: closing, each chord ends still closing
         /// (its least distance its end's) and nearer than the one before;
-        /// apart, none comes within the closest approach so far; with the
-        /// pair up to 10,000 km from the origin and as near as a few
-        /// metres, the positions' rounding in the offsets. The steps are drawn about closing (speeds up to 40 m/s, the offset
-        /// up to 300 m, the relative velocity turned by up to a quarter
-        /// turn a second), so that the three answers all come up.
+        /// apart, none comes within the closest approach so far. The
+        /// relative velocity turns by up to a quarter turn a second, so
+        /// that the three answers all come up.
         #[test]
         fn a_pair_pass_holds_at_every_chord(
-            r in proptest::array::uniform3(-300.0f64..300.0),
-            toward in -1.0f64..1.0, speed in 0.0f64..40.0,
-            side in proptest::array::uniform3(-1.0f64..1.0),
+            (o, r0, w0) in a_pair(),
             turn in proptest::array::uniform3(-10.0f64..10.0),
             wobble in proptest::array::uniform3(-0.05f64..0.05),
             m in 2u64..160, fraction in 0.0f64..1.2,
-            far_off in proptest::sample::select(vec![0.0, 1e3, 1e5, 1e7]),
-            off in proptest::array::uniform3(-1.0f64..1.0),
-            near in proptest::sample::select(vec![1.0, 0.01]),
         ) {
-            let o = DVec3::from_array(off) * far_off;
-            let r0 = DVec3::from_array(r) * near;
             let h = m as f64 * 0.01;
-            let w0 = (-r0.normalize_or_zero() * toward + DVec3::from_array(side)) * speed;
             let w1 = w0 + DVec3::from_array(turn) * h;
             let r1 = r0 + (w0 + w1) * (0.5 * h) + DVec3::from_array(wobble) * h;
             let m2 = (r0.length() * fraction).powi(2);
@@ -2844,20 +2854,12 @@ mod tests {
         /// Each step ends still closing and nearer than the one before.
         #[test]
         fn the_steps_closing_close_at_every_step(
-            r in proptest::array::uniform3(-300.0f64..300.0),
-            toward in -1.0f64..1.0, speed in 0.0f64..40.0,
-            side in proptest::array::uniform3(-1.0f64..1.0),
+            (o, r0, w0) in a_pair(),
             accel in 0.0f64..8.0, most in 1u64..3000,
             pushes in proptest::collection::vec(proptest::array::uniform3(-1.0f64..1.0), 64),
             steady in proptest::bool::ANY,
-            far_off in proptest::sample::select(vec![0.0, 1e3, 1e5, 1e7]),
-            off in proptest::array::uniform3(-1.0f64..1.0),
-            near in proptest::sample::select(vec![1.0, 0.01]),
         ) {
             let dt = 0.01;
-            let o = DVec3::from_array(off) * far_off;
-            let r0 = DVec3::from_array(r) * near;
-            let w0 = (-r0.normalize_or_zero() * toward + DVec3::from_array(side)) * speed;
             let reach = (w0.length() + accel * most as f64 * dt) * dt * (1.0 + 1e-9);
             let scale = 2.0 * o.length() + r0.length() + most as f64 * reach;
             let l = steps_closing(r0, w0, reach, accel, dt, most, scale);
