@@ -880,23 +880,19 @@ impl Campaign {
             ));
         }
         positive("simulation.adaptive_tolerance", s.adaptive_tolerance)?;
-        if !(s.adaptive_max_step.is_finite() && s.adaptive_max_step >= s.dt) {
-            return Err(invalid(
-                "simulation.adaptive_max_step",
-                format!(
-                    "must be at least simulation.dt = {}, found {}",
-                    s.dt, s.adaptive_max_step
-                ),
-            ));
-        }
-        if !(s.adaptive_max_straight_step.is_finite() && s.adaptive_max_straight_step >= s.dt) {
-            return Err(invalid(
+        for (field, step) in [
+            ("simulation.adaptive_max_step", s.adaptive_max_step),
+            (
                 "simulation.adaptive_max_straight_step",
-                format!(
-                    "must be at least simulation.dt = {}, found {}",
-                    s.dt, s.adaptive_max_straight_step
-                ),
-            ));
+                s.adaptive_max_straight_step,
+            ),
+        ] {
+            if !(step.is_finite() && step >= s.dt) {
+                return Err(invalid(
+                    field,
+                    format!("must be at least simulation.dt = {}, found {step}", s.dt),
+                ));
+            }
         }
         if s.coast_while_waiting && !s.coast {
             return Err(invalid(

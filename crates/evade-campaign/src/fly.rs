@@ -336,15 +336,15 @@ impl Flyer {
             coast: c.simulation.coast && !self.recorded,
             perception_range: f64::INFINITY,
             parallel_from: usize::MAX,
-            adaptive: (c.simulation.adaptive && !self.recorded).then(|| Adaptive {
-                tolerance: c.simulation.adaptive_tolerance,
-                max_steps: ((c.simulation.adaptive_max_step / dt) * (1.0 + 1e-12))
-                    .floor()
-                    .max(1.0) as u64,
-                max_straight_steps: ((c.simulation.adaptive_max_straight_step / dt) * (1.0 + 1e-12))
-                    .floor()
-                    .max(1.0) as u64,
-                watch_within_slack: c.simulation.adaptive_watch_within_slack,
+            adaptive: (c.simulation.adaptive && !self.recorded).then(|| {
+                // A length in whole steps of dt (at least one).
+                let steps = |s: f64| ((s / dt) * (1.0 + 1e-12)).floor().max(1.0) as u64;
+                Adaptive {
+                    tolerance: c.simulation.adaptive_tolerance,
+                    max_steps: steps(c.simulation.adaptive_max_step),
+                    max_straight_steps: steps(c.simulation.adaptive_max_straight_step),
+                    watch_within_slack: c.simulation.adaptive_watch_within_slack,
+                }
             }),
         };
         let mut engine = Engine::new(config, vec![own, intruder]);

@@ -1939,7 +1939,7 @@ impl<C: Controller> Engine<C> {
     /// velocity changing by at most `accel` (m/s²): the steps before the
     /// last of them change no pair's closest approach, which the last
     /// decides. 1 or 0 where nothing is certain.
-    fn steps_closing(&self, r0: &[DVec3], reach: f64, accel: f64, most: u64) -> u64 {
+    fn steps_decided(&self, r0: &[DVec3], reach: f64, accel: f64, most: u64) -> u64 {
         let dt = self.config.dt;
         let mut steps = most;
         for (p, (r, held)) in self.pairs.iter().zip(r0.iter().zip(&self.closest)) {
@@ -2251,7 +2251,7 @@ impl<C: Controller> Engine<C> {
                     if j >= closing_until {
                         apart_until = j.saturating_add(self.steps_apart(&r0, reach));
                         if apart_until == j {
-                            let closing = self.steps_closing(&r0, reach, accel, k - j);
+                            let closing = self.steps_decided(&r0, reach, accel, k - j);
                             closing_until = j + closing;
                         }
                     }
